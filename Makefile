@@ -1,0 +1,38 @@
+# mimic — the two commands a new user needs are `make demo` and `make test`.
+PY      ?= python3
+VENV    := .venv
+BIN     := $(VENV)/bin
+STAMP   := $(VENV)/.installed
+
+.PHONY: setup demo test test-slow test-all bench lint clean
+
+# Idempotent: the venv is rebuilt only when the project's dependency files change.
+setup: $(STAMP)
+$(STAMP): pyproject.toml constraints.txt
+	test -x $(BIN)/python || $(PY) -m venv $(VENV)
+	$(BIN)/pip install -q --upgrade pip
+	$(BIN)/pip install -q -c constraints.txt -e '.[dev]'
+	touch $(STAMP)
+
+demo: setup
+	$(BIN)/mimic kb build
+	$(BIN)/mimic kb query pick --objects plastic-box,banana
+	$(BIN)/mimic kb query place --objects plastic-box,banana --given banana
+
+test: setup
+	$(BIN)/python -m pytest -n 2 -q
+
+test-slow: setup
+	$(BIN)/python -m pytest -q -m slow
+
+test-all: test test-slow
+
+bench: setup
+	$(BIN)/python -m bench
+
+lint: setup
+	$(BIN)/ruff check .
+	$(BIN)/mypy kb planner robot perception mimic
+
+clean:
+	rm -rf $(VENV) .mimic-cache

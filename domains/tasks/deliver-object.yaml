@@ -1,0 +1,13 @@
+# The paper's task 5: the person handed over a ginger; the robot hands the grape to the person.
+name: deliver-object
+description: Give an object to the person.
+demonstration:
+  objects: [ginger, human-hand]
+  primitives: [idle, move, pick, move, place]
+workspace:
+  objects: [grape, human-hand]
+expected:
+  - pick grape
+  - place grape human-hand
+success:
+  - {predicate: inside, object: grape, container: human-hand}

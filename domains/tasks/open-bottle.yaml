@@ -1,0 +1,12 @@
+# The paper's task 3: the person unscrewed the black bottle's cap; the robot opens the blue bottle.
+name: open-bottle
+description: Unscrew the cap of a bottle.
+demonstration:
+  objects: [black-bottle, plastic-box]
+  primitives: [idle, move, rotate]
+workspace:
+  objects: [paper-box, blue-bottle]
+expected:
+  - rotate blue-bottle
+success:
+  - {predicate: cap-turned, object: blue-bottle, min_degrees: 180}

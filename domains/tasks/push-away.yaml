@@ -1,0 +1,12 @@
+# The paper's task 2: the person pushed a carrot away; the robot pushes the croissant away across the table.
+name: push-away
+description: Push an object away along the table.
+demonstration:
+  objects: [carrot]
+  primitives: [idle, move, push]
+workspace:
+  objects: [grape, croissant]
+expected:
+  - push croissant table
+success:
+  - {predicate: pushed, object: croissant, min_distance: 0.08}
