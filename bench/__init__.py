@@ -1,0 +1,1 @@
+"""Benchmarks: each `bench/<area>.py` has a `main(argv)` that prints its figures beside a baseline."""
