@@ -1,0 +1,156 @@
+"""Corpus + catalog + lexicon → facts → counts and graph, through the cache.
+
+`build(...)` is the one place that reads the domain files; everything below it works on text and
+parsed values. A corpus line that cannot be read (binary, not UTF-8) is a skipped sentence like
+any other without facts: a corpus never stops the build; a broken catalog or lexicon does, with
+its `file:line:col`.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from enum import Enum
+from pathlib import Path
+
+import networkx as nx
+
+from kb import cache
+from kb.catalog import Catalog, loads_catalog
+from kb.corpus import Line, corpus_files, split_lines
+from kb.counts import Counts, count_facts
+from kb.errors import Location
+from kb.extract import Extractor
+from kb.facts import SentenceFacts
+from kb.graph import build_graph
+from kb.lexicon import Lexicon, loads_lexicon
+from kb.messages import source_error
+from kb.nlp import model_id
+from kb.yamlio import read_text
+
+
+class Origin(str, Enum):
+    BUILT = "built"  # parsed now
+    CACHED = "cached"  # loaded from the cache
+
+
+@dataclass(frozen=True)
+class FileReport:
+    path: str
+    sentences: int
+    facts: int
+    skipped: int
+    origin: Origin
+
+
+@dataclass
+class Built:
+    """Everything a KnowledgeBase holds, as pickled in the cache."""
+
+    catalog: Catalog
+    lexicon: Lexicon
+    sentences: dict[str, list[SentenceFacts]]  # per corpus file, in file order
+    counts: Counts
+    graph: nx.MultiDiGraph
+    key: str
+    files: list[FileReport] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class BuildReport:
+    origin: Origin  # the whole knowledge base came from the cache, or was (partly) rebuilt
+    seconds: float
+    files: list[FileReport]
+    key: str
+
+
+@dataclass(frozen=True)
+class Sources:
+    catalog: Path
+    lexicon: Path
+    corpus: list[Path]
+
+
+def locate(domains: Path, corpus: Sequence[Path] | Path | None) -> Sources:
+    catalog, lexicon = domains / "objects.yaml", domains / "lexicon.yaml"
+    for path in (catalog, lexicon):
+        if not path.is_file():
+            raise source_error(Location(domains), "E406", path=domains, file=path.name)
+    if corpus is None:
+        files = corpus_files(domains / "corpus")
+    elif isinstance(corpus, Path):
+        files = corpus_files(corpus) if corpus.is_dir() else [corpus]
+    else:
+        files = [Path(p) for p in corpus]
+        if not files:
+            raise source_error(Location(domains / "corpus"), "E301", path=domains / "corpus")
+    return Sources(catalog, lexicon, files)
+
+
+def build(sources: Sources, cache_dir: Path) -> tuple[Built, BuildReport]:
+    start = time.perf_counter()
+    catalog_bytes = _read_bytes(sources.catalog)
+    lexicon_bytes = _read_bytes(sources.lexicon)
+    corpus = [(str(p), _read_bytes(p)) for p in sources.corpus]
+    model = model_id() + cache.code_version()
+    key = cache.digest(cache.FORMAT, model, catalog_bytes, lexicon_bytes, *[x for p, b in corpus for x in (p, b)])
+    kb_path = cache_dir / f"kb-{key[:24]}.pkl"
+    hit = cache.load(kb_path)
+    if isinstance(hit, Built) and hit.key == key:
+        files = [FileReport(f.path, f.sentences, f.facts, f.skipped, Origin.CACHED) for f in hit.files]
+        return hit, BuildReport(Origin.CACHED, time.perf_counter() - start, files, key)
+
+    catalog = loads_catalog(read_text(sources.catalog), sources.catalog)
+    lexicon = loads_lexicon(read_text(sources.lexicon), sources.lexicon)
+    extractor = Extractor(catalog, lexicon)
+    sentences: dict[str, list[SentenceFacts]] = {}
+    reports = []
+    for path, data in corpus:
+        fkey = cache.digest(cache.FORMAT, model, catalog_bytes, lexicon_bytes, path, data)
+        fpath = cache_dir / "facts" / f"{fkey[:24]}.pkl"
+        parsed = cache.load(fpath)
+        origin = Origin.CACHED
+        if not isinstance(parsed, list):
+            parsed = parse_lines(extractor, corpus_lines(data, path))
+            cache.save(fpath, parsed)
+            origin = Origin.BUILT
+        sentences[path] = parsed
+        reports.append(FileReport(path, len(parsed), sum(len(s.facts) for s in parsed),
+                                  sum(1 for s in parsed if not s.facts), origin))
+    every = [s for group in sentences.values() for s in group]
+    built = Built(catalog, lexicon, sentences, count_facts(every), build_graph(catalog, every), key, reports)
+    cache.save(kb_path, built)
+    cache.prune(cache_dir, "kb-*.pkl", cache.KEEP_BUILDS)
+    return built, BuildReport(Origin.BUILT, time.perf_counter() - start, reports, key)
+
+
+def _read_bytes(path: Path) -> bytes:
+    try:
+        return path.read_bytes()
+    except OSError:
+        read_text(path)  # raises the SourceError that says why (missing, a folder, unreadable)
+        raise
+
+
+def corpus_lines(data: bytes, path: str) -> list[Line]:
+    """Lines of a corpus file; undecodable bytes become U+FFFD and that line is skipped later."""
+    text = data.decode("utf-8-sig", errors="replace")
+    return split_lines(text, path)
+
+
+UNREADABLE = "not readable text (binary or not UTF-8)"
+
+
+def parse_lines(extractor: Extractor, lines: list[Line]) -> list[SentenceFacts]:
+    from kb.parse import parse_texts  # spaCy loads only when something must be parsed
+
+    readable = [ln for ln in lines if "\x00" not in ln.text and "\ufffd" not in ln.text]
+    parsed = iter(parse_texts(extractor, [ln.text for ln in readable], [ln.location for ln in readable]))
+    out = []
+    for ln in lines:
+        if "\x00" in ln.text or "\ufffd" in ln.text:
+            out.append(SentenceFacts(ln.text, [], UNREADABLE, ln.location))
+        else:
+            out.append(next(parsed))
+    return out

@@ -1,0 +1,357 @@
+"""A parsed sentence (spaCy Doc) → facts, with catalog names and lexicon verbs.
+
+Pure over the dependency tree: it reads tokens (`lower_`, `lemma_`, `pos_`, `dep_`, `head`,
+`children`) and never loads spaCy itself, so it can be tested with any parse. The rules, in order:
+
+- a verb is a token whose lemma (or text) opens a lexicon entry, used as a verb (VERB, the root,
+  or a conjunct); a particle child makes it phrasal ("pick ... up"); a negated verb says nothing;
+- its object is the direct object (or the passive subject, or the noun an `acl` verb modifies),
+  with conjuncts ("the apples and the pears"); a verb without one shares its conjunct's object
+  ("pick up and place the banana");
+- a noun phrase becomes a catalog name by folding modifiers into the longest class name ("small
+  plastic box" → plastic-box, attribute small), through parts ("cap of the black bottle"),
+  quantities ("a bunch of grapes") and pronouns (the last object of the sentence);
+- the target is the first destination phrase (place, push, tilt; the dative of give/hand) or the
+  source phrase (pick: "from the plate"); pour-like verbs take the vessel from the source phrase
+  when their object is the content ("pour the water from the blue bottle").
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass
+from typing import Any
+
+from kb.catalog import Catalog
+from kb.facts import Fact
+from kb.lexicon import Lexicon
+
+Token = Any  # a spaCy Token; typed loosely so that this module never imports spaCy
+
+VERB_DEPS = {"ROOT", "conj", "xcomp", "advcl", "pcomp", "ccomp", "acl", "relcl", "dep", "parataxis"}
+NOT_VERB_DEPS = {"aux", "auxpass", "compound", "amod", "det", "poss", "pobj", "nsubj", "dobj", "attr"}
+MODIFIER_DEPS = {"amod", "compound", "nmod"}
+# Destinations that turn a with_destination verb ("take") into its other primitive ("take ... to").
+SHIFT_PREPOSITIONS = {"to", "into", "onto", "towards", "toward", "on top of", "inside", "over to"}
+# Words that may stand before an imperative verb; the retry parse drops them.
+LEAD_WORDS = {"please", "now", "then", "next", "first", "carefully", "gently", "slowly", "quickly", "just",
+              "also", "and", "finally", "afterwards", "so", "simply", "kindly", "later", ","}
+NO_VERB = "no verb of the lexicon"
+# "the cap of / on / from the bottle": a part noun names the object its phrase names.
+PART_PREPOSITIONS = {"of", "on", "from", "off"}
+
+
+@dataclass
+class Extraction:
+    facts: list[Fact]
+    reason: str | None  # why there is no fact
+    initial_verb_missed: bool  # a lexicon verb opens the sentence but was not read as one (misparse)
+
+
+@dataclass
+class _Phrase:
+    name: str | None
+    attributes: tuple[str, ...]
+    words: str  # the phrase as written, for messages
+
+
+class Extractor:
+    """Facts from parsed sentences; holds the catalog and lexicon lookups."""
+
+    def __init__(self, catalog: Catalog, lexicon: Lexicon) -> None:
+        self.catalog = catalog
+        self.lexicon = lexicon
+        self.base_verbs = lexicon.base_verbs
+        self.particles: dict[str, set[str]] = {}
+        for entry in lexicon.verbs:
+            base, _, particle = entry.partition(" ")
+            if particle:
+                self.particles.setdefault(base, set()).add(particle)
+
+    # --- the sentence ---------------------------------------------------------------------------
+
+    def extract(self, doc: Iterable[Token]) -> Extraction:
+        tokens = list(doc)
+        facts: list[Fact] = []
+        state = _State(tokens=tokens)
+        reasons: list[str] = []
+        verbs = [t for t in tokens if self._is_verb(t)]
+        used = set()
+        for verb in verbs:
+            got = self._verb_facts(verb, state, reasons)
+            if got:
+                used.add(verb.i)
+            facts.extend(got)
+        first = self.first_word(tokens)
+        missed = first is not None and self._opens_verb(first) and first.i not in used
+        reason = None
+        if not facts:
+            reason = reasons[0] if reasons else NO_VERB
+        return Extraction(facts, reason, missed)
+
+    def first_word(self, tokens: list[Token]) -> Token | None:
+        for tok in tokens:
+            if tok.lower_ in LEAD_WORDS or tok.is_punct:
+                continue
+            return tok
+        return None
+
+    def retry_text(self, tokens: list[Token]) -> str | None:
+        """The sentence with a subject before its opening verb ("You grab banana"), or None."""
+        first = self.first_word(tokens)
+        if first is None or not self._opens_verb(first):
+            return None
+        rest = "".join(t.text_with_ws for t in tokens[first.i + 1:])
+        return f"You {first.lower_}{first.whitespace_}{rest}"
+
+    def _opens_verb(self, tok: Token) -> bool:
+        return tok.lower_ in self.base_verbs or tok.lemma_.lower() in self.base_verbs
+
+    def _is_verb(self, tok: Token) -> bool:
+        if not self._opens_verb(tok):
+            return False
+        if tok.dep_ in NOT_VERB_DEPS:
+            return False
+        if tok.pos_ in ("VERB",):
+            return True
+        # The small model tags imperatives as NOUN/PROPN/ADJ; it still hangs the object below them.
+        if tok.dep_ == "ROOT" or (tok.dep_ == "conj" and tok.pos_ not in ("NOUN", "PROPN")):
+            return True
+        return tok.dep_ in VERB_DEPS and any(c.dep_ == "dobj" for c in tok.children)
+
+    def _lemma(self, tok: Token) -> str:
+        lemma = tok.lemma_.lower()
+        return lemma if lemma in self.base_verbs else tok.lower_
+
+    # --- one verb -------------------------------------------------------------------------------
+
+    def _verb_facts(self, verb: Token, state: _State, reasons: list[str]) -> list[Fact]:
+        base = self._lemma(verb)
+        particle = self._particle(verb, base)
+        found = self.lexicon.primitive(base, particle.lower_ if particle is not None else None)
+        if found is None:
+            return []
+        primitive, entry = found
+        if any(c.dep_ == "neg" for c in verb.children):
+            reasons.append(f"negated verb {verb.text!r}")
+            return []
+        objects = self._object_tokens(verb)
+        phrases = [self.phrase(t, state) for t in objects]
+        dest, source, on_verb = self._prepositional(verb, objects, particle, state)
+        dative = self._dative(verb, state)
+        if primitive in ("place", "push", "tilt") or entry in self.lexicon.with_destination:
+            target = dest or dative
+        else:
+            target = None
+        shift = self.lexicon.with_destination.get(entry)
+        if shift and target is not None and (target is dative or (on_verb and target[1] in SHIFT_PREPOSITIONS)):
+            primitive = shift
+        elif primitive == "pick":
+            target = source
+        if primitive in ("tilt", "rotate") and source is not None and (not phrases or all(
+                p.name is None for p in phrases)):
+            if primitive in self.lexicon.source_object or primitive == "rotate":
+                phrases = [_Phrase(source[0], (), "")]
+        if primitive == "rotate":
+            target = None
+        facts = []
+        tname, tprep = (target[0], target[1]) if target else (None, None)
+        for p in phrases or [_Phrase(None, (), "")]:
+            if p.name is None and tname is None:
+                if p.words:
+                    reasons.append(f"{verb.text!r}: {p.words!r} is not an object of the catalog")
+                else:
+                    reasons.append(f"{verb.text!r} names no object")
+                continue
+            facts.append(Fact(primitive, entry, p.name, tname, tprep, p.attributes))
+            if p.name is not None:
+                state.last_object = p.name
+        return facts
+
+    def _particle(self, verb: Token, base: str) -> Token | None:
+        allowed = self.particles.get(base, set())
+        for child in verb.children:
+            if child.lower_ not in allowed:
+                continue
+            if child.dep_ == "prt" or (child.dep_ in ("advmod", "prep") and not list(child.children)):
+                return child
+        return None
+
+    def _object_tokens(self, verb: Token) -> list[Token]:
+        direct = [c for c in verb.children if c.dep_ in ("dobj", "nsubjpass", "obj")]
+        if not direct and verb.dep_ in ("acl",) and verb.head.pos_ in ("NOUN", "PROPN"):
+            direct = [verb.head]
+        if not direct:
+            # "screw it shut", "push it away": the object is the subject of a small clause.
+            direct = [s for c in verb.children if c.dep_ in ("ccomp", "xcomp", "oprd")
+                      for s in c.children if s.dep_ == "nsubj" and s.i > verb.i][:1]
+        if not direct:
+            # "pick up and place the banana": share the conjunct verb's object.
+            for other in [*[c for c in verb.children if c.dep_ == "conj"], verb.head if verb.dep_ == "conj" else None]:
+                if other is not None and other is not verb and self._opens_verb(other):
+                    direct = [c for c in other.children if c.dep_ in ("dobj", "nsubjpass")]
+                    if direct:
+                        break
+        return [t for d in direct for t in _with_conjuncts(d)]
+
+    def _prepositional(self, verb: Token, objects: list[Token], particle: Token | None,
+                       state: _State) -> tuple[tuple[str, str | None] | None, tuple[str, str] | None, bool]:
+        """The first destination and the first source that name catalog objects; whether the
+        destination hangs on the verb (not on the object, where it may only say where it lies)."""
+        dest: tuple[str, str | None] | None = None
+        source: tuple[str, str] | None = None
+        on_verb = False
+        for head in [verb, *objects]:
+            for prep, noun in self._prep_phrases(head, particle if head is verb else None):
+                name = self.phrase(noun, state).name
+                if name is None:
+                    continue
+                if prep in self.lexicon.source_prepositions:
+                    source = source or (name, prep)
+                elif prep in self.lexicon.destination_prepositions and dest is None:
+                    dest, on_verb = (name, prep), head is verb
+        return dest, source, on_verb
+
+    def _prep_phrases(self, head: Token, particle: Token | None) -> Iterator[tuple[str, Token]]:
+        for child in head.children:
+            if child is particle:
+                continue
+            if child.dep_ in ("prep", "dative") and child.pos_ == "ADP":
+                yield from _phrase_of(child)
+            elif child.dep_ == "advmod" and child.lower_ in ("next", "close", "onto", "inside"):
+                for sub in child.children:
+                    if sub.dep_ == "prep":
+                        for prep, noun in _phrase_of(sub):
+                            yield f"{child.lower_} {prep}", noun
+            elif child.dep_ == "prt" and child.lower_ in ("out", "off") and particle is not None:
+                # "take the apple out of the bowl" with "take out" a phrasal verb
+                for sub in child.children:
+                    if sub.dep_ == "prep" and sub.lower_ == "of":
+                        for _, noun in _phrase_of(sub):
+                            yield f"{child.lower_} of", noun
+        if particle is not None:
+            # "pick up the cup off the table": the particle may carry the phrase ("out of the bowl").
+            for sub in particle.children:
+                if sub.dep_ == "prep":
+                    for prep, noun in _phrase_of(sub):
+                        yield f"{particle.lower_} {prep}", noun
+
+    def _dative(self, verb: Token, state: _State) -> tuple[str, str | None] | None:
+        for child in verb.children:
+            if child.dep_ == "dative" and child.pos_ != "ADP":
+                name = self.phrase(child, state).name
+                if name is not None:
+                    return name, None
+        return None
+
+    # --- noun phrases ---------------------------------------------------------------------------
+
+    def phrase(self, noun: Token, state: _State) -> _Phrase:
+        """The catalog name of the noun phrase headed by `noun`, and its leftover adjectives."""
+        low = noun.lower_
+        if low in self.lexicon.pronouns and noun.pos_ in ("PRON", "DET", "NUM", "NOUN"):
+            return _Phrase(state.last_object or self._last_mention(state, noun), (), low)
+        is_part = low in self.lexicon.part_nouns or noun.lemma_.lower() in self.lexicon.part_nouns
+        for child in noun.children:
+            if child.dep_ == "prep" and (child.lower_ == "of" or (is_part and child.lower_ in PART_PREPOSITIONS)):
+                inner = _pobj(child)
+                if inner is not None:
+                    whole = self.catalog.resolve_name(f"{low} of {inner.lower_}")
+                    if whole is not None and child.lower_ == "of":
+                        return self._remember(state, _Phrase(whole, (), f"{low} of {inner.lower_}"))
+                    if is_part or low in self.lexicon.quantity_nouns:
+                        return self.phrase(inner, state)
+        if is_part:
+            for child in noun.children:
+                if child.dep_ == "poss":
+                    return self.phrase(child, state)
+            mods = self._modifiers(noun)
+            if mods:
+                found = self._fold(mods[-1], mods[:-1])
+                if found.name is not None:
+                    return self._remember(state, found)
+        mods = self._modifiers(noun)
+        found = self._fold(noun, mods)
+        return self._remember(state, found)
+
+    def _last_mention(self, state: _State, before: Token) -> str | None:
+        """The nearest catalog noun before a pronoun, when no fact has named an object yet."""
+        for tok in reversed(state.tokens[: before.i]):
+            if tok.pos_ in ("NOUN", "PROPN"):
+                name = self._fold(tok, self._modifiers(tok)).name
+                if name is not None:
+                    return name
+        return None
+
+    def _remember(self, state: _State, phrase: _Phrase) -> _Phrase:
+        # Only a fact's object becomes `last_object`; a pronoun before any fact looks back instead.
+        return phrase
+
+    def _modifiers(self, noun: Token) -> list[Token]:
+        out: list[Token] = []
+        for child in noun.lefts:
+            if child.dep_ in MODIFIER_DEPS:
+                out.extend(m for m in child.lefts if m.dep_ == "compound")
+                out.append(child)
+        return out
+
+    def _fold(self, head: Token, mods: list[Token]) -> _Phrase:
+        """Longest run of modifiers + head that is a catalog name; the other modifiers are attributes."""
+        words = [m.lower_ for m in mods]
+        heads = [head.lower_]
+        if head.lemma_.lower() != head.lower_:
+            heads.append(head.lemma_.lower())
+        written = " ".join([*words, head.lower_])
+        for start in range(len(words) + 1):
+            for h in heads:
+                name = self.catalog.resolve_name(" ".join([*words[start:], h]))
+                if name is not None:
+                    attrs = tuple(w for w, m in zip(words[:start], mods[:start], strict=True)
+                                  if m.dep_ == "amod" or m.pos_ in ("ADJ", "NOUN", "PROPN"))
+                    return _Phrase(name, attrs, written)
+        return _Phrase(None, (), written)
+
+
+@dataclass
+class _State:
+    """What a sentence has named so far, for pronouns."""
+
+    tokens: list[Token]
+    last_object: str | None = None
+
+
+def _pobj(prep: Token) -> Token | None:
+    for child in prep.children:
+        if child.dep_ in ("pobj", "obj"):
+            return child
+    return None
+
+
+def _phrase_of(prep: Token) -> Iterator[tuple[str, Token]]:
+    """(preposition, noun) for `prep`, joining multi-word prepositions ("on top of", "out of")."""
+    word = prep.lower_
+    noun = _pobj(prep)
+    if noun is not None:
+        if noun.lower_ in ("top", "front", "middle", "inside"):
+            for sub in noun.children:
+                if sub.dep_ == "prep" and sub.lower_ == "of":
+                    inner = _pobj(sub)
+                    if inner is not None:
+                        yield f"{word} {noun.lower_} of", inner
+                        return
+        yield word, noun
+        return
+    for sub in prep.children:
+        if sub.dep_ == "prep":
+            inner = _pobj(sub)
+            if inner is not None:
+                yield f"{word} {sub.lower_}", inner
+                return
+
+
+def _with_conjuncts(tok: Token) -> list[Token]:
+    out = [tok]
+    for child in tok.children:
+        if child.dep_ == "conj" and child.pos_ in ("NOUN", "PROPN", "PRON", "ADJ"):
+            out.extend(_with_conjuncts(child))
+    return out

@@ -1,0 +1,385 @@
+"""Grounding: key primitives → the likeliest sequence of ground actions whose preconditions all hold.
+
+A search over the whole sequence, not a greedy pick per step. A node is (position in the key
+primitives, symbolic state); a transition grounds the next primitive on objects whose
+preconditions hold in that state, at cost -log P from the knowledge base. A* with an admissible
+estimate (the best primary-role cost of each remaining step) returns the valid sequence of highest
+joint probability; a state reached twice at the same position keeps its cheaper path (the future
+depends only on the state), which makes it exact dynamic programming.
+
+Repair, only when no valid grounding exists: the same search may also drop a primitive or insert a
+pick or place, each one edit; nodes are ordered by (edits, cost) so the first complete sequence has
+the fewest edits, then the highest probability.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+import math
+from dataclasses import dataclass, field
+from enum import Enum
+
+from planner.domain import Cond, Domain, Schema
+from planner.ranking import Evidence, Scorer
+from planner.scene import Scene
+from planner.state import State, apply, binding_of, check, holds
+
+ACTING = ("pick", "place", "push", "tilt", "rotate")
+PASSIVE = ("idle", "move")
+INSERTABLE = ("pick", "place")
+# Which parameter each role scores, and which parameter it is conditioned on (DESIGN.md: the primary
+# role; place, push and tilt rank the destination given what is held or pushed).
+ROLES: dict[str, tuple[tuple[int, int | None], ...]] = {
+    "pick": ((0, None),),
+    "rotate": ((0, None),),
+    "place": ((1, 0),),
+    "push": ((0, None), (1, 0)),
+    "tilt": ((0, None), (1, 0)),
+}
+MAX_EDITS = 3
+# Cost of dropping a demonstrated primitive, as if it had P = 0.001: at equal edits, inserting a
+# plausible missing step beats losing one the person showed.
+DROP_COST = 6.9
+MAX_EXPANSIONS = 200_000
+
+
+class Origin(Enum):
+    DEMONSTRATED = "demonstrated"
+    INSERTED = "inserted"  # added by repair
+    REPEATED = "repeated"  # added by generalisation
+
+
+class GroundStatus(Enum):
+    OK = "ok"
+    REPAIRED = "repaired"
+    FAILED = "failed"
+
+
+class RepairKind(Enum):
+    INSERT = "insert"
+    DROP = "drop"
+
+
+@dataclass(frozen=True)
+class Repair:
+    kind: RepairKind
+    primitive_index: int | None  # the primitive dropped, or the one the insert comes before
+    action: str
+    args: tuple[str, ...]
+    reason: str
+
+    def text(self) -> str:
+        call = f"{self.action}({', '.join(self.args)})" if self.args else self.action
+        verb = "inserted" if self.kind is RepairKind.INSERT else "dropped"
+        where = "before" if self.kind is RepairKind.INSERT else "at"
+        at = f"primitive #{self.primitive_index}" if self.primitive_index else "a repeated step"
+        return f"{verb} {call} {where} {at}: {self.reason}"
+
+
+@dataclass(frozen=True)
+class Grounded:
+    """One ground action of the plan, with what made it and what it did."""
+
+    action: str
+    args: tuple[str, ...]
+    primitive_index: int | None
+    origin: Origin
+    cost: float
+    evidence: tuple[Evidence, ...]
+    held: tuple[str, ...] = ()  # ground preconditions (all hold)
+    effects: tuple[str, ...] = ()  # effects that fired
+    note: str = ""  # for a repaired or repeated step: what was changed and why
+
+    @property
+    def p(self) -> float:
+        return math.exp(-self.cost)
+
+
+@dataclass(frozen=True)
+class Failure:
+    primitive_index: int | None
+    action: str
+    message: str
+    failed: tuple[str, ...]
+
+
+@dataclass
+class GroundingResult:
+    status: GroundStatus
+    steps: list[Grounded]
+    repairs: list[Repair] = field(default_factory=list)
+    failure: Failure | None = None
+    expansions: int = 0
+
+
+@dataclass(frozen=True)
+class _Move:
+    kind: str  # "consume" | "insert" | "drop"
+    action: str
+    args: tuple[str, ...]
+    cost: float
+    evidence: tuple[Evidence, ...]
+    primitive_index: int | None
+
+
+# A key primitive: its 1-based index in the recognised sequence (None: added by generalisation).
+Key = list[tuple[int | None, str]]
+
+
+class Grounder:
+    """Grounds key primitives for one scene, domain and knowledge base."""
+
+    def __init__(self, domain: Domain, scene: Scene, scorer: Scorer) -> None:
+        self.domain, self.scene, self.scorer = domain, scene, scorer
+        self._by_type: dict[str, list[str]] = {}
+        self._staged: dict[str, list[list[Cond]]] = {a: _stage(domain.schemas[a]) for a in ACTING}
+        self._options: dict[tuple[str, State], list[tuple[tuple[str, ...], float, tuple[Evidence, ...]]]] = {}
+
+    def candidates(self, type_name: str) -> list[str]:
+        if type_name not in self._by_type:
+            self._by_type[type_name] = [i.name for i in self.scene.instances
+                                        if self.domain.is_subtype(i.type, type_name)]
+        return self._by_type[type_name]
+
+    def score(self, action: str, args: tuple[str, ...]) -> tuple[float, tuple[Evidence, ...]]:
+        cost, evidence = 0.0, []
+        for param, given in ROLES[action]:
+            giv = args[given] if given is not None else None
+            ev = self.scorer.evidence(action, giv).get(args[param])
+            cost += self.scorer.cost(action, args[param], giv)
+            if ev is not None:
+                evidence.append(ev)
+        return cost, tuple(evidence)
+
+    def options(self, action: str, state: State) -> list[tuple[tuple[str, ...], float, tuple[Evidence, ...]]]:
+        """Every grounding of `action` applicable in `state`, likeliest first."""
+        key = (action, state)
+        if key not in self._options:
+            schema = self.domain.schemas[action]
+            found = []
+            for args in self._applicable(schema, state):
+                cost, ev = self.score(action, args)
+                found.append((args, cost, ev))
+            found.sort(key=lambda o: (o[1], o[0]))
+            self._options[key] = found
+        return self._options[key]
+
+    def _applicable(self, schema: Schema, state: State) -> list[tuple[str, ...]]:
+        stages = self._staged[schema.name]
+        partial: list[tuple[str, ...]] = [()]
+        for k, (var, type_name) in enumerate(schema.params):
+            grown = []
+            for prefix in partial:
+                for obj in self.candidates(type_name):
+                    args = (*prefix, obj)
+                    binding = {v: a for (v, _), a in zip(schema.params, args, strict=False)}
+                    if all(holds(c, binding, state) for c in stages[k]):
+                        grown.append(args)
+            partial = grown
+            del var
+        return partial
+
+    def best_cost(self, action: str) -> float:
+        """A lower bound on the cost of grounding `action` anywhere: its primary role at its likeliest."""
+        schema = self.domain.schemas[action]
+        param, given = ROLES[action][0]
+        if given is not None:
+            return 0.0
+        objs = self.candidates(schema.params[param][1])
+        return min((self.scorer.cost(action, o) for o in objs), default=0.0)
+
+    def ground(self, key: Key, repair: bool = True) -> GroundingResult:
+        strict = self._search(key, self.scene.init, max_edits=0)
+        if strict.status is not GroundStatus.FAILED or not repair:
+            return strict
+        repaired = self._search(key, self.scene.init, max_edits=MAX_EDITS)
+        if repaired.status is GroundStatus.FAILED:
+            repaired.failure = strict.failure
+        repaired.expansions += strict.expansions
+        return repaired
+
+    def _search(self, key: Key, init: State, max_edits: int) -> GroundingResult:
+        n = len(key)
+        tail = [0.0] * (n + 1)
+        for j in range(n - 1, -1, -1):
+            tail[j] = tail[j + 1] + self.best_cost(key[j][1])
+        nodes: list[tuple[int, State, int, float, int, _Move | None]] = [(0, init, 0, 0.0, -1, None)]
+        heap = [((0, tail[0]), 0, 0)]
+        tie = itertools.count(1)
+        closed: set[tuple[int, State]] = set()
+        deepest = (0, 0)  # (position, node id) of the deepest zero-edit node
+        expansions = 0
+        while heap:
+            _, _, nid = heapq.heappop(heap)
+            i, state, edits, cost, _, _ = nodes[nid]
+            if (i, state) in closed:
+                continue
+            closed.add((i, state))
+            if edits == 0 and i > deepest[0]:
+                deepest = (i, nid)
+            if i == n:
+                return self._result(nodes, nid, max_edits, expansions)
+            expansions += 1
+            if expansions > MAX_EXPANSIONS:
+                break
+            for move, nxt, step in self._moves(key, i, state, edits < max_edits):
+                if (step, nxt) in closed or (move.kind != "drop" and _revisits(nodes, nid, nxt)):
+                    continue
+                if move.action == "place" and self._out_of_order(nodes, nid, move):
+                    continue
+                ne = edits + (move.kind != "consume")
+                nodes.append((step, nxt, ne, cost + move.cost, nid, move))
+                heapq.heappush(heap, ((ne, cost + move.cost + tail[step]), next(tie), len(nodes) - 1))
+        pos, nid = deepest
+        failure = self.diagnose(key, pos, nodes[nid][1], self._path(nodes, nid))
+        return GroundingResult(GroundStatus.FAILED, [], failure=failure, expansions=expansions)
+
+    def _out_of_order(self, nodes: list[tuple[int, State, int, float, int, _Move | None]], nid: int,
+                      move: _Move) -> bool:
+        """Two pick/place pairs into the same container in a row are independent: both orders give the
+        same state and cost. Only the order with the likelier pick first is searched."""
+        chain: list[_Move] = []
+        probe = nid
+        while len(chain) < 3 and probe >= 0 and nodes[probe][5] is not None:
+            chain.append(nodes[probe][5])  # type: ignore[arg-type]
+            probe = nodes[probe][4]
+        if len(chain) < 3:
+            return False
+        pick_x, place_y, pick_y = chain
+        if any(len(m.args) != n for m, n in ((pick_x, 1), (place_y, 2), (pick_y, 1))) or len(move.args) != 2:
+            return False
+        if not (pick_x.action == "pick" and place_y.action == "place" and pick_y.action == "pick"
+                and place_y.args == (pick_y.args[0], move.args[1]) and pick_x.args[0] == move.args[0]):
+            return False
+        return (pick_y.cost, pick_y.args) > (pick_x.cost, pick_x.args)
+
+    def _moves(self, key: Key, i: int, state: State, may_edit: bool):  # type: ignore[no-untyped-def]
+        index, action = key[i]
+        for args, cost, ev in self.options(action, state):
+            nxt, _ = apply(self.domain.schemas[action], args, state)
+            yield _Move("consume", action, args, cost, ev, index), nxt, i + 1
+        if not may_edit:
+            return
+        yield _Move("drop", action, (), DROP_COST, (), index), state, i + 1
+        for extra in INSERTABLE:
+            for args, cost, ev in self.options(extra, state):
+                nxt, _ = apply(self.domain.schemas[extra], args, state)
+                yield _Move("insert", extra, args, cost, ev, index), nxt, i
+
+    @staticmethod
+    def _path(nodes: list[tuple[int, State, int, float, int, _Move | None]], nid: int) -> list[_Move]:
+        moves = []
+        while nid >= 0:
+            _, _, _, _, parent, move = nodes[nid]
+            if move is not None:
+                moves.append(move)
+            nid = parent
+        return moves[::-1]
+
+    def _result(self, nodes, nid: int, max_edits: int, expansions: int) -> GroundingResult:  # type: ignore[no-untyped-def]
+        state = self.scene.init
+        steps: list[Grounded] = []
+        repairs: list[Repair] = []
+        moves = self._path(nodes, nid)
+        for k, move in enumerate(moves):
+            if move.kind == "drop":
+                reason = self._drop_reason(move.action, state)
+                repairs.append(Repair(RepairKind.DROP, move.primitive_index, move.action, (), reason))
+                continue
+            schema = self.domain.schemas[move.action]
+            pre = check(schema, move.args, state)
+            note = ""
+            if move.kind == "insert":
+                reason = self._insert_reason(moves[k + 1:], state)
+                repairs.append(Repair(RepairKind.INSERT, move.primitive_index, move.action, move.args, reason))
+                note = repairs[-1].text()
+            state, fired = apply(schema, move.args, state)
+            origin = (Origin.INSERTED if move.kind == "insert" else
+                      Origin.REPEATED if move.primitive_index is None else Origin.DEMONSTRATED)
+            index = None if move.kind == "insert" else move.primitive_index
+            steps.append(Grounded(move.action, move.args, index, origin, move.cost, move.evidence,
+                                  pre.held, fired, note))
+        if not steps:  # repair must not turn a demonstration into nothing
+            failure = Failure(None, "", "every demonstrated step would have to be dropped", ())
+            return GroundingResult(GroundStatus.FAILED, [], repairs, failure, expansions)
+        status = GroundStatus.REPAIRED if repairs else GroundStatus.OK
+        return GroundingResult(status, steps, repairs, None, expansions)
+
+    def _insert_reason(self, rest: list[_Move], state: State) -> str:
+        """The precondition of the next demonstrated step that failed without the inserted one."""
+        nxt = next((m for m in rest if m.kind == "consume"), None)
+        if nxt is None:
+            return "the demonstration needs it"
+        failed = check(self.domain.schemas[nxt.action], nxt.args, state).failed
+        call = f"{nxt.action}({', '.join(nxt.args)})"
+        return f"{call} needs {' and '.join(failed)}" if failed else f"{call} needs it"
+
+    def _drop_reason(self, action: str, state: State) -> str:
+        detail = self._why_not(action, state)
+        return f"no {action} can happen here: {detail}"
+
+    def _why_not(self, action: str, state: State) -> str:
+        schema = self.domain.schemas[action]
+        typed = [self.candidates(t) for _, t in schema.params]
+        if any(not c for c in typed):
+            missing = next(t for (_, t), c in zip(schema.params, typed, strict=True) if not c)
+            return f"the workspace has no {missing} for {action}"
+        combos = list(itertools.product(*typed))
+        scored = sorted(combos, key=lambda a: (self.score(action, a)[0], a))
+        args = scored[0]
+        failed = check(schema, args, state).failed
+        call = f"{action}({', '.join(args)})"
+        return f"{call}, the likeliest, fails {' and '.join(failed)}" if failed else f"{call} applies"
+
+    def diagnose(self, key: Key, pos: int, state: State, done: list[_Move]) -> Failure:
+        index, action = key[pos]
+        prefix = ", ".join(f"{m.action}({', '.join(m.args)})" for m in done if m.kind == "consume") or "the start"
+        detail = self._why_not(action, state)
+        failed: tuple[str, ...] = ()
+        schema = self.domain.schemas[action]
+        if all(self.candidates(t) for _, t in schema.params):
+            combos = list(itertools.product(*(self.candidates(t) for _, t in schema.params)))
+            args = min(combos, key=lambda a: (self.score(action, a)[0], a))
+            failed = check(schema, args, state).failed
+        at = f"primitive #{index}" if index else "a repeated"
+        message = f"{at} `{action}` cannot be grounded after {prefix}: {detail}"
+        return Failure(index, action, message, failed)
+
+
+def _revisits(nodes: list[tuple[int, State, int, float, int, _Move | None]], nid: int, state: State) -> bool:
+    """True when `state` is already on the path to node `nid`: a segment that undoes itself (pick a
+    thing and put it straight back) is no grounding of a demonstrated step."""
+    while nid >= 0:
+        if nodes[nid][1] == state:
+            return True
+        nid = nodes[nid][4]
+    return False
+
+
+def _stage(schema: Schema) -> list[list[Cond]]:
+    """Preconditions grouped by the parameter after which all their variables are bound."""
+    order = {var: k for k, (var, _) in enumerate(schema.params)}
+    stages: list[list[Cond]] = [[] for _ in schema.params] or [[]]
+    for cond in schema.pre:
+        used = [order[v] for v in _variables(cond) if v in order]
+        stages[max(used, default=0)].append(cond)
+    return stages
+
+
+def _variables(cond: Cond) -> list[str]:
+    from planner.domain import AnyOf, Eq
+
+    if isinstance(cond, AnyOf):
+        return [v for option in cond.options for c in option for v in _variables(c)]
+    args = (cond.left, cond.right) if isinstance(cond, Eq) else cond.args
+    return [a for a in args if a.startswith("?")]
+
+
+def key_primitives(primitives: list[str]) -> Key:
+    """The primitives that act on objects, with their index (1-based) in the recognised sequence."""
+    return [(k, p) for k, p in enumerate(primitives, start=1) if p in ACTING]
+
+
+__all__ = ["Grounder", "GroundingResult", "GroundStatus", "Grounded", "Origin", "Repair", "RepairKind",
+           "binding_of", "key_primitives"]

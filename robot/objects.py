@@ -1,0 +1,355 @@
+"""Objects from plain specs: the catalog's size, shape, colour and mass become pybullet bodies.
+
+The robot never reads the catalog; `mimic/` builds an `ObjectSpec` per class and hands it here.
+Every object's frame sits at the centre of its footprint on the table (z = 0 is its bottom), its x
+axis along the long side (the PCA axis theta of perception). Collision shapes are primitives or
+small convex hulls, so contacts stay cheap at 240 Hz.
+
+Bottles are two-link bodies: a hollow shell (a ring of wall boxes, a shoulder annulus and a neck
+ring) and a cap on a revolute joint about the bottle's axis, with a friction torque that the
+gripper must overcome. An open bottle has no cap and may hold content: small spheres that lie
+inside and pour out of the neck when the bottle is tilted.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pybullet as p
+import pybullet_data
+
+SHAPES = ("box", "open-box", "cylinder", "sphere", "capsule", "ellipsoid", "bottle", "plate", "bowl", "zone")
+
+# Friction: rubbery enough for a pad grasp, a little rolling resistance so round things settle.
+OBJECT_FRICTION = 1.0
+ROLLING_FRICTION = 0.0005
+SPINNING_FRICTION = 0.002
+CAP_FRICTION_TORQUE = 0.01  # N*m: the thread's resistance; less than the bottle's grip on the table
+CONTENT_RADIUS = 0.0055  # m
+CONTENT_MASS = 0.004  # kg
+BOTTLE_WALL = 0.004  # m
+SHOULDER_SLOPE = math.radians(40.0)
+_SPHERE_MESH = str(Path(pybullet_data.getDataPath()) / "sphere_smooth.obj")
+
+
+@dataclass(frozen=True)
+class ObjectSpec:
+    """What the simulation needs of a catalog class; `extra` holds cap_diameter, cap_height, wall."""
+
+    name: str
+    shape: str
+    size: tuple[float, float, float]
+    colour: tuple[float, float, float]
+    mass: float
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.shape not in SHAPES:
+            raise ValueError(f"{self.name}: unknown shape {self.shape!r}; use one of {', '.join(SHAPES)}")
+        if len(self.size) != 3 or any(float(s) < 0 for s in self.size):
+            raise ValueError(f"{self.name}: size must be three non-negative lengths, got {self.size}")
+
+    @property
+    def height(self) -> float:
+        return float(self.size[2])
+
+    @property
+    def footprint_radius(self) -> float:
+        """Radius of a circle around the footprint (for collision-free placement)."""
+        return 0.5 * math.hypot(self.size[0], self.size[1])
+
+
+@dataclass
+class SimObject:
+    """A spawned object: its body, its cap joint (bottles) and its content spheres (open bottles)."""
+
+    spec: ObjectSpec
+    body: int
+    cap_joint: int | None = None
+    content: list[int] = field(default_factory=list)
+
+    @property
+    def name(self) -> str:
+        return self.spec.name
+
+
+def spawn_object(
+    client: int, spec: ObjectSpec, x: float, y: float, theta: float,
+    *, open_bottle: bool = False, content: int = 0, z: float = 0.0,
+) -> SimObject:
+    """Create `spec` resting on the surface at height `z`, centred at (x, y), long axis at `theta`."""
+    quat = p.getQuaternionFromEuler((0.0, 0.0, theta))
+    rgba = [*map(float, spec.colour), 1.0]
+    if spec.shape == "bottle":
+        return _spawn_bottle(client, spec, (x, y, z), quat, rgba, open_bottle, content)
+    shapes = _parts(spec)
+    if spec.shape == "zone":  # a marked area: seen by the camera, never collided with
+        vis = p.createVisualShape(p.GEOM_BOX, halfExtents=[spec.size[0] / 2, spec.size[1] / 2, 0.0005],
+                                  rgbaColor=rgba, physicsClientId=client)
+        body = p.createMultiBody(0.0, -1, vis, basePosition=(x, y, z + 0.0005), baseOrientation=quat,
+                                 physicsClientId=client)
+        return SimObject(spec, body)
+    col = _collision_array(client, shapes)
+    vis = _visual_array(client, shapes, rgba)
+    body = p.createMultiBody(float(spec.mass), col, vis, basePosition=(x, y, z), baseOrientation=quat,
+                             physicsClientId=client)
+    _grippy(client, body, -1)
+    return SimObject(spec, body)
+
+
+# --- parts: (geometry, kwargs, offset xyz, orientation quat) in the object frame (bottom centre) ---
+
+Part = tuple[int, dict[str, Any], tuple[float, float, float], tuple[float, float, float, float]]
+_UP = (0.0, 0.0, 0.0, 1.0)
+
+
+def _box(cx: float, cy: float, cz: float, sx: float, sy: float, sz: float, yaw: float = 0.0) -> Part:
+    quat = tuple(p.getQuaternionFromEuler((0.0, 0.0, yaw)))
+    return (p.GEOM_BOX, {"halfExtents": [sx / 2, sy / 2, sz / 2]}, (cx, cy, cz), quat)  # type: ignore[return-value]
+
+
+def _ring(radius_in: float, radius_out: float, z0: float, z1: float, n: int) -> list[Part]:
+    """A hollow cylinder wall of n boxes (inner radius, outer radius, from z0 to z1)."""
+    mid = 0.5 * (radius_in + radius_out)
+    width = 2.0 * math.pi * radius_out / n * 1.02
+    parts = []
+    for k in range(n):
+        a = 2.0 * math.pi * k / n
+        parts.append(_box(mid * math.cos(a), mid * math.sin(a), 0.5 * (z0 + z1),
+                          radius_out - radius_in, width, z1 - z0, a))
+    return parts
+
+
+def _cone(r_in: float, r_out: float, z_out: float, rise: float, thick: float, n: int) -> list[Part]:
+    """A sloped annulus of n plates: at r_out it sits at z_out, at r_in it is `rise` higher."""
+    length = math.hypot(r_out - r_in, rise)
+    slope = math.atan2(rise, r_out - r_in)
+    mid = 0.5 * (r_in + r_out)
+    width = 2.0 * math.pi * r_out / n * 1.05
+    parts = []
+    for k in range(n):
+        a = 2.0 * math.pi * k / n
+        quat = tuple(p.getQuaternionFromEuler((0.0, slope, a)))
+        parts.append((p.GEOM_BOX, {"halfExtents": [length / 2, width / 2, thick / 2]},
+                      (mid * math.cos(a), mid * math.sin(a), z_out + rise / 2), quat))
+    return parts  # type: ignore[return-value]
+
+
+def _ellipsoid_vertices(a: float, b: float, c: float, n: int = 10) -> list[list[float]]:
+    verts = []
+    for i in range(n + 1):
+        phi = math.pi * i / n
+        for j in range(2 * n):
+            lam = math.pi * j / n
+            verts.append([a * math.sin(phi) * math.cos(lam), b * math.sin(phi) * math.sin(lam), c * math.cos(phi)])
+    return verts
+
+
+def _parts(spec: ObjectSpec) -> list[Part]:
+    sx, sy, sz = (float(v) for v in spec.size)
+    shape = spec.shape
+    if shape == "box" or shape == "zone":
+        return [_box(0, 0, sz / 2, sx, sy, max(sz, 0.001))]
+    if shape in ("cylinder", "plate"):
+        r = 0.5 * min(sx, sy)
+        return [(p.GEOM_CYLINDER, {"radius": r, "height": sz}, (0, 0, sz / 2), _UP)]
+    if shape == "sphere":
+        return [(p.GEOM_SPHERE, {"radius": sx / 2}, (0, 0, sx / 2), _UP)]
+    if shape == "capsule":
+        r = 0.5 * min(sy, sz)
+        along_x = tuple(p.getQuaternionFromEuler((0.0, math.pi / 2, 0.0)))
+        return [(p.GEOM_CAPSULE, {"radius": r, "height": max(sx - 2 * r, 0.001)}, (0, 0, r), along_x)]  # type: ignore[list-item]
+    if shape == "ellipsoid":
+        verts = _ellipsoid_vertices(sx / 2, sy / 2, sz / 2)
+        return [(p.GEOM_MESH, {"vertices": verts}, (0, 0, sz / 2), _UP)]
+    if shape == "open-box":
+        w = float(spec.extra.get("wall", 0.006))
+        return [
+            _box(0, 0, w / 2, sx, sy, w),
+            _box((sx - w) / 2, 0, sz / 2, w, sy, sz),
+            _box(-(sx - w) / 2, 0, sz / 2, w, sy, sz),
+            _box(0, (sy - w) / 2, sz / 2, sx - 2 * w, w, sz),
+            _box(0, -(sy - w) / 2, sz / 2, sx - 2 * w, w, sz),
+        ]
+    if shape == "bowl":
+        w = float(spec.extra.get("wall", 0.006))
+        r = 0.5 * min(sx, sy)
+        bottom: Part = (p.GEOM_CYLINDER, {"radius": r, "height": w}, (0, 0, w / 2), _UP)
+        return [bottom, *_ring(r - w, r, w, sz, 14)]
+    raise ValueError(f"{spec.name}: no parts for shape {shape!r}")
+
+
+def _shift(part: Part, dz: float) -> Part:
+    geom, kw, (x, y, z), orn = part
+    return (geom, kw, (x, y, z + dz), orn)
+
+
+MAX_SHAPES = 16  # pybullet drops shapes beyond 16 per link without a word
+
+
+def _collision_array(client: int, parts: list[Part]) -> int:
+    if len(parts) > MAX_SHAPES:
+        raise ValueError(f"{len(parts)} collision shapes on one link; pybullet keeps only {MAX_SHAPES}")
+    if len(parts) == 1 and parts[0][0] != p.GEOM_MESH:
+        geom, kw, pos, orn = parts[0]
+        return p.createCollisionShape(geom, collisionFramePosition=pos, collisionFrameOrientation=orn,
+                                      physicsClientId=client, **_col_kw(geom, kw))
+    if len(parts) == 1:  # convex hull from vertices
+        geom, kw, pos, orn = parts[0]
+        return p.createCollisionShape(geom, vertices=kw["vertices"], collisionFramePosition=pos,
+                                      physicsClientId=client)
+    return p.createCollisionShapeArray(
+        shapeTypes=[g for g, *_ in parts],
+        halfExtents=[kw.get("halfExtents", [0, 0, 0]) for _, kw, *_ in parts],
+        radii=[kw.get("radius", 0.0) for _, kw, *_ in parts],
+        lengths=[kw.get("height", 0.0) for _, kw, *_ in parts],
+        collisionFramePositions=[pos for *_, pos, _ in parts],
+        collisionFrameOrientations=[orn for *_, orn in parts],
+        physicsClientId=client,
+    )
+
+
+def _col_kw(geom: int, kw: dict[str, Any]) -> dict[str, Any]:
+    if geom == p.GEOM_BOX:
+        return {"halfExtents": kw["halfExtents"]}
+    if geom == p.GEOM_SPHERE:
+        return {"radius": kw["radius"]}
+    return {"radius": kw["radius"], "height": kw["height"]}
+
+
+def _visual_array(client: int, parts: list[Part], rgba: list[float]) -> int:
+    if len(parts) == 1:
+        geom, kw, pos, orn = parts[0]
+        if geom == p.GEOM_MESH:
+            # Visual ellipsoid: pybullet_data's unit sphere mesh scaled per axis.
+            ext = np.array(kw["vertices"]).max(axis=0)
+            return p.createVisualShape(p.GEOM_MESH, fileName=_SPHERE_MESH, meshScale=list(ext), rgbaColor=rgba,
+                                       visualFramePosition=pos, physicsClientId=client)
+        extra = {"length": kw["height"]} if geom in (p.GEOM_CYLINDER, p.GEOM_CAPSULE) else {}
+        base = {k: v for k, v in kw.items() if k != "height"}
+        return p.createVisualShape(geom, rgbaColor=rgba, visualFramePosition=pos, visualFrameOrientation=orn,
+                                   physicsClientId=client, **base, **extra)
+    return p.createVisualShapeArray(
+        shapeTypes=[g for g, *_ in parts],
+        halfExtents=[kw.get("halfExtents", [0, 0, 0]) for _, kw, *_ in parts],
+        radii=[kw.get("radius", 0.0) for _, kw, *_ in parts],
+        lengths=[kw.get("height", 0.0) for _, kw, *_ in parts],
+        visualFramePositions=[pos for *_, pos, _ in parts],
+        visualFrameOrientations=[orn for *_, orn in parts],
+        rgbaColors=[rgba for _ in parts],
+        physicsClientId=client,
+    )
+
+
+def _grippy(client: int, body: int, link: int) -> None:
+    p.changeDynamics(body, link, lateralFriction=OBJECT_FRICTION, rollingFriction=ROLLING_FRICTION,
+                     spinningFriction=SPINNING_FRICTION, physicsClientId=client)
+
+
+# --- bottles ---------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class BottleGeometry:
+    radius: float  # outer body radius
+    neck_radius: float  # outer neck radius (= cap radius)
+    shoulder_z: float  # top of the body
+    neck_top: float  # top of the neck = bottom of the cap
+    cap_height: float
+    height: float  # to the top of the cap
+
+
+def bottle_geometry(spec: ObjectSpec) -> BottleGeometry:
+    sx, sy, sz = (float(v) for v in spec.size)
+    cap_d = float(spec.extra.get("cap_diameter", 0.6 * min(sx, sy)))
+    cap_h = float(spec.extra.get("cap_height", 0.12 * sz))
+    neck = 0.03
+    return BottleGeometry(0.5 * min(sx, sy), 0.5 * cap_d, sz - cap_h - neck, sz - cap_h, cap_h, sz)
+
+
+def _spawn_bottle(
+    client: int, spec: ObjectSpec, pos: tuple[float, float, float], quat: tuple[float, ...],
+    rgba: list[float], open_bottle: bool, content: int,
+) -> SimObject:
+    g = bottle_geometry(spec)
+    w = BOTTLE_WALL
+    # pybullet keeps at most 16 shapes per link: the shell is the base (bottom + wall), the
+    # shoulder and neck a second link on a fixed joint, the cap a third on a revolute joint.
+    shell: list[Part] = [(p.GEOM_CYLINDER, {"radius": g.radius, "height": w}, (0, 0, w / 2), _UP)]
+    shell += _ring(g.radius - w, g.radius, w, g.shoulder_z, 12)
+    neck_z = g.shoulder_z  # the neck link's frame sits on the shoulder, on the axis
+    # A conical shoulder (a funnel towards the neck), so that tilted content runs out of the mouth.
+    rise = (g.radius - g.neck_radius) * math.tan(SHOULDER_SLOPE)
+    neck = _cone(g.neck_radius - w, g.radius, 0.0, rise, w, 8)
+    neck += [_shift(part, -neck_z) for part in _ring(g.neck_radius - w, g.neck_radius, neck_z + rise, g.neck_top, 8)]
+    col = _collision_array(client, shell)
+    vis = _visual_array(client, [
+        (p.GEOM_CYLINDER, {"radius": g.radius, "height": g.shoulder_z}, (0, 0, g.shoulder_z / 2), _UP)], rgba)
+    neck_col = _collision_array(client, neck)
+    neck_vis = _visual_array(client, [
+        (p.GEOM_CYLINDER, {"radius": g.neck_radius, "height": g.neck_top - g.shoulder_z},
+         (0, 0, 0.5 * (g.neck_top - g.shoulder_z)), _UP)], rgba)
+    masses = [float(spec.mass) * 0.05]
+    cols, viss, poss, parents, types = [neck_col], [neck_vis], [(0.0, 0.0, neck_z)], [0], [p.JOINT_FIXED]
+    if not open_bottle:
+        cols.append(p.createCollisionShape(p.GEOM_CYLINDER, radius=g.neck_radius, height=g.cap_height,
+                                           physicsClientId=client))
+        viss.append(p.createVisualShape(p.GEOM_CYLINDER, radius=g.neck_radius, length=g.cap_height,
+                                        rgbaColor=[0.9, 0.9, 0.9, 1.0], physicsClientId=client))
+        poss.append((0.0, 0.0, g.neck_top - neck_z + g.cap_height / 2))
+        masses.append(float(spec.mass) * 0.05)
+        parents.append(1)
+        types.append(p.JOINT_REVOLUTE)
+    n = len(cols)
+    body = p.createMultiBody(
+        float(spec.mass) * (1.0 - 0.05 * n), col, vis, basePosition=pos, baseOrientation=quat,
+        linkMasses=masses, linkCollisionShapeIndices=cols, linkVisualShapeIndices=viss, linkPositions=poss,
+        linkOrientations=[_UP] * n, linkInertialFramePositions=[(0, 0, 0)] * n,
+        linkInertialFrameOrientations=[_UP] * n, linkParentIndices=parents, linkJointTypes=types,
+        linkJointAxis=[(0, 0, 1)] * n, physicsClientId=client,
+    )
+    for link in range(-1, n):
+        _grippy(client, body, link)
+    sim = SimObject(spec, body)
+    if not open_bottle:
+        cap = 1
+        p.changeDynamics(body, cap, jointLowerLimit=1.0, jointUpperLimit=-1.0, physicsClientId=client)  # no stop
+        # The thread: a velocity motor at rest with a small torque is a friction the cap must beat.
+        p.setJointMotorControl2(body, cap, p.VELOCITY_CONTROL, targetVelocity=0.0, force=CAP_FRICTION_TORQUE,
+                                physicsClientId=client)
+        sim.cap_joint = cap
+    if content:
+        sim.content = _fill(client, body, g, content)
+    return sim
+
+
+def _fill(client: int, bottle: int, g: BottleGeometry, n: int) -> list[int]:
+    """Stack n content spheres inside the bottle body, a few per layer."""
+    pos, quat = p.getBasePositionAndOrientation(bottle, physicsClientId=client)
+    col = p.createCollisionShape(p.GEOM_SPHERE, radius=CONTENT_RADIUS, physicsClientId=client)
+    vis = p.createVisualShape(p.GEOM_SPHERE, radius=CONTENT_RADIUS, rgbaColor=[0.2, 0.5, 1.0, 1.0],
+                              physicsClientId=client)
+    inner = g.radius - BOTTLE_WALL - CONTENT_RADIUS - 0.001
+    per_layer = 4
+    spheres = []
+    for k in range(n):
+        layer, slot = divmod(k, per_layer)
+        a = 2 * math.pi * slot / per_layer + 0.4 * layer
+        local = (0.6 * inner * math.cos(a), 0.6 * inner * math.sin(a),
+                 BOTTLE_WALL + CONTENT_RADIUS + 0.001 + layer * (2 * CONTENT_RADIUS + 0.001))
+        world, _ = p.multiplyTransforms(pos, quat, local, _UP)
+        body = p.createMultiBody(CONTENT_MASS, col, vis, basePosition=world, physicsClientId=client)
+        p.changeDynamics(body, -1, lateralFriction=0.1, rollingFriction=0.00005, restitution=0.05,
+                         physicsClientId=client)
+        spheres.append(body)
+    return spheres
+
+
+def cap_angle(client: int, obj: SimObject) -> float:
+    """How far the cap has turned from its start (rad, signed); 0 for a bottle without a cap."""
+    if obj.cap_joint is None:
+        return 0.0
+    return float(p.getJointState(obj.body, obj.cap_joint, physicsClientId=client)[0])

@@ -1,0 +1,500 @@
+"""One skill per primitive, built from planned motions and played on the simulated arm.
+
+A skill reads the objects' poses `{class, x, y, theta}` from the world (what the camera would
+report), plans each motion with `robot.motion.MotionPlanner` against the scene as it is now, plays
+it (`robot.execute`), and goes on to the next motion; a motion that fails stops the skill with a
+`SkillResult` whose status and cause say why (unreachable, no path within the time limit, a grasp
+that closed on nothing, an object lost on the way).
+
+- move:   the TCP to 12 cm above an object (a pre-grasp or hand-over pose), or home.
+- pick:   approach from above with the fingers across the object's long axis theta, descend,
+          close (friction only: the fingers squeeze with the RG2's 40 N), lift.
+- place:  above the destination (a container's centre, the hand zone, or back where it was picked
+          for `table`), lower, open, retreat. The object's long axis is turned to the container's.
+- push:   fingers down behind the object, a slow straight Cartesian stroke away from the robot.
+- tilt:   the held bottle over the container, turned about a horizontal axis through the TCP until
+          its mouth points down into it; content pours; turned back upright.
+- rotate: grip the cap from above and turn wrist_3 in regrasp strokes of 90 deg (unscrewing).
+- idle:   wait.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from enum import Enum
+
+import numpy as np
+
+from robot.arm import GRIPPER_STROKE, HOME_Q, get_arm_config, gripper_opening, tcp_pose
+from robot.collision import Attached, CollisionChecker
+from robot.execute import ExecStatus, StepHook, actuate_gripper, play, wait
+from robot.kinematics import ik_closest, within_limits
+from robot.motion import MotionPlanner, MotionResult, MotionStatus
+from robot.objects import SimObject, bottle_geometry
+from robot.scenes import ObjectPose, push_direction, top_grasp_tcp
+from robot.timing import time_parameterize
+from robot.world import World, wrap_angle
+
+APPROACH = 0.12  # m above the grasp / release height
+MIN_GRASP_Z = 0.02  # m: TCP height for flat objects (fingertips 5 mm above the table)
+PUSH_DISTANCE = 0.13  # m the fingers travel once they touch ("push away": 10-15 cm)
+PUSH_GAP = 0.02  # m between the fingers and the object before the stroke
+FINGER_HALF_THICKNESS = 0.012  # m
+TILT_ANGLE = math.radians(135.0)
+CAP_STROKE = math.radians(90.0)
+CAP_STROKES = 3
+POUR_WAIT = 1.5  # s with the bottle turned over
+ROUND_SHAPES = ("sphere", "cylinder", "bottle", "bowl", "plate")
+CONTAINER_SHAPES = ("open-box", "bowl", "plate")
+
+
+class SkillStatus(Enum):
+    OK = "ok"
+    BAD_REQUEST = "bad request"  # unknown object, nothing held, wrong kind of object
+    UNREACHABLE = "unreachable"
+    COLLISION = "in collision"
+    NO_PATH = "no path"
+    TIMEOUT = "timeout"
+    GRASP_FAILED = "grasp failed"
+    GRASP_LOST = "grasp lost"
+    BLOCKED = "blocked"
+
+
+_FROM_MOTION = {
+    MotionStatus.UNREACHABLE: SkillStatus.UNREACHABLE,
+    MotionStatus.START_IN_COLLISION: SkillStatus.COLLISION,
+    MotionStatus.GOAL_IN_COLLISION: SkillStatus.COLLISION,
+    MotionStatus.NO_PATH: SkillStatus.NO_PATH,
+    MotionStatus.TIMEOUT: SkillStatus.TIMEOUT,
+}
+
+
+@dataclass
+class SkillResult:
+    action: str
+    args: tuple[str, ...]
+    status: SkillStatus
+    cause: str = ""
+    planning_ms: float = 0.0
+    sim_seconds: float = 0.0
+    motions: int = 0
+
+    @property
+    def ok(self) -> bool:
+        return self.status is SkillStatus.OK
+
+    def __str__(self) -> str:
+        head = f"{self.action}({', '.join(self.args)})"
+        return head if self.ok else f"{head}: {self.status.value}: {self.cause}"
+
+
+@dataclass
+class Held:
+    name: str
+    body: int
+    tcp_to_object: np.ndarray  # 4x4
+    width: float  # gripper opening on it (m)
+    picked_from: ObjectPose
+    z_offset: float  # TCP height above the object's frame origin (m)
+    yaw_offset: float  # object yaw - tool yaw (rad)
+
+
+class SkillFailed(Exception):
+    def __init__(self, status: SkillStatus, cause: str) -> None:
+        super().__init__(cause)
+        self.status = status
+        self.cause = cause
+
+
+@dataclass
+class _Tally:
+    planning_ms: float = 0.0
+    motions: int = 0
+    extra: list[str] = field(default_factory=list)
+
+
+class Skills:
+    """Runs primitives on one world, keeping what the hand holds between them."""
+
+    def __init__(
+        self, world: World, planner: str = "RRTConnect", time_limit: float = 2.0, seed: int | None = None,
+        margin: float = 0.01, hook: StepHook | None = None,
+    ) -> None:
+        self.world = world
+        self.arm = world.arm
+        self.planner_name = planner
+        self.time_limit = time_limit
+        self.seed = seed
+        self.margin = margin
+        self.hook = hook
+        self.held: Held | None = None
+        self._tally = _Tally()
+
+    # -- public -------------------------------------------------------------------------------------
+    def run(self, action: str, args: Sequence[str] = ()) -> SkillResult:
+        """Run one primitive; never raises for a failure the robot can meet, returns it."""
+        args = tuple(args)
+        handlers = {
+            "idle": (self._idle, 0), "move": (self._move, None), "pick": (self._pick, 1),
+            "place": (self._place, 2), "push": (self._push, 2), "tilt": (self._tilt, 2), "rotate": (self._rotate, 1),
+        }
+        self._tally = _Tally()
+        start = self.world.sim_seconds
+        if action not in handlers:
+            return SkillResult(action, args, SkillStatus.BAD_REQUEST, f"unknown primitive {action!r}; "
+                               f"use one of {', '.join(handlers)}")
+        fn, arity = handlers[action]
+        if arity is not None and len(args) != arity:
+            return SkillResult(action, args, SkillStatus.BAD_REQUEST, f"{action} takes {arity} object(s), got {len(args)}")
+        try:
+            fn(*args)
+            status, cause = SkillStatus.OK, ""
+        except SkillFailed as exc:
+            status, cause = exc.status, exc.cause
+        return SkillResult(action, args, status, cause, self._tally.planning_ms, self.world.sim_seconds - start,
+                           self._tally.motions)
+
+    def pose(self, name: str) -> ObjectPose:
+        """The object's pose as the camera would see it: centre and long-axis angle."""
+        pos, yaw = self.world.pose(name)
+        return ObjectPose(name, float(pos[0]), float(pos[1]), float(yaw))
+
+    # -- primitives ---------------------------------------------------------------------------------
+    def _idle(self) -> None:
+        wait(self.world, 0.5, self.hook)
+
+    def _move(self, *args: str) -> None:
+        if not args:
+            self._joint_move(HOME_Q, self._checker(), "move home")
+            return
+        obj = self._object(args[0])
+        pose = self.pose(obj.name)
+        z = obj.spec.height + APPROACH + (self.held.z_offset if self.held else 0.0)
+        self._go_above(pose.x, pose.y, z, self._yaw_choices(obj, pose), self._checker(), f"move above {obj.name}")
+
+    def _pick(self, name: str) -> None:
+        if self.held is not None:
+            raise SkillFailed(SkillStatus.BAD_REQUEST, f"the hand already holds {self.held.name}; place it first")
+        obj = self._object(name)
+        if obj.spec.shape == "zone":
+            raise SkillFailed(SkillStatus.BAD_REQUEST, f"{name} is a zone on the table; it cannot be picked")
+        width = self._grip_width(obj)
+        if width > GRIPPER_STROKE - 0.01:
+            raise SkillFailed(SkillStatus.BAD_REQUEST, f"{name} is {width * 1000:.0f} mm across its short side; "
+                              f"the gripper opens {GRIPPER_STROKE * 1000:.0f} mm")
+        pose = self.pose(name)
+        z = self._grasp_z(obj)
+        actuate_gripper(self.world, GRIPPER_STROKE, hook=self.hook)
+        yaw = self._go_above(pose.x, pose.y, z + APPROACH, self._yaw_choices(obj, pose), self._checker(),
+                             f"approach {name}")
+        near = self._checker(allowed={(self.arm.body, obj.body), (self.arm.body, self.world.table)}, margin=0.003)
+        self._line(top_grasp_tcp(pose.x, pose.y, z, yaw), near, f"descend to {name}", speed=0.4)
+        opening = actuate_gripper(self.world, 0.0, hook=self.hook)
+        if opening < 0.004:
+            raise SkillFailed(SkillStatus.GRASP_FAILED, f"the fingers closed on nothing at {name} "
+                              f"({pose.x:.3f}, {pose.y:.3f})")
+        T_tcp = tcp_pose(self.arm)
+        T_obj = self._object_matrix(obj)
+        held = Held(name, obj.body, np.linalg.inv(T_tcp) @ T_obj, opening, pose,
+                    float(T_tcp[2, 3] - T_obj[2, 3]), wrap_angle(pose.theta - yaw))
+        self.held = held
+        lift = self._checker(allowed={(obj.body, self.world.table), (self.arm.body, self.world.table)},
+                             margin=0.003)
+        z0 = float(T_obj[2, 3])
+        self._line(top_grasp_tcp(T_tcp[0, 3], T_tcp[1, 3], z + APPROACH, yaw), lift, f"lift {name}", speed=0.4)
+        if float(self._object_matrix(obj)[2, 3]) < z0 + 0.5 * APPROACH:
+            self.held = None
+            raise SkillFailed(SkillStatus.GRASP_LOST, f"{name} slipped out of the fingers while lifting")
+
+    def _place(self, name: str, dest: str) -> None:
+        held = self._holding(name)
+        obj = self._object(name)
+        if dest == "table":
+            target = held.picked_from
+            floor, yaw_goal = 0.0, None
+        else:
+            box = self._object(dest)
+            target = self.pose(dest)
+            if box.spec.shape == "zone":
+                floor, yaw_goal = 0.0, None
+            elif box.spec.shape in CONTAINER_SHAPES:
+                floor = float(box.spec.extra.get("wall", 0.006))
+                yaw_goal = target.theta
+            else:  # on top of another object
+                floor, yaw_goal = box.spec.height, None
+        release_z = floor + 0.012 + held.z_offset
+        tool_yaws = self._place_yaws(held, yaw_goal)
+        carry = self._checker(attached=held)
+        yaw = self._go_above(target.x, target.y, release_z + APPROACH, tool_yaws, carry, f"carry {name} to {dest}")
+        self._check_in_hand(held, f"carrying {name} to {dest}")
+        allowed = {(held.body, self.world.table)}
+        if dest != "table":
+            allowed.add((held.body, self._object(dest).body))
+        lower = self._checker(attached=held, allowed=allowed, margin=0.004)
+        self._line(top_grasp_tcp(target.x, target.y, release_z, yaw), lower, f"lower {name} into {dest}", speed=0.4)
+        actuate_gripper(self.world, min(GRIPPER_STROKE, held.width + 0.03), hook=self.hook)
+        self.held = None
+        wait(self.world, 0.2, self.hook)
+        T = tcp_pose(self.arm)
+        away = self._checker(allowed={(self.arm.body, obj.body), (self.arm.body, self.world.table)}, margin=0.003)
+        self._line(top_grasp_tcp(T[0, 3], T[1, 3], release_z + APPROACH, yaw), away, f"retreat from {dest}", speed=0.5)
+
+    def _push(self, name: str, dest: str) -> None:
+        if self.held is not None:
+            raise SkillFailed(SkillStatus.BAD_REQUEST, f"the hand holds {self.held.name}; place it before pushing")
+        obj = self._object(name)
+        pose = self.pose(name)
+        if dest == "table":
+            d = push_direction(pose.x, pose.y)
+        else:
+            goal = self.pose(self._object(dest).name)
+            d = np.array([goal.x - pose.x, goal.y - pose.y])
+            d = d / max(float(np.linalg.norm(d)), 1e-9)
+        phi = math.atan2(d[1], d[0])
+        sx, sy = obj.spec.size[0], obj.spec.size[1]
+        rel = pose.theta - phi
+        ext_along = abs(math.cos(rel)) * sx / 2 + abs(math.sin(rel)) * sy / 2
+        ext_across = abs(math.sin(rel)) * sx / 2 + abs(math.cos(rel)) * sy / 2
+        back = ext_along + PUSH_GAP + FINGER_HALF_THICKNESS
+        z = max(MIN_GRASP_Z, min(obj.spec.height * 0.5, 0.04))
+        start = np.array([pose.x, pose.y]) - back * d
+        end = start + (PUSH_DISTANCE + PUSH_GAP) * d
+        # Two fingertips a little narrower than the object: a stable two-point push.
+        actuate_gripper(self.world, float(np.clip(1.2 * ext_across, 0.0, 0.06)), hook=self.hook)
+        yaws = [phi, phi + math.pi]  # tool x along the stroke, the fingers side by side across it
+        yaw = self._go_above(start[0], start[1], z + APPROACH, yaws, self._checker(), f"go behind {name}")
+        near = self._checker(allowed={(self.arm.body, self.world.table)}, margin=0.003)
+        self._line(top_grasp_tcp(start[0], start[1], z, yaw), near, f"lower the fingers behind {name}", speed=0.4)
+        stroke = self._checker(allowed={(self.arm.body, self.world.table), (self.arm.body, obj.body)}, margin=0.003)
+        self._line(top_grasp_tcp(end[0], end[1], z, yaw), stroke, f"push {name}", speed=0.12)
+        wait(self.world, 0.3, self.hook)
+        self._line(top_grasp_tcp(end[0] - 0.02 * d[0], end[1] - 0.02 * d[1], z + APPROACH, yaw),
+                   self._checker(allowed={(self.arm.body, self.world.table), (self.arm.body, obj.body)}, margin=0.0),
+                   f"retreat from {name}", speed=0.5)
+
+    def _tilt(self, name: str, dest: str) -> None:
+        held = self._holding(name)
+        obj = self._object(name)
+        box = self._object(dest)
+        target = self.pose(dest)
+        if obj.spec.shape != "bottle":
+            raise SkillFailed(SkillStatus.BAD_REQUEST, f"{name} is not a bottle; only bottles are poured")
+        g = bottle_geometry(obj.spec)
+        mouth = g.neck_top if obj.cap_joint is None else g.height
+        # Direction the mouth tips towards: along the container's long axis, away from the robot, so the
+        # bottle's body swings back towards the arm.
+        axis = np.array([math.cos(target.theta), math.sin(target.theta)])
+        if float(axis @ push_direction(target.x, target.y)) < 0:
+            axis = -axis
+        lever = mouth - held.z_offset  # TCP to mouth along the bottle's axis
+        centre = np.array([target.x, target.y]) - lever * math.sin(TILT_ANGLE) * axis
+        z = box.spec.height + held.z_offset + 0.03
+        # Tool x along the tilt axis (perpendicular to the pads' normal: the grip resists the turn).
+        tilt_axis = np.array([-axis[1], axis[0], 0.0])
+        base_yaw = math.atan2(tilt_axis[1], tilt_axis[0])
+        carry = self._checker(attached=held)
+        yaw = self._go_above(centre[0], centre[1], z, [base_yaw, base_yaw + math.pi], carry, f"carry {name} over {dest}")
+        self._check_in_hand(held, f"carrying {name} over {dest}")
+        start = tcp_pose(self.arm)
+        # Rotating about tilt_axis by +angle turns the bottle's axis (up) towards +axis.
+        poses = [_rotated_about(start, tilt_axis, TILT_ANGLE * k / 24) for k in range(25)]
+        pour = self._checker(attached=held, allowed={(held.body, box.body)}, margin=0.0)
+        path = self._ik_path(poses, pour, f"tilt {name} over {dest}")
+        self._play_path(path, f"tilt {name}", speed=0.35)
+        wait(self.world, POUR_WAIT, self.hook)
+        self._play_path(path[::-1], f"turn {name} upright", speed=0.5)
+        self._check_in_hand(held, f"pouring {name}")
+        del yaw
+
+    def _rotate(self, name: str) -> None:
+        if self.held is not None:
+            raise SkillFailed(SkillStatus.BAD_REQUEST, f"the hand holds {self.held.name}; place it before turning a cap")
+        obj = self._object(name)
+        if obj.cap_joint is None:
+            raise SkillFailed(SkillStatus.BAD_REQUEST, f"{name} has no cap to turn")
+        g = bottle_geometry(obj.spec)
+        pose = self.pose(name)
+        z = g.neck_top + 0.017  # fingertips 2 mm above the cap's lower edge
+        opening = min(GRIPPER_STROKE, 2 * g.neck_radius + 0.03)
+        actuate_gripper(self.world, opening, hook=self.hook)
+        yaws = self._yaw_choices(obj, pose)
+        yaw = self._go_above(pose.x, pose.y, z + APPROACH, yaws, self._checker(), f"approach the cap of {name}")
+        near = self._checker(allowed={(self.arm.body, obj.body)}, margin=0.002)
+        self._line(top_grasp_tcp(pose.x, pose.y, z, yaw), near, f"descend onto the cap of {name}", speed=0.3)
+        for k in range(CAP_STROKES):
+            closed = actuate_gripper(self.world, 0.0, hook=self.hook)
+            if closed < 2 * g.neck_radius - 0.01:
+                raise SkillFailed(SkillStatus.GRASP_FAILED, f"stroke {k + 1}: the fingers missed the cap of {name}")
+            q = get_arm_config(self.arm)
+            # Tool z points down, so turning wrist_3 negatively turns the cap anticlockwise seen from above.
+            self._wrist_turn(q, -CAP_STROKE, f"unscrew stroke {k + 1}")
+            actuate_gripper(self.world, opening, hook=self.hook)
+            self._wrist_turn(get_arm_config(self.arm), CAP_STROKE, f"regrasp {k + 1}")
+        T = tcp_pose(self.arm)
+        self._line(top_grasp_tcp(T[0, 3], T[1, 3], z + APPROACH, yaw), self._checker(
+            allowed={(self.arm.body, obj.body)}, margin=0.0), f"retreat from {name}", speed=0.5)
+
+    # -- motions --------------------------------------------------------------------------------------
+    def _planner(self, checker: CollisionChecker) -> MotionPlanner:
+        return MotionPlanner(self.arm, checker, self.planner_name, self.time_limit, self.seed)
+
+    def _checker(
+        self, attached: Held | None = None, allowed: set[tuple[int, int]] | None = None, margin: float | None = None,
+    ) -> CollisionChecker:
+        held = attached.body if attached else (self.held.body if self.held else None)
+        att = Attached(attached.body, attached.tcp_to_object) if attached else None
+        obstacles = [b for b in self.world.obstacles() if b != held]
+        names = {obj.body: name for name, obj in self.world.objects.items()}
+        names[self.world.table] = "table"
+        return CollisionChecker(self.arm, obstacles, self.margin if margin is None else margin, att,
+                                allowed or set(), names=names)
+
+    def _record(self, result: MotionResult, what: str) -> None:
+        self._tally.planning_ms += result.planning_ms
+        if not result.ok:
+            raise SkillFailed(_FROM_MOTION.get(result.status, SkillStatus.NO_PATH), f"{what}: {result.cause}")
+
+    def _execute(self, traj: object, what: str) -> None:
+        self._tally.motions += 1
+        res = play(self.world, traj, hook=self.hook)
+        if res.status is ExecStatus.BLOCKED:
+            raise SkillFailed(SkillStatus.BLOCKED, f"{what}: {res.cause}")
+
+    def _go_above(
+        self, x: float, y: float, z: float, yaws: Sequence[float], checker: CollisionChecker, what: str,
+    ) -> float:
+        """Plan and play a free motion to the top-down TCP pose at (x, y, z); the yaw that reaches it best."""
+        q0 = get_arm_config(self.arm)
+        planner = self._planner(checker)
+        ranked = []
+        for yaw in yaws:
+            sol = ik_closest(planner.flange_goal(top_grasp_tcp(x, y, z, yaw)), q0)
+            if sol is not None:
+                ranked.append((float(np.linalg.norm(sol - q0)), yaw))
+        if not ranked:
+            raise SkillFailed(SkillStatus.UNREACHABLE, f"{what}: no IK solution puts the TCP above "
+                              f"({x:.3f}, {y:.3f}) at {z:.3f} m, pointing down")
+        last: MotionResult | None = None
+        for _, yaw in sorted(ranked):
+            result = planner.plan_to_pose(q0, top_grasp_tcp(x, y, z, yaw))
+            self._tally.planning_ms += result.planning_ms
+            if result.ok:
+                assert result.trajectory is not None
+                self._execute(result.trajectory, what)
+                return yaw
+            last = result
+        assert last is not None
+        self._record(last, what)
+        return yaws[0]
+
+    def _line(self, T: np.ndarray, checker: CollisionChecker, what: str, speed: float = 1.0) -> None:
+        result = self._planner(checker).cartesian(get_arm_config(self.arm), T, velocity_scale=speed)
+        self._record(result, what)
+        assert result.trajectory is not None
+        self._execute(result.trajectory, what)
+
+    def _joint_move(self, q_goal: np.ndarray, checker: CollisionChecker, what: str) -> None:
+        result = self._planner(checker).plan(get_arm_config(self.arm), q_goal)
+        self._record(result, what)
+        assert result.trajectory is not None
+        self._execute(result.trajectory, what)
+
+    def _ik_path(self, poses: Sequence[np.ndarray], checker: CollisionChecker, what: str) -> np.ndarray:
+        """Joint path through TCP poses, each solution the nearest to the last, every one checked."""
+        planner = self._planner(checker)
+        q = get_arm_config(self.arm)
+        path = [q]
+        with checker.preserved():
+            for i, T in enumerate(poses[1:], start=1):
+                sol = ik_closest(planner.flange_goal(T), q)
+                if sol is None or not within_limits(sol):
+                    raise SkillFailed(SkillStatus.UNREACHABLE, f"{what}: pose {i}/{len(poses) - 1} out of reach")
+                if np.max(np.abs(sol - q)) > 0.5:
+                    raise SkillFailed(SkillStatus.UNREACHABLE, f"{what}: the wrist would flip at pose {i}")
+                contact = checker.first_contact(sol)
+                if contact is not None:
+                    raise SkillFailed(SkillStatus.NO_PATH, f"{what}: blocked at pose {i}: {contact}")
+                path.append(sol)
+                q = sol
+        return np.array(path)
+
+    def _play_path(self, path: np.ndarray, what: str, speed: float = 1.0) -> None:
+        from robot.kinematics import MAX_JOINT_ACCEL, MAX_JOINT_SPEED
+
+        traj = time_parameterize(path, MAX_JOINT_SPEED * speed, MAX_JOINT_ACCEL * speed, self.world.dt, smooth=True)
+        self._execute(traj, what)
+
+    def _wrist_turn(self, q: np.ndarray, delta: float, what: str) -> None:
+        """Turn wrist_3 alone by `delta` (rad): a cap held between the fingers turns with it."""
+        goal = q.copy()
+        goal[5] += delta
+        if not within_limits(goal):
+            goal[5] -= 2 * delta  # wrap the other way round within the joint's range
+            raise SkillFailed(SkillStatus.UNREACHABLE, f"{what}: wrist_3 would leave its range")
+        self._play_path(np.array([q, goal]), what, speed=0.5)
+
+    # -- helpers --------------------------------------------------------------------------------------
+    def _object(self, name: str) -> SimObject:
+        if name not in self.world.objects:
+            known = ", ".join(sorted(self.world.objects)) or "none"
+            raise SkillFailed(SkillStatus.BAD_REQUEST, f"no object {name!r} in the scene (have: {known})")
+        return self.world.objects[name]
+
+    def _holding(self, name: str) -> Held:
+        if self.held is None or self.held.name != name:
+            now = self.held.name if self.held else "nothing"
+            raise SkillFailed(SkillStatus.BAD_REQUEST, f"the hand must hold {name}, it holds {now}; pick it first")
+        return self.held
+
+    def _object_matrix(self, obj: SimObject) -> np.ndarray:
+        import pybullet as p
+
+        from robot.arm import pose_matrix
+
+        pos, quat = p.getBasePositionAndOrientation(obj.body, physicsClientId=self.world.client)
+        return pose_matrix(pos, quat)
+
+    def _check_in_hand(self, held: Held, what: str) -> None:
+        """The object is still where the grasp put it relative to the TCP (within 3 cm)."""
+        expect = tcp_pose(self.arm) @ held.tcp_to_object
+        now = self._object_matrix(self.world.objects[held.name])
+        if np.linalg.norm(expect[:3, 3] - now[:3, 3]) > 0.03 or gripper_opening(self.arm) < 0.003:
+            self.held = None
+            raise SkillFailed(SkillStatus.GRASP_LOST, f"{held.name} was lost from the hand while {what}")
+
+    def _grip_width(self, obj: SimObject) -> float:
+        if obj.spec.shape in ROUND_SHAPES:
+            return float(min(obj.spec.size[0], obj.spec.size[1]))
+        return float(obj.spec.size[1])
+
+    def _grasp_z(self, obj: SimObject) -> float:
+        h = obj.spec.height
+        if obj.spec.shape == "bottle":
+            return bottle_geometry(obj.spec).shoulder_z - 0.025
+        return max(MIN_GRASP_Z, min(h / 2, h - 0.015))
+
+    def _yaw_choices(self, obj: SimObject, pose: ObjectPose) -> list[float]:
+        """Tool yaws for a top-down grasp: across the long axis; any quarter turn for round things."""
+        if obj.spec.shape in ROUND_SHAPES:
+            return [pose.theta + k * math.pi / 2 for k in range(4)]
+        return [pose.theta, pose.theta + math.pi]
+
+    def _place_yaws(self, held: Held, yaw_goal: float | None) -> list[float]:
+        if yaw_goal is None:  # keep the wrist as it is
+            T = tcp_pose(self.arm)
+            now = math.atan2(T[1, 0], T[0, 0])
+            return [now, now + math.pi]
+        base = yaw_goal - held.yaw_offset
+        return [base, base + math.pi]
+
+
+def _rotated_about(T: np.ndarray, axis: np.ndarray, angle: float) -> np.ndarray:
+    """T turned by `angle` about a world axis through T's own origin."""
+    k = axis / np.linalg.norm(axis)
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    R = np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * (K @ K)
+    out = T.copy()
+    out[:3, :3] = R @ T[:3, :3]
+    return out

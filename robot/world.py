@@ -1,0 +1,161 @@
+"""The simulated cell: a table, the UR5 + gripper, a camera above, a person's hand zone, objects.
+
+Frames: the arm's base (UR `base`, DH frame 0) is the world origin, the table top is z = 0, the
+work area lies in front of the robot (x 0.3..0.7 m, y -0.3..0.3 m). The camera hangs 1.0 m above
+the table looking straight down (600x600, as in the paper); the hand zone, where a person takes
+what the robot hands over, is a marked patch at the table's side.
+
+Physics runs at 240 Hz in its own pybullet client (DIRECT unless `gui=True`), with more solver
+iterations than the default so that a friction grasp holds.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pybullet as p
+
+from robot.arm import Arm, hold_arm, load_arm
+from robot.objects import ObjectSpec, SimObject, spawn_object
+from robot.scenes import HAND_ZONE_CENTRE, WORK_AREA
+
+PHYSICS_HZ = 240
+TABLE_SIZE = (1.30, 1.40, 0.05)  # x, y, thickness (m)
+TABLE_CENTRE = (0.35, 0.0)
+CAMERA_HEIGHT = 1.0  # m above the table
+IMAGE_SIZE = 600
+
+
+@dataclass(frozen=True)
+class Camera:
+    """A pinhole camera: eye, target, up vector, vertical field of view (deg), image size."""
+
+    eye: tuple[float, float, float]
+    target: tuple[float, float, float]
+    up: tuple[float, float, float]
+    fov: float = 50.0
+    width: int = IMAGE_SIZE
+    height: int = IMAGE_SIZE
+
+    def matrices(self) -> tuple[list[float], list[float]]:
+        view = p.computeViewMatrix(self.eye, self.target, self.up)
+        proj = p.computeProjectionMatrixFOV(self.fov, self.width / self.height, 0.05, 5.0)
+        return list(view), list(proj)
+
+
+TOP_CAMERA = Camera(eye=(0.5, 0.0, CAMERA_HEIGHT), target=(0.5, 0.0, 0.0), up=(1.0, 0.0, 0.0))
+SIDE_CAMERA = Camera(eye=(1.45, -0.95, 0.75), target=(0.42, -0.08, 0.05), up=(0.0, 0.0, 1.0), fov=45.0,
+                     width=640, height=480)
+CAMERAS = {"top": TOP_CAMERA, "side": SIDE_CAMERA}
+
+
+@dataclass
+class World:
+    client: int
+    arm: Arm
+    table: int
+    objects: dict[str, SimObject] = field(default_factory=dict)
+    dt: float = 1.0 / PHYSICS_HZ
+    steps: int = 0  # physics steps taken since the world was built
+    hand_zone: tuple[float, float] = HAND_ZONE_CENTRE
+
+    @property
+    def sim_seconds(self) -> float:
+        return self.steps * self.dt
+
+    def spawn(self, spec: ObjectSpec, x: float, y: float, theta: float, **kw: object) -> SimObject:
+        if spec.name in self.objects:
+            raise ValueError(f"an object named {spec.name!r} is already in the world")
+        obj = spawn_object(self.client, spec, x, y, theta, **kw)  # type: ignore[arg-type]
+        self.objects[spec.name] = obj
+        return obj
+
+    def obstacles(self, *, without: tuple[str, ...] = ()) -> list[int]:
+        """Bodies the arm must not hit: the table and every solid object (zones and content excluded)."""
+        bodies = [self.table]
+        for name, obj in self.objects.items():
+            if name not in without and obj.spec.shape != "zone":
+                bodies.append(obj.body)
+        return bodies
+
+    def step(self, n: int = 1) -> None:
+        for _ in range(n):
+            p.stepSimulation(physicsClientId=self.client)
+        self.steps += n
+
+    def settle(self, seconds: float = 0.5) -> None:
+        """Let the scene come to rest with the arm held where it is."""
+        hold_arm(self.arm)
+        self.step(int(seconds * PHYSICS_HZ))
+
+    def pose(self, name: str) -> tuple[np.ndarray, float]:
+        """(xyz, yaw) of an object's frame."""
+        pos, quat = p.getBasePositionAndOrientation(self.objects[name].body, physicsClientId=self.client)
+        yaw = p.getEulerFromQuaternion(quat)[2]
+        return np.array(pos), float(yaw)
+
+    def render(self, camera: Camera = TOP_CAMERA) -> np.ndarray:
+        """An RGB image (H, W, 3, uint8) from `camera` (the CPU renderer: works headless)."""
+        view, proj = camera.matrices()
+        _, _, rgba, _, _ = p.getCameraImage(camera.width, camera.height, view, proj,
+                                            renderer=p.ER_TINY_RENDERER, physicsClientId=self.client)
+        return np.asarray(rgba, dtype=np.uint8).reshape(camera.height, camera.width, 4)[:, :, :3]
+
+    def close(self) -> None:
+        if p.isConnected(self.client):
+            p.disconnect(self.client)
+
+
+def make_world(gui: bool = False) -> World:
+    """A fresh cell: its own physics client, the table, the arm at home with the gripper open."""
+    client = p.connect(p.GUI if gui else p.DIRECT)
+    p.resetSimulation(physicsClientId=client)
+    p.setGravity(0, 0, -9.81, physicsClientId=client)
+    p.setPhysicsEngineParameter(fixedTimeStep=1.0 / PHYSICS_HZ, numSolverIterations=60,
+                                numSubSteps=0, physicsClientId=client)
+    if gui:
+        p.configureDebugVisualizer(p.COV_ENABLE_GUI, 0, physicsClientId=client)
+        p.resetDebugVisualizerCamera(1.4, 50, -35, (0.45, -0.1, 0.0), physicsClientId=client)
+    table = _table(client)
+    arm = load_arm(client)
+    hold_arm(arm)
+    world = World(client, arm, table)
+    _hand_zone_marker(client, world.hand_zone)
+    return world
+
+
+def _table(client: int) -> int:
+    half = [TABLE_SIZE[0] / 2, TABLE_SIZE[1] / 2, TABLE_SIZE[2] / 2]
+    col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=client)
+    vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=[0.55, 0.40, 0.30, 1.0],
+                              physicsClientId=client)
+    body = p.createMultiBody(0.0, col, vis, basePosition=(TABLE_CENTRE[0], TABLE_CENTRE[1], -half[2]),
+                             physicsClientId=client)
+    p.changeDynamics(body, -1, lateralFriction=0.6, physicsClientId=client)
+    # A thin light patch marks the work area in the camera image.
+    (x0, x1), (y0, y1) = WORK_AREA
+    mark = p.createVisualShape(p.GEOM_BOX, halfExtents=[(x1 - x0) / 2, (y1 - y0) / 2, 0.0002],
+                               rgbaColor=[0.62, 0.47, 0.36, 1.0], physicsClientId=client)
+    p.createMultiBody(0.0, -1, mark, basePosition=((x0 + x1) / 2, (y0 + y1) / 2, 0.0002),
+                      physicsClientId=client)
+    return body
+
+
+def _hand_zone_marker(client: int, centre: tuple[float, float]) -> None:
+    """An outline on the table where the person's hand waits (the `human-hand` zone is inside it)."""
+    w, h, t = 0.22, 0.17, 0.006
+    for dx, dy, sx, sy in ((0, h / 2, w, t), (0, -h / 2, w, t), (w / 2, 0, t, h), (-w / 2, 0, t, h)):
+        vis = p.createVisualShape(p.GEOM_BOX, halfExtents=[sx / 2, sy / 2, 0.0003],
+                                  rgbaColor=[0.95, 0.95, 0.2, 1.0], physicsClientId=client)
+        p.createMultiBody(0.0, -1, vis, basePosition=(centre[0] + dx, centre[1] + dy, 0.0004),
+                          physicsClientId=client)
+
+
+def yaw_quat(theta: float) -> tuple[float, float, float, float]:
+    return tuple(p.getQuaternionFromEuler((0.0, 0.0, theta)))  # type: ignore[return-value]
+
+
+def wrap_angle(a: float) -> float:
+    return (a + math.pi) % (2 * math.pi) - math.pi

@@ -1,0 +1,378 @@
+# Held-out sentences for fact extraction: written for this test, not taken from domains/corpus/.
+# Each entry: the sentence and exactly the facts it must yield, in order. Omitted keys mean:
+# target null, preposition null, attributes []. `facts: []` means the sentence must yield none.
+# Conventions: verb = the lexicon entry (phrasal when the particle is there); target = destination
+# (place/push/tilt) or source (pick: from / off / out of); rotate has no target; attributes = the
+# object's adjectives that are not part of its class name.
+version: 1
+sentences:
+  # --- bare imperatives, which the small model often misparses ---------------------------------
+  - text: Grab banana.
+    facts: [{primitive: pick, verb: grab, object: banana}]
+  - text: Grab apple
+    facts: [{primitive: pick, verb: grab, object: apple}]
+  - text: Grasp pear.
+    facts: [{primitive: pick, verb: grasp, object: pear}]
+  - text: Unscrew the cap of the black bottle.
+    facts: [{primitive: rotate, verb: unscrew, object: black-bottle}]
+  - text: Unscrew blue bottle.
+    facts: [{primitive: rotate, verb: unscrew, object: blue-bottle}]
+  - text: Place toy train in plastic box.
+    facts: [{primitive: place, verb: place, object: toy-train, target: plastic-box, preposition: in}]
+  - text: Tip the blue bottle over the paper box.
+    facts: [{primitive: tilt, verb: tip, object: blue-bottle, target: paper-box, preposition: over}]
+  - text: Shove croissant.
+    facts: [{primitive: push, verb: shove, object: croissant}]
+  - text: Twist the lid of the blue bottle.
+    facts: [{primitive: rotate, verb: twist, object: blue-bottle}]
+  - text: Lift carrot.
+    facts: [{primitive: pick, verb: lift, object: carrot}]
+  - text: Seize the cake.
+    facts: [{primitive: pick, verb: seize, object: cake}]
+  - text: Nudge the apple.
+    facts: [{primitive: push, verb: nudge, object: apple}]
+  - text: Drop grapes into bowl.
+    facts: [{primitive: place, verb: drop, object: grape, target: bowl, preposition: into}]
+  - text: Pour blue bottle into cup.
+    facts: [{primitive: tilt, verb: pour, object: blue-bottle, target: cup, preposition: into}]
+  - text: Rotate black bottle.
+    facts: [{primitive: rotate, verb: rotate, object: black-bottle}]
+  - text: Deliver corn to me.
+    facts: [{primitive: place, verb: deliver, object: corn, target: human-hand, preposition: to}]
+  - text: Unscrew the black bottle's cap.
+    facts: [{primitive: rotate, verb: unscrew, object: black-bottle}]
+  - text: Grab the ginger root.
+    facts: [{primitive: pick, verb: grab, object: ginger}]
+  - text: Slide carambola to the left.
+    facts: [{primitive: push, verb: slide, object: carambola}]
+  - text: Empty the black bottle into the bowl.
+    facts: [{primitive: tilt, verb: empty, object: black-bottle, target: bowl, preposition: into}]
+  # --- plain imperatives ----------------------------------------------------------------------
+  - text: Pick up the apple.
+    facts: [{primitive: pick, verb: pick up, object: apple}]
+  - text: Pick the banana up.
+    facts: [{primitive: pick, verb: pick up, object: banana}]
+  - text: Take the croissant.
+    facts: [{primitive: pick, verb: take, object: croissant}]
+  - text: Get the orange.
+    facts: [{primitive: pick, verb: get, object: orange}]
+  - text: Fetch a lemon.
+    facts: [{primitive: pick, verb: fetch, object: lemon}]
+  - text: Hold the cup.
+    facts: [{primitive: pick, verb: hold, object: cup}]
+  - text: Snatch the cupcake.
+    facts: [{primitive: pick, verb: snatch, object: cake}]
+  - text: Collect the potatoes.
+    facts: [{primitive: pick, verb: collect, object: potato}]
+  - text: Retrieve the sponge from the tray.
+    facts: [{primitive: pick, verb: retrieve, object: sponge, target: tray, preposition: from}]
+  - text: Lift the tomato off the plate.
+    facts: [{primitive: pick, verb: lift, object: tomato, target: plate, preposition: "off"}]
+  - text: Take the carrot out of the basket.
+    facts: [{primitive: pick, verb: take, object: carrot, target: basket, preposition: out of}]
+  - text: Pick up the spoon from the table.
+    facts: [{primitive: pick, verb: pick up, object: spoon, target: table, preposition: from}]
+  - text: Put the apple on the plate.
+    facts: [{primitive: place, verb: put, object: apple, target: plate, preposition: "on"}]
+  - text: Put the pear into the bowl.
+    facts: [{primitive: place, verb: put, object: pear, target: bowl, preposition: into}]
+  - text: Place the banana in the plastic box.
+    facts: [{primitive: place, verb: place, object: banana, target: plastic-box, preposition: in}]
+  - text: Set the mug on the tray.
+    facts: [{primitive: place, verb: set, object: cup, target: tray, preposition: "on"}]
+  - text: Lay the cucumber on the table.
+    facts: [{primitive: place, verb: lay, object: cucumber, target: table, preposition: "on"}]
+  - text: Put down the cake.
+    facts: [{primitive: place, verb: put down, object: cake}]
+  - text: Put the bread down on the tray.
+    facts: [{primitive: place, verb: put down, object: bread, target: tray, preposition: "on"}]
+  - text: Set down the blue bottle next to the bowl.
+    facts: [{primitive: place, verb: set down, object: blue-bottle, target: bowl, preposition: next to}]
+  - text: Insert the spoon into the cup.
+    facts: [{primitive: place, verb: insert, object: spoon, target: cup, preposition: into}]
+  - text: Store the grapes in the basket.
+    facts: [{primitive: place, verb: store, object: grape, target: basket, preposition: in}]
+  - text: Stack the red block on the green block.
+    facts: [{primitive: place, verb: stack, object: red-block, target: green-block, preposition: "on"}]
+  - text: Move the apple to the plate.
+    facts: [{primitive: place, verb: move, object: apple, target: plate, preposition: to}]
+  - text: Carry the bowl to the table.
+    facts: [{primitive: place, verb: carry, object: bowl, target: table, preposition: to}]
+  - text: Bring the paper box to the person.
+    facts: [{primitive: place, verb: bring, object: paper-box, target: human-hand, preposition: to}]
+  - text: Transfer the lemon into the cup.
+    facts: [{primitive: place, verb: transfer, object: lemon, target: cup, preposition: into}]
+  - text: Return the toy train to the tray.
+    facts: [{primitive: place, verb: return, object: toy-train, target: tray, preposition: to}]
+  - text: Put the corn on top of the plate.
+    facts: [{primitive: place, verb: put, object: corn, target: plate, preposition: on top of}]
+  - text: Place the cup in front of the bowl.
+    facts: [{primitive: place, verb: place, object: cup, target: bowl, preposition: in front of}]
+  - text: Drop the sponge onto the tray.
+    facts: [{primitive: place, verb: drop, object: sponge, target: tray, preposition: onto}]
+  # --- give / hand / deliver ------------------------------------------------------------------
+  - text: Give the grape to the person.
+    facts: [{primitive: place, verb: give, object: grape, target: human-hand, preposition: to}]
+  - text: Hand me the grapes.
+    facts: [{primitive: place, verb: hand, object: grape, target: human-hand}]
+  - text: Give me the cake.
+    facts: [{primitive: place, verb: give, object: cake, target: human-hand}]
+  - text: Hand the banana to the user.
+    facts: [{primitive: place, verb: hand, object: banana, target: human-hand, preposition: to}]
+  - text: Pass the lemon to me.
+    facts: [{primitive: place, verb: pass, object: lemon, target: human-hand, preposition: to}]
+  - text: Deliver the plastic box to the operator.
+    facts: [{primitive: place, verb: deliver, object: plastic-box, target: human-hand, preposition: to}]
+  - text: Hand over the croissant.
+    facts: [{primitive: place, verb: hand over, object: croissant}]
+  - text: Hand the apple over to the human.
+    facts: [{primitive: place, verb: hand over, object: apple, target: human-hand, preposition: to}]
+  - text: Offer the orange to the person.
+    facts: [{primitive: place, verb: offer, object: orange, target: human-hand, preposition: to}]
+  - text: Take the cup to the person.
+    facts: [{primitive: place, verb: take, object: cup, target: human-hand, preposition: to}]
+  - text: Put the pear in my hand.
+    facts: [{primitive: place, verb: put, object: pear, target: human-hand, preposition: in}]
+  - text: Give the person the paper box.
+    facts: [{primitive: place, verb: give, object: paper-box, target: human-hand}]
+  # --- push -----------------------------------------------------------------------------------
+  - text: Push the croissant across the table.
+    facts: [{primitive: push, verb: push, object: croissant, target: table, preposition: across}]
+  - text: Push the carrot away.
+    facts: [{primitive: push, verb: push away, object: carrot}]
+  - text: Shove the paper box aside.
+    facts: [{primitive: push, verb: shove, object: paper-box}]
+  - text: Slide the plate towards the bowl.
+    facts: [{primitive: push, verb: slide, object: plate, target: bowl, preposition: towards}]
+  - text: Push the toy train to the edge of the table.
+    facts: [{primitive: push, verb: push, object: toy-train, target: table, preposition: to}]
+  - text: Drag the tray along the table.
+    facts: [{primitive: push, verb: drag, object: tray, target: table, preposition: along}]
+  - text: Roll the orange across the tabletop.
+    facts: [{primitive: push, verb: roll, object: orange, target: table, preposition: across}]
+  - text: Sweep the grapes into the basket.
+    facts: [{primitive: push, verb: sweep, object: grape, target: basket, preposition: into}]
+  - text: Push the green block against the red block.
+    facts: [{primitive: push, verb: push, object: green-block, target: red-block, preposition: against}]
+  - text: Move the potato away.
+    facts: [{primitive: push, verb: move away, object: potato}]
+  # --- tilt / pour ----------------------------------------------------------------------------
+  - text: Pour the blue bottle into the paper box.
+    facts: [{primitive: tilt, verb: pour, object: blue-bottle, target: paper-box, preposition: into}]
+  - text: Pour the water from the black bottle into the bowl.
+    facts: [{primitive: tilt, verb: pour, object: black-bottle, target: bowl, preposition: into}]
+  - text: Pour water from the blue bottle into the cup.
+    facts: [{primitive: tilt, verb: pour, object: blue-bottle, target: cup, preposition: into}]
+  - text: Tilt the cup over the plate.
+    facts: [{primitive: tilt, verb: tilt, object: cup, target: plate, preposition: over}]
+  - text: Tip the can into the bowl.
+    facts: [{primitive: tilt, verb: tip, object: can, target: bowl, preposition: into}]
+  - text: Tip over the black bottle.
+    facts: [{primitive: tilt, verb: tip over, object: black-bottle}]
+  - text: Empty the cup into the basket.
+    facts: [{primitive: tilt, verb: empty, object: cup, target: basket, preposition: into}]
+  - text: Pour the contents of the blue bottle into the plastic box.
+    facts: [{primitive: tilt, verb: pour, object: blue-bottle, target: plastic-box, preposition: into}]
+  - text: Decant the black bottle into the cup.
+    facts: [{primitive: tilt, verb: decant, object: black-bottle, target: cup, preposition: into}]
+  - text: Pour out the blue bottle.
+    facts: [{primitive: tilt, verb: pour out, object: blue-bottle}]
+  - text: Tilt the bottle.
+    facts: [{primitive: tilt, verb: tilt, object: bottle}]
+  # --- rotate ---------------------------------------------------------------------------------
+  - text: Open the blue bottle.
+    facts: [{primitive: rotate, verb: open, object: blue-bottle}]
+  - text: Twist the cap off the black bottle.
+    facts: [{primitive: rotate, verb: twist, object: black-bottle}]
+  - text: Twist off the cap of the blue bottle.
+    facts: [{primitive: rotate, verb: twist off, object: blue-bottle}]
+  - text: Turn the cap of the bottle.
+    facts: [{primitive: rotate, verb: turn, object: bottle}]
+  - text: Rotate the bottle cap.
+    facts: [{primitive: rotate, verb: rotate, object: bottle}]
+  - text: Screw the lid back onto the black bottle.
+    facts: [{primitive: rotate, verb: screw, object: black-bottle}]
+  - text: Loosen the cap on the blue bottle.
+    facts: [{primitive: rotate, verb: loosen, object: blue-bottle}]
+  - text: Close the black bottle.
+    facts: [{primitive: rotate, verb: close, object: black-bottle}]
+  - text: Spin the toy train.
+    facts: [{primitive: rotate, verb: spin, object: toy-train}]
+  - text: Rotate the plate.
+    facts: [{primitive: rotate, verb: rotate, object: plate}]
+  # --- two clauses, pronouns ------------------------------------------------------------------
+  - text: Pick up the pear and put it in the bowl.
+    facts:
+      - {primitive: pick, verb: pick up, object: pear}
+      - {primitive: place, verb: put, object: pear, target: bowl, preposition: in}
+  - text: Grab the banana and drop it into the plastic box.
+    facts:
+      - {primitive: pick, verb: grab, object: banana}
+      - {primitive: place, verb: drop, object: banana, target: plastic-box, preposition: into}
+  - text: Take the apple from the bowl and place it on the plate.
+    facts:
+      - {primitive: pick, verb: take, object: apple, target: bowl, preposition: from}
+      - {primitive: place, verb: place, object: apple, target: plate, preposition: "on"}
+  - text: Lift the blue bottle, pour it into the paper box, then put it down.
+    facts:
+      - {primitive: pick, verb: lift, object: blue-bottle}
+      - {primitive: tilt, verb: pour, object: blue-bottle, target: paper-box, preposition: into}
+      - {primitive: place, verb: put down, object: blue-bottle}
+  - text: Pick up the grapes and give them to me.
+    facts:
+      - {primitive: pick, verb: pick up, object: grape}
+      - {primitive: place, verb: give, object: grape, target: human-hand, preposition: to}
+  - text: After grabbing the corn, place it in the basket.
+    facts:
+      - {primitive: pick, verb: grab, object: corn}
+      - {primitive: place, verb: place, object: corn, target: basket, preposition: in}
+  - text: First unscrew the blue bottle, then pour it into the cup.
+    facts:
+      - {primitive: rotate, verb: unscrew, object: blue-bottle}
+      - {primitive: tilt, verb: pour, object: blue-bottle, target: cup, preposition: into}
+  - text: Pick up and place the banana in the box.
+    facts:
+      - {primitive: pick, verb: pick up, object: banana}
+      - {primitive: place, verb: place, object: banana, target: box, preposition: in}
+  - text: Grab the cake; then set it on the plate.
+    facts:
+      - {primitive: pick, verb: grab, object: cake}
+      - {primitive: place, verb: set, object: cake, target: plate, preposition: "on"}
+  - text: Pick the carrot up. Put it in the bowl.
+    facts:
+      - {primitive: pick, verb: pick up, object: carrot}
+      - {primitive: place, verb: put, object: carrot, target: bowl, preposition: in}
+  - text: Take the paper box and hand it to the person.
+    facts:
+      - {primitive: pick, verb: take, object: paper-box}
+      - {primitive: place, verb: hand, object: paper-box, target: human-hand, preposition: to}
+  # --- plurals, adjectives, compounds, lists --------------------------------------------------
+  - text: Put the apples and the pears into the basket.
+    facts:
+      - {primitive: place, verb: put, object: apple, target: basket, preposition: into}
+      - {primitive: place, verb: put, object: pear, target: basket, preposition: into}
+  - text: Pick up the white plate.
+    facts: [{primitive: pick, verb: pick up, object: plate, attributes: [white]}]
+  - text: Grab the small plastic box.
+    facts: [{primitive: pick, verb: grab, object: plastic-box, attributes: [small]}]
+  - text: Take the big red apple.
+    facts: [{primitive: pick, verb: take, object: apple, attributes: [big, red]}]
+  - text: Put the ripe banana on the plate.
+    facts: [{primitive: place, verb: put, object: banana, target: plate, preposition: "on", attributes: [ripe]}]
+  - text: Place the yellow bananas into the paper box.
+    facts: [{primitive: place, verb: place, object: banana, target: paper-box, preposition: into, attributes: [yellow]}]
+  - text: Pick up the fresh croissants.
+    facts: [{primitive: pick, verb: pick up, object: croissant, attributes: [fresh]}]
+  - text: Lift the heavy cardboard box.
+    facts: [{primitive: pick, verb: lift, object: paper-box, attributes: [heavy]}]
+  - text: Grab the star fruit.
+    facts: [{primitive: pick, verb: grab, object: carambola}]
+  - text: Take a slice of cake.
+    facts: [{primitive: pick, verb: take, object: cake}]
+  - text: Pick up a bunch of grapes.
+    facts: [{primitive: pick, verb: pick up, object: grape}]
+  - text: Take a piece of bread from the basket.
+    facts: [{primitive: pick, verb: take, object: bread, target: basket, preposition: from}]
+  - text: Put the blue-bottle in the paper-box.
+    facts: [{primitive: place, verb: put, object: blue-bottle, target: paper-box, preposition: in}]
+  - text: Grab the toy-train.
+    facts: [{primitive: pick, verb: grab, object: toy-train}]
+  - text: Put the fruit in the bowl.
+    facts: [{primitive: place, verb: put, object: fruit, target: bowl, preposition: in}]
+  - text: Pick up the bottle.
+    facts: [{primitive: pick, verb: pick up, object: bottle}]
+  - text: Put the vegetables into the container.
+    facts: [{primitive: place, verb: put, object: vegetable, target: container, preposition: into}]
+  - text: Grab the ear of corn.
+    facts: [{primitive: pick, verb: grab, object: corn}]
+  - text: Put the tangerine in the basket.
+    facts: [{primitive: place, verb: put, object: orange, target: basket, preposition: in}]
+  - text: Place the green cube on the red cube.
+    facts: [{primitive: place, verb: place, object: green-block, target: red-block, preposition: "on"}]
+  # --- passives and descriptions --------------------------------------------------------------
+  - text: The banana was placed into the plastic box.
+    facts: [{primitive: place, verb: place, object: banana, target: plastic-box, preposition: into}]
+  - text: The grape is handed to the person.
+    facts: [{primitive: place, verb: hand, object: grape, target: human-hand, preposition: to}]
+  - text: The apple was picked up by the robot.
+    facts: [{primitive: pick, verb: pick up, object: apple}]
+  - text: The blue bottle is tilted over the paper box.
+    facts: [{primitive: tilt, verb: tilt, object: blue-bottle, target: paper-box, preposition: over}]
+  - text: The cap of the black bottle was unscrewed.
+    facts: [{primitive: rotate, verb: unscrew, object: black-bottle}]
+  - text: The croissant gets pushed across the table.
+    facts: [{primitive: push, verb: push, object: croissant, target: table, preposition: across}]
+  - text: She picks up the lemon.
+    facts: [{primitive: pick, verb: pick up, object: lemon}]
+  - text: The person grabbed the carrot.
+    facts: [{primitive: pick, verb: grab, object: carrot}]
+  - text: He poured the blue bottle into the cup.
+    facts: [{primitive: tilt, verb: pour, object: blue-bottle, target: cup, preposition: into}]
+  - text: The woman put the grapes on the plate.
+    facts: [{primitive: place, verb: put, object: grape, target: plate, preposition: "on"}]
+  - text: Someone pushed the toy train away.
+    facts: [{primitive: push, verb: push away, object: toy-train}]
+  - text: The man is opening the blue bottle.
+    facts: [{primitive: rotate, verb: open, object: blue-bottle}]
+  - text: I usually put the bread in the basket.
+    facts: [{primitive: place, verb: put, object: bread, target: basket, preposition: in}]
+  - text: People often drop apples into bowls.
+    facts: [{primitive: place, verb: drop, object: apple, target: bowl, preposition: into}]
+  # --- politeness, questions, adverbs, punctuation and case -------------------------------------
+  - text: Please pick up the banana.
+    facts: [{primitive: pick, verb: pick up, object: banana}]
+  - text: Could you put the cup on the tray?
+    facts: [{primitive: place, verb: put, object: cup, target: tray, preposition: "on"}]
+  - text: Can you hand me the apple, please?
+    facts: [{primitive: place, verb: hand, object: apple, target: human-hand}]
+  - text: Would you mind pouring the black bottle into the bowl?
+    facts: [{primitive: tilt, verb: pour, object: black-bottle, target: bowl, preposition: into}]
+  - text: Now carefully grab the pear!
+    facts: [{primitive: pick, verb: grab, object: pear}]
+  - text: GRAB THE BANANA.
+    facts: [{primitive: pick, verb: grab, object: banana}]
+  - text: put the apple in the bowl
+    facts: [{primitive: place, verb: put, object: apple, target: bowl, preposition: in}]
+  - text: "  Slowly, tilt the blue bottle over the paper box...  "
+    facts: [{primitive: tilt, verb: tilt, object: blue-bottle, target: paper-box, preposition: over}]
+  - text: I want you to put the carrot in the basket.
+    facts: [{primitive: place, verb: put, object: carrot, target: basket, preposition: in}]
+  - text: Gently place the cake on the plate.
+    facts: [{primitive: place, verb: place, object: cake, target: plate, preposition: "on"}]
+  - text: Please give the cupcake to the person.
+    facts: [{primitive: place, verb: give, object: cake, target: human-hand, preposition: to}]
+  - text: You should push the sponge aside.
+    facts: [{primitive: push, verb: push aside, object: sponge}]
+  - text: Next, rotate the cap of the blue bottle.
+    facts: [{primitive: rotate, verb: rotate, object: blue-bottle}]
+  # --- no fact --------------------------------------------------------------------------------
+  - text: The banana is yellow.
+    facts: []
+  - text: The sky is blue today.
+    facts: []
+  - text: ""
+    facts: []
+  - text: asdf qwer zxcv
+    facts: []
+  - text: Le chat mange la souris.
+    facts: []
+  - text: Der Apfel liegt auf dem Teller.
+    facts: []
+  - text: "!!! ??? ..."
+    facts: []
+  - text: Don't put the apple in the bowl.
+    facts: []
+  - text: Never tilt the paper box.
+    facts: []
+  - text: Pick up the knife.
+    facts: []
+  - text: Eat the apple.
+    facts: []
+  - text: I like bananas and grapes.
+    facts: []
+  - text: The bowl is on the table.
+    facts: []
+  - text: 12345 67890
+    facts: []
+  - text: Wash the cup.
+    facts: []

@@ -1,0 +1,172 @@
+"""The cell: the arm model against the UR5's kinematics, the gripper, objects, camera, scenes."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pybullet as p
+import pytest
+
+from robot.arm import GRIPPER_STROKE, HOME_Q, get_arm_config, gripper_opening, link_pose, set_arm_config
+from robot.execute import actuate_gripper, wait
+from robot.kinematics import fk
+from robot.objects import ObjectSpec, cap_angle, spawn_object
+from robot.scenes import WORK_AREA, ObjectPose, PlacementError, random_scene, reachable
+from robot.world import CAMERA_HEIGHT, IMAGE_SIZE, TOP_CAMERA, World, make_world
+
+BOTTLE = ObjectSpec("blue-bottle", "bottle", (0.06, 0.06, 0.20), (0.1, 0.2, 0.8), 0.35,
+                    {"cap_diameter": 0.035, "cap_height": 0.025})
+BOX = ObjectSpec("plastic-box", "open-box", (0.22, 0.10, 0.06), (0.6, 0.85, 0.95), 0.2, {"wall": 0.006})
+BANANA = ObjectSpec("banana", "capsule", (0.16, 0.035, 0.035), (0.95, 0.85, 0.2), 0.12)
+SHAPES = [
+    BOX, BANANA, BOTTLE,
+    ObjectSpec("apple", "sphere", (0.07, 0.07, 0.07), (0.8, 0.1, 0.1), 0.15),
+    ObjectSpec("croissant", "ellipsoid", (0.12, 0.06, 0.04), (0.85, 0.6, 0.25), 0.06),
+    ObjectSpec("cake", "cylinder", (0.06, 0.06, 0.05), (0.9, 0.8, 0.7), 0.1),
+    ObjectSpec("toy-train", "box", (0.10, 0.04, 0.05), (0.2, 0.6, 0.2), 0.1),
+    ObjectSpec("plate", "plate", (0.20, 0.20, 0.02), (0.95, 0.95, 0.95), 0.3),
+    ObjectSpec("bowl", "bowl", (0.16, 0.16, 0.06), (0.9, 0.9, 0.8), 0.2, {"wall": 0.006}),
+]
+HAND = ObjectSpec("human-hand", "zone", (0.20, 0.15, 0.01), (0.9, 0.7, 0.6), 0.0)
+
+
+@pytest.fixture
+def world() -> World:
+    w = make_world()
+    yield w
+    w.close()
+
+
+def test_flange_matches_the_ur5_dh_kinematics(world: World) -> None:
+    rng = np.random.default_rng(0)
+    for _ in range(10):
+        q = rng.uniform(-math.pi, math.pi, 6)
+        set_arm_config(world.arm, q)
+        np.testing.assert_allclose(get_arm_config(world.arm), q, atol=1e-9)
+        np.testing.assert_allclose(link_pose(world.arm, world.arm.flange_link), fk(q), atol=1e-5)
+        tcp = link_pose(world.arm, world.arm.tcp_link)
+        np.testing.assert_allclose(tcp, fk(q) @ world.arm.tcp_offset, atol=1e-5)
+
+
+def test_home_points_the_tool_down_over_the_work_area_without_self_contact(world: World) -> None:
+    set_arm_config(world.arm, HOME_Q)
+    tcp = link_pose(world.arm, world.arm.tcp_link)
+    assert WORK_AREA[0][0] < tcp[0, 3] < WORK_AREA[0][1]
+    assert tcp[2, 2] < -0.99  # tool z points down
+    p.performCollisionDetection(physicsClientId=world.client)
+    assert p.getContactPoints(world.arm.body, world.arm.body, physicsClientId=world.client) == ()
+
+
+def test_gripper_strokes_from_closed_to_110_mm(world: World) -> None:
+    assert gripper_opening(world.arm) == pytest.approx(GRIPPER_STROKE, abs=1e-6)
+    assert actuate_gripper(world, 0.0) == pytest.approx(0.0, abs=2e-3)
+    assert actuate_gripper(world, 0.2) == pytest.approx(GRIPPER_STROKE, abs=2e-3)  # clipped to the stroke
+
+
+@pytest.mark.parametrize("spec", SHAPES, ids=[s.name for s in SHAPES])
+def test_objects_rest_on_the_table_with_their_size(world: World, spec: ObjectSpec) -> None:
+    obj = world.spawn(spec, 0.5, 0.1, 0.4)
+    wait(world, 0.5)
+    pos, yaw = world.pose(spec.name)
+    assert abs(pos[2]) < 0.005, "the object's bottom stays on the table top"
+    assert math.hypot(pos[0] - 0.5, pos[1] - 0.1) < 0.01
+    boxes = [p.getAABB(obj.body, link, physicsClientId=world.client)
+             for link in range(-1, p.getNumJoints(obj.body, physicsClientId=world.client))]
+    lo = np.min([b[0] for b in boxes], axis=0)
+    hi = np.max([b[1] for b in boxes], axis=0)
+    assert hi[2] - lo[2] == pytest.approx(spec.size[2], abs=0.006)
+    assert max(hi[0] - lo[0], hi[1] - lo[1]) <= math.hypot(spec.size[0], spec.size[1]) + 0.01
+
+
+def test_pybullet_shape_limit_is_guarded(world: World) -> None:
+    many = ObjectSpec("bowl", "bowl", (0.16, 0.16, 0.06), (1, 1, 1), 0.2)
+    spawn_object(world.client, many, 0.5, 0.0, 0.0)  # 15 shapes: fine
+    from robot.objects import _collision_array, _box
+
+    with pytest.raises(ValueError, match="only 16"):
+        _collision_array(world.client, [_box(0, 0, i * 0.01, 0.01, 0.01, 0.01) for i in range(17)])
+
+
+def test_zones_are_seen_but_not_collided_with(world: World) -> None:
+    zone = world.spawn(HAND, 0.42, -0.45, 0.0)
+    apple = world.spawn(SHAPES[3], 0.42, -0.45, 0.0, z=0.05)
+    wait(world, 0.5)
+    assert p.getBasePositionAndOrientation(apple.body, physicsClientId=world.client)[0][2] < 0.04
+    assert world.obstacles() == [world.table, apple.body]
+    assert zone.body not in world.obstacles()
+
+
+def test_bottle_cap_turns_on_its_joint_against_thread_friction(world: World) -> None:
+    bottle = world.spawn(BOTTLE, 0.5, 0.0, 0.0)
+    assert bottle.cap_joint is not None
+    # Less torque than the thread's friction: the cap stays; more: it turns.
+    for torque, turns in ((0.005, False), (0.05, True)):
+        p.setJointMotorControl2(bottle.body, bottle.cap_joint, p.VELOCITY_CONTROL, targetVelocity=0.0,
+                                force=0.02, physicsClientId=world.client)
+        start = cap_angle(world.client, bottle)
+        for _ in range(120):
+            p.applyExternalTorque(bottle.body, bottle.cap_joint, (0, 0, torque), p.WORLD_FRAME,
+                                  physicsClientId=world.client)
+            world.step()
+        assert (cap_angle(world.client, bottle) - start > 0.3) is turns
+
+
+def _turn_over(world: World, open_bottle: bool) -> int:
+    """Spawn a bottle with content in the air, turn it upside down slowly; how many spheres fell out?"""
+    bottle = world.spawn(BOTTLE, 0.5, 0.0, 0.0, open_bottle=open_bottle, content=10, z=0.3)
+    # A test rig (never used by the robot): a constraint carries the bottle through the air.
+    rig = p.createConstraint(bottle.body, -1, -1, -1, p.JOINT_FIXED, (0, 0, 0), (0, 0, 0.1), (0.5, 0.0, 0.4),
+                             physicsClientId=world.client)
+    p.changeConstraint(rig, (0.5, 0.0, 0.4), maxForce=500, physicsClientId=world.client)
+    wait(world, 0.5)
+    heights = [p.getBasePositionAndOrientation(b, physicsClientId=world.client)[0][2] for b in bottle.content]
+    assert 0.29 < min(heights) and max(heights) < 0.35  # lying on the bottom, inside
+    for k in range(1, 361):  # turn it over in 1.5 s about its middle
+        quat = p.getQuaternionFromEuler((math.pi * 0.95 * k / 360, 0.0, 0.0))
+        p.changeConstraint(rig, (0.5, 0.0, 0.4), quat, maxForce=500, physicsClientId=world.client)
+        world.step()
+    wait(world, 1.5)
+    return sum(p.getBasePositionAndOrientation(b, physicsClientId=world.client)[0][2] < 0.1 for b in bottle.content)
+
+
+def test_content_pours_out_of_an_open_bottle_turned_over(world: World) -> None:
+    assert _turn_over(world, open_bottle=True) >= 8
+
+
+def test_a_capped_bottle_keeps_its_content(world: World) -> None:
+    assert _turn_over(world, open_bottle=False) == 0
+
+
+def test_top_camera_sees_a_600_px_image_from_a_metre_up(world: World) -> None:
+    world.spawn(BOX, 0.5, 0.0, 0.0)
+    assert TOP_CAMERA.eye[2] == CAMERA_HEIGHT == 1.0
+    image = world.render()
+    assert image.shape == (IMAGE_SIZE, IMAGE_SIZE, 3) and image.dtype == np.uint8
+    assert image.std() > 10  # not a blank frame
+
+
+def test_scenes_are_seeded_apart_inside_the_area_and_reachable() -> None:
+    specs = [BOX, BANANA, HAND]
+    first = random_scene(specs, 3)
+    assert first == random_scene(specs, 3)
+    assert first != random_scene(specs, 4)
+    for seed in range(20):
+        scene = random_scene(specs, seed, sweeps={"banana": 0.13})
+        box, banana, hand = (scene.get(n) for n in ("plastic-box", "banana", "human-hand"))
+        assert (hand.x, hand.y) == (0.42, -0.45)
+        for pose, spec in ((box, BOX), (banana, BANANA)):
+            assert WORK_AREA[0][0] <= pose.x <= WORK_AREA[0][1] and WORK_AREA[1][0] <= pose.y <= WORK_AREA[1][1]
+            assert reachable(spec, pose)
+        assert math.hypot(box.x - banana.x, box.y - banana.y) > BOX.footprint_radius + BANANA.footprint_radius
+
+
+def test_a_crowded_workspace_fails_with_a_cause() -> None:
+    big = [ObjectSpec(f"tray{i}", "open-box", (0.28, 0.20, 0.03), (1, 1, 1), 0.2) for i in range(8)]
+    with pytest.raises(PlacementError, match="no free, reachable layout"):
+        random_scene(big, 0)
+
+
+def test_out_of_reach_is_not_reachable() -> None:
+    assert not reachable(BANANA, ObjectPose("banana", 1.2, 0.0, 0.0))
+    assert reachable(BANANA, ObjectPose("banana", 0.5, 0.0, 0.0))
