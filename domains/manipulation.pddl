@@ -1,11 +1,12 @@
 ; mimic's tabletop domain: one action per key primitive a person demonstrates (Jia et al.).
-; `idle` has no action (it only separates segments); `move` carries the arm and changes nothing.
+; `idle` has no action (it only separates segments); `move` carries the arm and only records it.
 ; Types mirror the object catalog's flags (domains/objects.yaml):
 ;   graspable            graspable, not a container, nothing to pour   (apple, banana, toy-train)
 ;   pourable             graspable, holds a liquid behind a cap         (black-bottle, blue-bottle)
 ;   carrier              graspable container                            (plastic-box, paper-box, cup)
 ;   receptacle           fixed container                                (plate, bowl, basket, tray)
-;   human-hand, surface  the person's hand and the table (both take things)
+;   hand, surface        a person's hand (human-hand) and the table; both take things. (Not named
+;                        `human-hand`: a type and an object may not share a name in most planners.)
 ; The static predicates (container, is-hand, is-surface) repeat what the types say, because a
 ; precondition or a conditional effect can test a predicate but not a type.
 (define (domain manipulation)
@@ -15,7 +16,7 @@
     thing - object
     graspable fixture - thing
     pourable carrier - graspable
-    receptacle human-hand surface - fixture)
+    receptacle hand surface - fixture)
 
   (:predicates
     (handempty)                              ; the gripper holds nothing

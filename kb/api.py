@@ -1,9 +1,9 @@
 """`KnowledgeBase`: the one object the planner and the command line use.
 
-    kb = KnowledgeBase.load(Path("domains"))
-    kb.rank("pick", ["plastic-box", "banana"]).best.object   # "banana"
-    kb.rank("place", ["plastic-box", "banana"], given="banana")
-    kb.parse(["Grab the banana."])[0].facts
+kb = KnowledgeBase.load(Path("domains"))
+kb.rank("pick", ["plastic-box", "banana"]).best.object   # "banana"
+kb.rank("place", ["plastic-box", "banana"], given="banana")
+kb.parse(["Grab the banana."])[0].facts
 """
 
 from __future__ import annotations
@@ -14,13 +14,13 @@ from pathlib import Path
 import networkx as nx
 
 from kb import cache
-from kb.build import Built, BuildReport, Sources, build, locate
+from kb.build import BuildReport, Built, Sources, build, locate
 from kb.catalog import Catalog
 from kb.counts import Counts
 from kb.extract import Extractor
 from kb.facts import Fact, SentenceFacts
 from kb.lexicon import Lexicon
-from kb.rank import Ranking, RankEntry, Role, rank
+from kb.rank import RankEntry, Ranking, Role, rank
 
 __all__ = ["KnowledgeBase", "Ranking", "RankEntry", "Role", "Fact", "SentenceFacts"]
 
@@ -34,8 +34,12 @@ class KnowledgeBase:
         self._extractor: Extractor | None = None
 
     @classmethod
-    def load(cls, domains: Path = Path("domains"), corpus: Sequence[Path] | Path | None = None,
-             cache_dir: Path | None = None) -> KnowledgeBase:
+    def load(
+        cls,
+        domains: Path = Path("domains"),
+        corpus: Sequence[Path] | Path | None = None,
+        cache_dir: Path | None = None,
+    ) -> KnowledgeBase:
         """Build the knowledge base from `domains/` (or load it from the cache when unchanged).
 
         `corpus`: corpus files (or a folder of them); default every `domains/corpus/*.txt`.

@@ -11,7 +11,7 @@ from __future__ import annotations
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import StrEnum
 from pathlib import Path
 
 import networkx as nx
@@ -30,7 +30,7 @@ from kb.nlp import model_id
 from kb.yamlio import read_text
 
 
-class Origin(str, Enum):
+class Origin(StrEnum):
     BUILT = "built"  # parsed now
     CACHED = "cached"  # loaded from the cache
 
@@ -94,7 +94,9 @@ def build(sources: Sources, cache_dir: Path) -> tuple[Built, BuildReport]:
     lexicon_bytes = _read_bytes(sources.lexicon)
     corpus = [(str(p), _read_bytes(p)) for p in sources.corpus]
     model = model_id() + cache.code_version()
-    key = cache.digest(cache.FORMAT, model, catalog_bytes, lexicon_bytes, *[x for p, b in corpus for x in (p, b)])
+    key = cache.digest(
+        cache.FORMAT, model, catalog_bytes, lexicon_bytes, *[x for p, b in corpus for x in (p, b)]
+    )
     kb_path = cache_dir / f"kb-{key[:24]}.pkl"
     hit = cache.load(kb_path)
     if isinstance(hit, Built) and hit.key == key:
@@ -116,8 +118,15 @@ def build(sources: Sources, cache_dir: Path) -> tuple[Built, BuildReport]:
             cache.save(fpath, parsed)
             origin = Origin.BUILT
         sentences[path] = parsed
-        reports.append(FileReport(path, len(parsed), sum(len(s.facts) for s in parsed),
-                                  sum(1 for s in parsed if not s.facts), origin))
+        reports.append(
+            FileReport(
+                path,
+                len(parsed),
+                sum(len(s.facts) for s in parsed),
+                sum(1 for s in parsed if not s.facts),
+                origin,
+            )
+        )
     every = [s for group in sentences.values() for s in group]
     built = Built(catalog, lexicon, sentences, count_facts(every), build_graph(catalog, every), key, reports)
     cache.save(kb_path, built)

@@ -18,7 +18,16 @@ from typing import Any
 FORMAT = "kb-cache-4"  # bump when the pickled types or the extraction rules change
 KEEP_BUILDS = 8  # built knowledge bases kept (the most recent)
 # The modules whose code changes what a sentence yields or how a build is stored.
-CODE_FILES = ("extract.py", "parse.py", "facts.py", "catalog.py", "lexicon.py", "counts.py", "graph.py", "build.py")
+CODE_FILES = (
+    "extract.py",
+    "parse.py",
+    "facts.py",
+    "catalog.py",
+    "lexicon.py",
+    "counts.py",
+    "graph.py",
+    "build.py",
+)
 
 
 def code_version() -> str:

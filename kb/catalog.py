@@ -62,6 +62,7 @@ class Catalog:
     path: Path | str = "<catalog>"
     _names: dict[str, str] = field(default_factory=dict, repr=False)  # normalized alias -> class
     _ancestors: dict[str, tuple[str, ...]] = field(default_factory=dict, repr=False)
+    _memo: dict[tuple[str, bool], str | None] = field(default_factory=dict, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         for cls in self.classes.values():
@@ -70,8 +71,8 @@ class Catalog:
                 self._names.setdefault(normalize(alias), cls.name)
         for name in self.classes:
             self._ancestors[name] = self._walk(self.classes[name].categories)
-        for cat in self.parents:
-            self._ancestors[cat] = self._walk((self.parents[cat],) if self.parents[cat] else ())
+        for cat, parent in self.parents.items():
+            self._ancestors[cat] = self._walk((parent,) if parent else ())
 
     def _walk(self, start: tuple[str, ...]) -> tuple[str, ...]:
         out: list[str] = []
@@ -96,9 +97,24 @@ class Catalog:
 
     def resolve_name(self, phrase: str) -> str | None:
         """A class name, else a category name ("bottles" -> bottle), else None."""
-        return self._lookup(normalize(phrase), classes_only=False)
+        memo = (phrase, False)
+        if memo in self._memo:  # the parser asks for the same few hundred nouns again and again
+            return self._memo[memo]
+        found = self._lookup(normalize(phrase), classes_only=False)
+        if len(self._memo) < 100_000:
+            self._memo[memo] = found
+        return found
 
     def _lookup(self, key: str, classes_only: bool) -> str | None:
+        memo = (key, classes_only)
+        if memo in self._memo:
+            return self._memo[memo]
+        found = self._search(key, classes_only)
+        if len(self._memo) < 100_000:  # bounded: a 100k-sentence corpus must not grow it forever
+            self._memo[memo] = found
+        return found
+
+    def _search(self, key: str, classes_only: bool) -> str | None:
         for probe in (key, *singulars(key)):
             if probe in self._names:
                 return self._names[probe]
@@ -138,8 +154,9 @@ def catalog_from_doc(doc: YamlDoc) -> Catalog:
         for alias in (cls.name, *cls.aliases):
             key = normalize(alias)
             if key in owner and owner[key] != cls.name:
-                raise source_error(doc.where("classes", name), "E106", alias=alias, first=owner[key],
-                                   second=cls.name)
+                raise source_error(
+                    doc.where("classes", name), "E106", alias=alias, first=owner[key], second=cls.name
+                )
             owner[key] = cls.name
         classes[cls.name] = cls
     return Catalog(classes, parents, doc.path)
@@ -158,18 +175,26 @@ def _categories(doc: YamlDoc, raw: Any) -> dict[str, str | None]:
             raise source_error(where, "E102", what=f"category {name!r}", got=type(spec).__name__)
         for key in spec:
             if key != "parent":
-                raise source_error(doc.where("categories", name, key), "E108", field=key, name=name, known="parent")
+                raise source_error(
+                    doc.where("categories", name, key), "E108", field=key, name=name, known="parent"
+                )
         parents[name] = spec.get("parent")
     for name, parent in parents.items():
         if parent is not None and parent not in parents:
-            raise source_error(doc.where("categories", name, "parent"), "E105", category=parent, name=name,
-                               known=", ".join(parents))
+            raise source_error(
+                doc.where("categories", name, "parent"),
+                "E105",
+                category=parent,
+                name=name,
+                known=", ".join(parents),
+            )
         chain, probe = [name], parent
         while probe is not None:
             chain.append(probe)
             if probe == name:
-                raise source_error(doc.where("categories", name, "parent"), "E107", name=name,
-                                   chain=" -> ".join(chain))
+                raise source_error(
+                    doc.where("categories", name, "parent"), "E107", name=name, chain=" -> ".join(chain)
+                )
             probe = parents.get(probe)
     return parents
 
@@ -183,14 +208,17 @@ def _object_class(doc: YamlDoc, name: Any, spec: Any, parents: dict[str, str | N
     known = ("aliases", *REQUIRED, *OPTIONAL_NUMBERS)
     for key in spec:
         if key not in known:
-            raise source_error(doc.where("classes", name, key), "E108", field=key, name=name, known=", ".join(known))
+            raise source_error(
+                doc.where("classes", name, key), "E108", field=key, name=name, known=", ".join(known)
+            )
     for key in REQUIRED:
         if key not in spec:
             raise source_error(where, "E103", name=name, field=key)
 
     def bad(key: str, want: str, hint: str) -> None:
-        raise source_error(doc.where("classes", name, key), "E104", field=key, name=name, want=want,
-                           got=spec[key], hint=hint)
+        raise source_error(
+            doc.where("classes", name, key), "E104", field=key, name=name, want=want, got=spec[key], hint=hint
+        )
 
     aliases = spec.get("aliases") or []
     if not isinstance(aliases, list) or not all(isinstance(a, str) and a.strip() for a in aliases):
@@ -200,8 +228,13 @@ def _object_class(doc: YamlDoc, name: Any, spec: Any, parents: dict[str, str | N
         bad("categories", "a list of category names", "write `categories: [fruit]`")
     for i, cat in enumerate(cats):
         if cat not in parents:
-            raise source_error(doc.where("classes", name, "categories", i), "E105", category=cat, name=name,
-                               known=", ".join(parents))
+            raise source_error(
+                doc.where("classes", name, "categories", i),
+                "E105",
+                category=cat,
+                name=name,
+                known=", ".join(parents),
+            )
     for key in ("graspable", "container", "pourable"):
         if not isinstance(spec[key], bool):
             bad(key, "true or false", f"write `{key}: true` or `{key}: false`")
@@ -209,7 +242,9 @@ def _object_class(doc: YamlDoc, name: Any, spec: Any, parents: dict[str, str | N
         bad("shape", "one of " + ", ".join(SHAPES), "pick the nearest shape")
     size = _triple(spec["size"], lo=0.0, hi=None, strict_lo=False)
     if size is None or max(size) <= 0:
-        bad("size", "three lengths in metres [x, y, z], not all zero", "write e.g. `size: [0.10, 0.05, 0.05]`")
+        bad(
+            "size", "three lengths in metres [x, y, z], not all zero", "write e.g. `size: [0.10, 0.05, 0.05]`"
+        )
     colour = _triple(spec["colour"], lo=0.0, hi=1.0, strict_lo=False)
     if colour is None:
         bad("colour", "three numbers in 0..1 [r, g, b]", "write e.g. `colour: [0.9, 0.1, 0.1]`")
@@ -224,11 +259,17 @@ def _object_class(doc: YamlDoc, name: Any, spec: Any, parents: dict[str, str | N
                 bad(key, "a length in metres > 0", f"write e.g. `{key}: 0.03`")
             extra[key] = float(value)
     return ObjectClass(
-        name=name, aliases=tuple(aliases), categories=tuple(cats), graspable=spec["graspable"],
-        container=spec["container"], pourable=spec["pourable"], shape=spec["shape"],
+        name=name,
+        aliases=tuple(aliases),
+        categories=tuple(cats),
+        graspable=spec["graspable"],
+        container=spec["container"],
+        pourable=spec["pourable"],
+        shape=spec["shape"],
         size=size,  # type: ignore[arg-type]
         colour=colour,  # type: ignore[arg-type]
-        mass=float(mass), extra=extra,
+        mass=float(mass),
+        extra=extra,
     )
 
 

@@ -72,5 +72,8 @@ def append_sentence(path: Path, sentence: str) -> Location:
     if old and not old.endswith("\n"):
         old += "\n"
     line = old.count("\n") + 1
-    atomic_write_text(path, old + check_sentence(sentence) + "\n")
+    try:
+        atomic_write_text(path, old + check_sentence(sentence) + "\n")
+    except OSError as exc:  # the old file is whole: atomic_write_text renames only a complete file
+        raise input_error("E407", path=path, reason=exc.strerror or str(exc)) from None
     return Location(path, line, 1)

@@ -44,22 +44,47 @@ def load_cases(path: Path | str) -> list[Case]:
     doc = load_yaml(path)
     items = doc.data.get("sentences") if isinstance(doc.data, dict) else None
     if not isinstance(items, list):
-        raise source_error(doc.where(), "E204", what="the held-out set", want="a mapping with `sentences:`",
-                           got=type(doc.data).__name__, hint="write `sentences: [{text: ..., facts: [...]}]`")
+        raise source_error(
+            doc.where(),
+            "E204",
+            what="the held-out set",
+            want="a mapping with `sentences:`",
+            got=type(doc.data).__name__,
+            hint="write `sentences: [{text: ..., facts: [...]}]`",
+        )
     cases = []
     for i, item in enumerate(items):
         if not isinstance(item, dict) or not isinstance(item.get("text"), str):
-            raise source_error(doc.where("sentences", i), "E204", what="a held-out entry",
-                               want="{text: str, facts: [...]}", got=item, hint="give `text:` and `facts:`")
+            raise source_error(
+                doc.where("sentences", i),
+                "E204",
+                what="a held-out entry",
+                want="{text: str, facts: [...]}",
+                got=item,
+                hint="give `text:` and `facts:`",
+            )
         facts = []
         for j, f in enumerate(item.get("facts") or []):
             unknown = set(f) - set(FIELDS) if isinstance(f, dict) else {"?"}
             if unknown or "primitive" not in f or "verb" not in f:
-                raise source_error(doc.where("sentences", i, "facts", j), "E204", what="an expected fact",
-                                   want="a mapping with primitive and verb", got=f,
-                                   hint="fields: " + ", ".join(FIELDS))
-            facts.append(Fact(f["primitive"], f["verb"], f.get("object"), f.get("target"),
-                              f.get("preposition"), tuple(f.get("attributes") or ())))
+                raise source_error(
+                    doc.where("sentences", i, "facts", j),
+                    "E204",
+                    what="an expected fact",
+                    want="a mapping with primitive and verb",
+                    got=f,
+                    hint="fields: " + ", ".join(FIELDS),
+                )
+            facts.append(
+                Fact(
+                    f["primitive"],
+                    f["verb"],
+                    f.get("object"),
+                    f.get("target"),
+                    f.get("preposition"),
+                    tuple(f.get("attributes") or ()),
+                )
+            )
         cases.append(Case(item["text"], tuple(facts)))
     return cases
 

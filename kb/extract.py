@@ -19,7 +19,7 @@ Pure over the dependency tree: it reads tokens (`lower_`, `lemma_`, `pos_`, `dep
 from __future__ import annotations
 
 from collections.abc import Iterable, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from kb.catalog import Catalog
@@ -34,9 +34,29 @@ MODIFIER_DEPS = {"amod", "compound", "nmod"}
 # Destinations that turn a with_destination verb ("take") into its other primitive ("take ... to").
 SHIFT_PREPOSITIONS = {"to", "into", "onto", "towards", "toward", "on top of", "inside", "over to"}
 # Words that may stand before an imperative verb; the retry parse drops them.
-LEAD_WORDS = {"please", "now", "then", "next", "first", "carefully", "gently", "slowly", "quickly", "just",
-              "also", "and", "finally", "afterwards", "so", "simply", "kindly", "later", ","}
+LEAD_WORDS = {
+    "please",
+    "now",
+    "then",
+    "next",
+    "first",
+    "carefully",
+    "gently",
+    "slowly",
+    "quickly",
+    "just",
+    "also",
+    "and",
+    "finally",
+    "afterwards",
+    "so",
+    "simply",
+    "kindly",
+    "later",
+    ",",
+}
 NO_VERB = "no verb of the lexicon"
+ADVERB_CARRIERS = {"back", "away", "down", "up", "over", "out", "right", "straight", "directly", "carefully"}
 # "the cap of / on / from the bottle": a part noun names the object its phrase names.
 PART_PREPOSITIONS = {"of", "on", "from", "off"}
 
@@ -62,6 +82,7 @@ class Extractor:
         self.catalog = catalog
         self.lexicon = lexicon
         self.base_verbs = lexicon.base_verbs
+        self._bases: dict[tuple[int, int], str | None] = {}
         self.particles: dict[str, set[str]] = {}
         for entry in lexicon.verbs:
             base, _, particle = entry.partition(" ")
@@ -101,11 +122,27 @@ class Extractor:
         first = self.first_word(tokens)
         if first is None or not self._opens_verb(first):
             return None
-        rest = "".join(t.text_with_ws for t in tokens[first.i + 1:])
-        return f"You {first.lower_}{first.whitespace_}{rest}"
+        rest = "".join(t.text_with_ws for t in tokens[first.i + 1 :])
+        # "You must" makes the model read a verb where a bare "You" or "Please" often does not.
+        return f"You must {first.lower_}{first.whitespace_}{rest}"
 
     def _opens_verb(self, tok: Token) -> bool:
-        return tok.lower_ in self.base_verbs or tok.lemma_.lower() in self.base_verbs
+        return self._base(tok) is not None
+
+    def _base(self, tok: Token) -> str | None:
+        """The lexicon base verb of a token: its lemma, its text, or a de-inflected text
+        ("unscrewed" tagged as an adjective has itself as lemma)."""
+        key = (tok.lemma, tok.lower)  # hashes: cheaper than decoding the strings for every token
+        if key in self._bases:
+            return self._bases[key]
+        found = None
+        low = tok.lower_
+        for form in (tok.lemma_.lower(), low, *_deinflect(low)):
+            if form in self.base_verbs:
+                found = form
+                break
+        self._bases[key] = found  # memo: a corpus repeats its words; bounded by its vocabulary
+        return found
 
     def _is_verb(self, tok: Token) -> bool:
         if not self._opens_verb(tok):
@@ -117,11 +154,12 @@ class Extractor:
         # The small model tags imperatives as NOUN/PROPN/ADJ; it still hangs the object below them.
         if tok.dep_ == "ROOT" or (tok.dep_ == "conj" and tok.pos_ not in ("NOUN", "PROPN")):
             return True
+        if tok.dep_ == "acomp" and tok.head.lemma_ in ("be", "get"):  # "the cap was unscrewed"
+            return True
         return tok.dep_ in VERB_DEPS and any(c.dep_ == "dobj" for c in tok.children)
 
     def _lemma(self, tok: Token) -> str:
-        lemma = tok.lemma_.lower()
-        return lemma if lemma in self.base_verbs else tok.lower_
+        return self._base(tok) or tok.lower_
 
     # --- one verb -------------------------------------------------------------------------------
 
@@ -135,7 +173,15 @@ class Extractor:
         if any(c.dep_ == "neg" for c in verb.children):
             reasons.append(f"negated verb {verb.text!r}")
             return []
-        objects = self._object_tokens(verb)
+        objects = self._object_tokens(verb, state)
+        if particle is None and not objects:
+            # "hand over the croissant", "tip over the bottle": the particle was read as a preposition.
+            for child in verb.children:
+                noun = _pobj(child) if child.dep_ == "prep" else None
+                if noun is not None and f"{base} {child.lower_}" in self.lexicon.verbs:
+                    particle, objects = child, _with_conjuncts(noun)
+                    primitive, entry = self.lexicon.primitive(base, child.lower_) or found
+                    break
         phrases = [self.phrase(t, state) for t in objects]
         dest, source, on_verb = self._prepositional(verb, objects, particle, state)
         dative = self._dative(verb, state)
@@ -144,14 +190,23 @@ class Extractor:
         else:
             target = None
         shift = self.lexicon.with_destination.get(entry)
-        if shift and target is not None and (target is dative or (on_verb and target[1] in SHIFT_PREPOSITIONS)):
+        if (
+            shift
+            and target is not None
+            and (target is dative or (on_verb and target[1] in SHIFT_PREPOSITIONS))
+        ):
             primitive = shift
         elif primitive == "pick":
             target = source
-        if primitive in ("tilt", "rotate") and source is not None and (not phrases or all(
-                p.name is None for p in phrases)):
+        if (
+            primitive in ("tilt", "rotate")
+            and source is not None
+            and (not phrases or all(p.name is None for p in phrases))
+        ):
             if primitive in self.lexicon.source_object or primitive == "rotate":
                 phrases = [_Phrase(source[0], (), "")]
+        if primitive == "rotate" and dest is not None and all(p.name is None for p in phrases):
+            phrases = [_Phrase(dest[0], (), "")]  # "screw the lid onto the black bottle"
         if primitive == "rotate":
             target = None
         facts = []
@@ -177,44 +232,62 @@ class Extractor:
                 return child
         return None
 
-    def _object_tokens(self, verb: Token) -> list[Token]:
+    def _object_tokens(self, verb: Token, state: _State) -> list[Token]:
         direct = [c for c in verb.children if c.dep_ in ("dobj", "nsubjpass", "obj")]
+        if not direct and verb.dep_ == "acomp":
+            direct = [c for c in verb.head.children if c.dep_ in ("nsubj", "nsubjpass")]
+        glued: list[Token] = []
+        for d in sorted(direct, key=lambda t: t.i):
+            # "pushed the toy train": two objects side by side are one compound noun.
+            if glued and glued[-1].i == d.i - 1 and d.pos_ in ("NOUN", "PROPN"):
+                state.glued[d.i] = glued.pop()
+            glued.append(d)
+        direct = glued
         if not direct and verb.dep_ in ("acl",) and verb.head.pos_ in ("NOUN", "PROPN"):
             direct = [verb.head]
         if not direct:
             # "screw it shut", "push it away": the object is the subject of a small clause.
-            direct = [s for c in verb.children if c.dep_ in ("ccomp", "xcomp", "oprd")
-                      for s in c.children if s.dep_ == "nsubj" and s.i > verb.i][:1]
+            direct = [
+                s
+                for c in verb.children
+                if c.dep_ in ("ccomp", "xcomp", "oprd")
+                for s in c.children
+                if s.dep_ == "nsubj" and s.i > verb.i
+            ][:1]
         if not direct:
             # "pick up and place the banana": share the conjunct verb's object.
-            for other in [*[c for c in verb.children if c.dep_ == "conj"], verb.head if verb.dep_ == "conj" else None]:
-                if other is not None and other is not verb and self._opens_verb(other):
+            for other in [
+                *[c for c in verb.children if c.dep_ == "conj"],
+                verb.head if verb.dep_ == "conj" else None,
+            ]:
+                if other is not None and other.i != verb.i and self._opens_verb(other):
                     direct = [c for c in other.children if c.dep_ in ("dobj", "nsubjpass")]
                     if direct:
                         break
         return [t for d in direct for t in _with_conjuncts(d)]
 
-    def _prepositional(self, verb: Token, objects: list[Token], particle: Token | None,
-                       state: _State) -> tuple[tuple[str, str | None] | None, tuple[str, str] | None, bool]:
+    def _prepositional(
+        self, verb: Token, objects: list[Token], particle: Token | None, state: _State
+    ) -> tuple[tuple[str, str | None] | None, tuple[str, str] | None, bool]:
         """The first destination and the first source that name catalog objects; whether the
         destination hangs on the verb (not on the object, where it may only say where it lies)."""
         dest: tuple[str, str | None] | None = None
         source: tuple[str, str] | None = None
         on_verb = False
         for head in [verb, *objects]:
-            for prep, noun in self._prep_phrases(head, particle if head is verb else None):
+            for prep, noun in self._prep_phrases(head, particle if head.i == verb.i else None):
                 name = self.phrase(noun, state).name
                 if name is None:
                     continue
                 if prep in self.lexicon.source_prepositions:
                     source = source or (name, prep)
                 elif prep in self.lexicon.destination_prepositions and dest is None:
-                    dest, on_verb = (name, prep), head is verb
+                    dest, on_verb = (name, prep), head.i == verb.i
         return dest, source, on_verb
 
     def _prep_phrases(self, head: Token, particle: Token | None) -> Iterator[tuple[str, Token]]:
         for child in head.children:
-            if child is particle:
+            if particle is not None and child.i == particle.i:
                 continue
             if child.dep_ in ("prep", "dative") and child.pos_ == "ADP":
                 yield from _phrase_of(child)
@@ -223,6 +296,11 @@ class Extractor:
                     if sub.dep_ == "prep":
                         for prep, noun in _phrase_of(sub):
                             yield f"{child.lower_} {prep}", noun
+            elif child.dep_ == "advmod" and child.lower_ in ADVERB_CARRIERS:
+                # "screw the lid back onto the bottle": the phrase hangs on the adverb.
+                for sub in child.children:
+                    if sub.dep_ == "prep":
+                        yield from _phrase_of(sub)
             elif child.dep_ == "prt" and child.lower_ in ("out", "off") and particle is not None:
                 # "take the apple out of the bowl" with "take out" a phrasal verb
                 for sub in child.children:
@@ -253,7 +331,9 @@ class Extractor:
             return _Phrase(state.last_object or self._last_mention(state, noun), (), low)
         is_part = low in self.lexicon.part_nouns or noun.lemma_.lower() in self.lexicon.part_nouns
         for child in noun.children:
-            if child.dep_ == "prep" and (child.lower_ == "of" or (is_part and child.lower_ in PART_PREPOSITIONS)):
+            if child.dep_ == "prep" and (
+                child.lower_ == "of" or (is_part and child.lower_ in PART_PREPOSITIONS)
+            ):
                 inner = _pobj(child)
                 if inner is not None:
                     whole = self.catalog.resolve_name(f"{low} of {inner.lower_}")
@@ -265,12 +345,12 @@ class Extractor:
             for child in noun.children:
                 if child.dep_ == "poss":
                     return self.phrase(child, state)
-            mods = self._modifiers(noun)
+            mods = self._modifiers(noun, state)
             if mods:
                 found = self._fold(mods[-1], mods[:-1])
                 if found.name is not None:
                     return self._remember(state, found)
-        mods = self._modifiers(noun)
+        mods = self._modifiers(noun, state)
         found = self._fold(noun, mods)
         return self._remember(state, found)
 
@@ -287,8 +367,12 @@ class Extractor:
         # Only a fact's object becomes `last_object`; a pronoun before any fact looks back instead.
         return phrase
 
-    def _modifiers(self, noun: Token) -> list[Token]:
+    def _modifiers(self, noun: Token, state: _State | None = None) -> list[Token]:
         out: list[Token] = []
+        if state is not None and noun.i in state.glued:
+            first = state.glued[noun.i]
+            out.extend(self._modifiers(first))
+            out.append(first)
         for child in noun.lefts:
             if child.dep_ in MODIFIER_DEPS:
                 out.extend(m for m in child.lefts if m.dep_ == "compound")
@@ -306,8 +390,11 @@ class Extractor:
             for h in heads:
                 name = self.catalog.resolve_name(" ".join([*words[start:], h]))
                 if name is not None:
-                    attrs = tuple(w for w, m in zip(words[:start], mods[:start], strict=True)
-                                  if m.dep_ == "amod" or m.pos_ in ("ADJ", "NOUN", "PROPN"))
+                    attrs = tuple(
+                        w
+                        for w, m in zip(words[:start], mods[:start], strict=True)
+                        if m.dep_ == "amod" or m.pos_ in ("ADJ", "NOUN", "PROPN")
+                    )
                     return _Phrase(name, attrs, written)
         return _Phrase(None, (), written)
 
@@ -318,6 +405,7 @@ class _State:
 
     tokens: list[Token]
     last_object: str | None = None
+    glued: dict[int, Token] = field(default_factory=dict)  # noun index -> the noun glued before it
 
 
 def _pobj(prep: Token) -> Token | None:
@@ -347,6 +435,20 @@ def _phrase_of(prep: Token) -> Iterator[tuple[str, Token]]:
             if inner is not None:
                 yield f"{word} {sub.lower_}", inner
                 return
+
+
+def _deinflect(word: str) -> list[str]:
+    """Candidate base forms of an inflected verb: placed → place, dropped → drop, pours → pour."""
+    out = []
+    for suffix in ("ing", "ed", "es", "s", "d"):
+        if word.endswith(suffix) and len(word) > len(suffix) + 2:
+            stem = word[: -len(suffix)]
+            out.append(stem)
+            if suffix in ("ing", "ed"):
+                out.append(stem + "e")
+                if len(stem) > 2 and stem[-1] == stem[-2]:
+                    out.append(stem[:-1])
+    return out
 
 
 def _with_conjuncts(tok: Token) -> list[Token]:

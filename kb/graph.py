@@ -31,7 +31,7 @@ def build_graph(catalog: Catalog, sentences: Iterable[SentenceFacts]) -> nx.Mult
     g = nx.MultiDiGraph()
     for action in OBJECT_PRIMITIVES:
         g.add_node(node_id("action", action), kind="action", name=action)
-    for cat, parent in catalog.parents.items():
+    for cat in catalog.parents:
         g.add_node(node_id("category", cat), kind="category", name=cat)
     for cat, parent in catalog.parents.items():
         if parent:
@@ -62,8 +62,14 @@ def _count(g: nx.MultiDiGraph, u: str, v: str, key: str, where: str) -> None:
         if where and len(data["provenance"]) < MAX_PROVENANCE:
             data["provenance"].append(where)
     else:
-        g.add_edge(u, v, key=key, role=key if key in ("object", "target") else "pair", count=1,
-                   provenance=[where] if where else [])
+        g.add_edge(
+            u,
+            v,
+            key=key,
+            role=key if key in ("object", "target") else "pair",
+            count=1,
+            provenance=[where] if where else [],
+        )
 
 
 def neighbours(g: nx.MultiDiGraph, node: str) -> list[tuple[str, str, str, int]]:

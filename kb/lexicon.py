@@ -4,7 +4,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import Enum
+from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
@@ -12,7 +12,7 @@ from kb.messages import source_error
 from kb.yamlio import YamlDoc, load_yaml, loads_yaml
 
 
-class Primitive(str, Enum):
+class Primitive(StrEnum):
     IDLE = "idle"
     MOVE = "move"
     PICK = "pick"
@@ -71,10 +71,18 @@ def lexicon_from_doc(doc: YamlDoc) -> Lexicon:
     verbs: dict[str, str] = {}
     for prim, entries in data["verbs"].items():
         if prim not in OBJECT_PRIMITIVES:
-            raise source_error(doc.where("verbs", prim), "E202", name=prim, known=", ".join(OBJECT_PRIMITIVES))
+            raise source_error(
+                doc.where("verbs", prim), "E202", name=prim, known=", ".join(OBJECT_PRIMITIVES)
+            )
         if not isinstance(entries, list):
-            raise source_error(doc.where("verbs", prim), "E204", what=f"verbs of {prim}", want="a list of verbs",
-                               got=entries, hint="write `pick: [grab, pick up]`")
+            raise source_error(
+                doc.where("verbs", prim),
+                "E204",
+                what=f"verbs of {prim}",
+                want="a list of verbs",
+                got=entries,
+                hint="write `pick: [grab, pick up]`",
+            )
         for i, entry in enumerate(entries):
             where = doc.where("verbs", prim, i)
             if not isinstance(entry, str) or not 1 <= len(entry.split()) <= 2:
@@ -85,14 +93,21 @@ def lexicon_from_doc(doc: YamlDoc) -> Lexicon:
             verbs[verb] = prim
     shifts = data.get("with_destination") or {}
     if not isinstance(shifts, dict):
-        raise source_error(doc.where("with_destination"), "E204", what="`with_destination`",
-                           want="a mapping verb: primitive", got=shifts, hint="write `take: place`")
+        raise source_error(
+            doc.where("with_destination"),
+            "E204",
+            what="`with_destination`",
+            want="a mapping verb: primitive",
+            got=shifts,
+            hint="write `take: place`",
+        )
     for verb, prim in shifts.items():
         if verb not in verbs:
             raise source_error(doc.where("with_destination", verb), "E206", verb=verb)
         if prim not in OBJECT_PRIMITIVES:
-            raise source_error(doc.where("with_destination", verb), "E202", name=prim,
-                               known=", ".join(OBJECT_PRIMITIVES))
+            raise source_error(
+                doc.where("with_destination", verb), "E202", name=prim, known=", ".join(OBJECT_PRIMITIVES)
+            )
     return Lexicon(
         verbs=verbs,
         with_destination=dict(shifts),
@@ -109,8 +124,14 @@ def lexicon_from_doc(doc: YamlDoc) -> Lexicon:
 def _words(doc: YamlDoc, data: dict[str, Any], key: str, allowed: tuple[str, ...] | None = None) -> list[str]:
     raw = data.get(key) or []
     if not isinstance(raw, list) or not all(isinstance(w, str) and w.strip() for w in raw):
-        raise source_error(doc.where(key), "E204", what=f"`{key}`", want="a list of words", got=raw,
-                           hint=f"write `{key}: [word, other word]`")
+        raise source_error(
+            doc.where(key),
+            "E204",
+            what=f"`{key}`",
+            want="a list of words",
+            got=raw,
+            hint=f"write `{key}: [word, other word]`",
+        )
     out = [" ".join(w.lower().split()) for w in raw]
     if allowed is not None:
         for i, word in enumerate(out):

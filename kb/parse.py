@@ -10,9 +10,12 @@ from kb.extract import Extractor
 from kb.facts import Fact, SentenceFacts
 from kb.nlp import BATCH_SIZE, load_nlp
 
+EMPTY = "empty sentence"
 
-def parse_texts(extractor: Extractor, texts: Sequence[str],
-                sources: Sequence[Location | None] | None = None) -> list[SentenceFacts]:
+
+def parse_texts(
+    extractor: Extractor, texts: Sequence[str], sources: Sequence[Location | None] | None = None
+) -> list[SentenceFacts]:
     """Facts for every text, in order; a text without facts carries the reason."""
     nlp = load_nlp()
     locs = list(sources) if sources is not None else [None] * len(texts)
@@ -21,7 +24,8 @@ def parse_texts(extractor: Extractor, texts: Sequence[str],
     retry_texts: list[str] = []
     for i, doc in enumerate(nlp.pipe(texts, batch_size=BATCH_SIZE)):
         got = extractor.extract(doc)
-        out.append(SentenceFacts(texts[i], _located(got.facts, locs[i]), got.reason, locs[i]))
+        reason = got.reason if texts[i].strip() else EMPTY
+        out.append(SentenceFacts(texts[i], _located(got.facts, locs[i]), reason, locs[i]))
         if got.initial_verb_missed:
             again = extractor.retry_text(list(doc))
             if again is not None:

@@ -44,8 +44,15 @@ def plot_table(kb: KnowledgeBase, path: Path) -> None:
     for i, row in enumerate(table):
         for j, value in enumerate(row):
             if value >= 0.01:
-                ax.text(j, i, f"{value:.2f}".lstrip("0"), ha="center", va="center", fontsize=7,
-                        color="black" if value > 0.6 * top else "white")
+                ax.text(
+                    j,
+                    i,
+                    f"{value:.2f}".lstrip("0"),
+                    ha="center",
+                    va="center",
+                    fontsize=7,
+                    color="black" if value > 0.6 * top else "white",
+                )
     ax.set_title("P(object | action) over the whole catalog (primary role of each action)")
     fig.colorbar(image, ax=ax, fraction=0.025, pad=0.01, label="P")
     fig.tight_layout()
@@ -59,8 +66,11 @@ def plot_graph(kb: KnowledgeBase, path: Path) -> None:
 
     plt = _pyplot()
     g = kb.graph
-    edges = [(u, v, d) for u, v, k, d in g.edges(keys=True, data=True)
-             if g.nodes[u]["kind"] == "action" and d.get("count")]
+    edges = [
+        (u, v, d)
+        for u, v, k, d in g.edges(keys=True, data=True)
+        if g.nodes[u]["kind"] == "action" and d.get("count")
+    ]
     used = sorted({v for _, v, _ in edges})
     actions = [n for n in g.nodes if g.nodes[n]["kind"] == "action"]
     sub = nx.DiGraph()
@@ -71,8 +81,15 @@ def plot_graph(kb: KnowledgeBase, path: Path) -> None:
     pos = nx.shell_layout(sub, [actions, used])
     fig, ax = plt.subplots(figsize=(12, 12))
     top = max((d["count"] for _, _, d in sub.edges(data=True)), default=1)
-    nx.draw_networkx_edges(sub, pos, ax=ax, width=[0.3 + 6 * d["count"] / top for _, _, d in sub.edges(data=True)],
-                           alpha=0.5, edge_color="tab:blue", arrows=False)
+    nx.draw_networkx_edges(
+        sub,
+        pos,
+        ax=ax,
+        width=[0.3 + 6 * d["count"] / top for _, _, d in sub.edges(data=True)],
+        alpha=0.5,
+        edge_color="tab:blue",
+        arrows=False,
+    )
     nx.draw_networkx_nodes(sub, pos, nodelist=actions, node_color="tab:orange", node_size=1600, ax=ax)
     nx.draw_networkx_nodes(sub, pos, nodelist=used, node_color="lightgrey", node_size=500, ax=ax)
     nx.draw_networkx_labels(sub, pos, labels={n: g.nodes[n]["name"] for n in sub.nodes}, font_size=9, ax=ax)

@@ -11,9 +11,9 @@ action, so that with no pair evidence a bowl still beats a banana as a place to 
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import StrEnum
 
 from kb.catalog import Catalog
 from kb.counts import Counts
@@ -26,7 +26,7 @@ BETA = 1.0  # weight of the target's own popularity when ranking a target given 
 VERB_OF = {"pick": "picked", "place": "placed at", "push": "pushed", "tilt": "tilted", "rotate": "rotated"}
 
 
-class Role(str, Enum):
+class Role(StrEnum):
     OBJECT = "object"
     TARGET = "target"
 
@@ -75,7 +75,9 @@ def primary_role(action: str) -> Role:
     return Role.TARGET if action == "place" else Role.OBJECT
 
 
-def rank(counts: Counts, catalog: Catalog, action: str, objects: Sequence[str], given: str | None = None) -> Ranking:
+def rank(
+    counts: Counts, catalog: Catalog, action: str, objects: Sequence[str], given: str | None = None
+) -> Ranking:
     action = action.strip().lower()
     if action not in OBJECT_PRIMITIVES:
         raise input_error("E401", action=action, known=", ".join(OBJECT_PRIMITIVES))
@@ -93,8 +95,10 @@ def rank(counts: Counts, catalog: Catalog, action: str, objects: Sequence[str], 
         estimates = [_primary(counts, catalog, action, n) for n in names]
         role = primary_role(action)
     total = sum(e.value + ALPHA for e in estimates)
-    entries = [RankEntry(n, (e.value + ALPHA) / total, e.count, e.why, e.backoff, e.examples)
-               for n, e in zip(names, estimates, strict=True)]
+    entries = [
+        RankEntry(n, (e.value + ALPHA) / total, e.count, e.why, e.backoff, e.examples)
+        for n, e in zip(names, estimates, strict=True)
+    ]
     entries.sort(key=lambda e: (-e.p, e.object))
     return Ranking(action, role, g, entries)
 
@@ -123,25 +127,30 @@ def _backoff_members(counts: Counts, catalog: Catalog, name: str) -> tuple[str |
 
 
 def _primary(counts: Counts, catalog: Catalog, action: str, name: str) -> _Estimate:
-    table = counts.primary.get(action, {})
+    table: Mapping[str, int] = counts.primary.get(action, {})
     count = table.get(name, 0)
     verb = VERB_OF[action]
     if name in counts.named:
-        return _Estimate(count, count, f"{count} sentence(s): {name} {verb}", None,
-                         counts.examples.get((action, name), []))
+        return _Estimate(
+            count, count, f"{count} sentence(s): {name} {verb}", None, counts.examples.get((action, name), [])
+        )
     if catalog.resolve_name(name) is None:
         return _Estimate(0.0, 0, f"not in the catalog; smoothed floor {ALPHA}", None, [])
     cat, members = _backoff_members(counts, catalog, name)
     if cat is None:
-        return _Estimate(0.0, 0, "never named in the corpus and no category of it is; smoothed floor", None, [])
+        return _Estimate(
+            0.0, 0, "never named in the corpus and no category of it is; smoothed floor", None, []
+        )
     value = sum(table.get(m, 0) for m in members) / len(members)
     examples = [ex for m in members for ex in counts.examples.get((action, m), [])][:3]
     why = f"never named in the corpus; back-off to category {cat}: mean {value:.1f} over {', '.join(members)}"
     return _Estimate(value, 0, why, f"category {cat}", examples)
 
 
-def _given_estimates(counts: Counts, catalog: Catalog, action: str, given: str, names: list[str]) -> list[_Estimate]:
-    pairs = counts.pairs.get(action, {})
+def _given_estimates(
+    counts: Counts, catalog: Catalog, action: str, given: str, names: list[str]
+) -> list[_Estimate]:
+    pairs: Mapping[tuple[str, str], int] = counts.pairs.get(action, {})
     gcat, gset = (None, [given]) if given in counts.named else _backoff_members(counts, catalog, given)
     if not gset:
         gset = [given]
@@ -175,7 +184,7 @@ def _given_estimates(counts: Counts, catalog: Catalog, action: str, given: str, 
 
 def _target_marginal(counts: Counts, catalog: Catalog, action: str, name: str) -> float:
     """How often `name` is the target of `action`, with category back-off for unnamed objects."""
-    table = counts.targets.get(action, {})
+    table: Mapping[str, int] = counts.targets.get(action, {})
     if name in counts.named:
         return float(table.get(name, 0))
     _, members = _backoff_members(counts, catalog, name)

@@ -35,7 +35,9 @@ def main(argv: list[str] | None = None) -> None:
     """Entry point: run the app, turn our errors into their exit codes, keep tracebacks away."""
     code = 0
     try:
-        app(args=argv, standalone_mode=False)
+        result = app(args=argv, standalone_mode=False)
+        if isinstance(result, int):  # without standalone mode click returns typer.Exit's code
+            code = result
     except SystemExit as exc:  # typer.Exit and click's own exits
         code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
     except KeyboardInterrupt:

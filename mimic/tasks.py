@@ -69,7 +69,9 @@ def task_path(name_or_path: str | Path, domains: Path = Path("domains")) -> Path
     path = Path(domains) / "tasks" / f"{text}.yaml"
     if not path.is_file():
         known = ", ".join(list_tasks(domains)) or "none"
-        raise InputError(f"no task named {text!r} in {Path(domains) / 'tasks'}", f"known tasks: {known}", "T001")
+        raise InputError(
+            f"no task named {text!r} in {Path(domains) / 'tasks'}", f"known tasks: {known}", "T001"
+        )
     return path
 
 
@@ -99,16 +101,26 @@ def parse_task(doc: YamlDoc, path: Path) -> Task:
     return Task(name, description, Path(path), demo_objects, primitives, workspace, expected, success)
 
 
-def _mapping(doc: YamlDoc, keys: tuple[Any, ...], allowed: set[str], required: tuple[str, ...]) -> dict[str, Any]:
+def _mapping(
+    doc: YamlDoc, keys: tuple[Any, ...], allowed: set[str], required: tuple[str, ...]
+) -> dict[str, Any]:
     value = _get(doc, keys)
     what = ".".join(map(str, keys)) or "the task file"
     if not isinstance(value, dict):
-        raise doc.error(keys, f"{what} must be a mapping, got {_kind(value)}",
-                        f"write {' / '.join(sorted(allowed))} as `key: value` lines", "T002")
+        raise doc.error(
+            keys,
+            f"{what} must be a mapping, got {_kind(value)}",
+            f"write {' / '.join(sorted(allowed))} as `key: value` lines",
+            "T002",
+        )
     for key in value:
         if key not in allowed:
-            raise doc.error((*keys, key), f"unknown key {key!r} in {what}",
-                            f"allowed keys: {', '.join(sorted(allowed))}", "T003")
+            raise doc.error(
+                (*keys, key),
+                f"unknown key {key!r} in {what}",
+                f"allowed keys: {', '.join(sorted(allowed))}",
+                "T003",
+            )
     for key in required:
         if key not in value:
             raise doc.error(keys, f"missing field {key!r} in {what}", f"add `{key}:`", "T004")
@@ -126,14 +138,16 @@ def _kind(value: Any) -> str:
     if value is None:
         return "nothing"
     return {dict: "a mapping", list: "a list", str: "a string", bool: "a boolean"}.get(
-        type(value), f"a {type(value).__name__}")
+        type(value), f"a {type(value).__name__}"
+    )
 
 
 def _string(doc: YamlDoc, keys: tuple[Any, ...]) -> str:
     value = _get(doc, keys)
     if not isinstance(value, str) or not value.strip():
-        raise doc.error(keys, f"{'.'.join(map(str, keys))} must be a non-empty string, got {_kind(value)}",
-                        None, "T005")
+        raise doc.error(
+            keys, f"{'.'.join(map(str, keys))} must be a non-empty string, got {_kind(value)}", None, "T005"
+        )
     return value.strip()
 
 
@@ -153,11 +167,16 @@ def _objects(doc: YamlDoc, keys: tuple[Any, ...], allow_empty: bool) -> list[str
     names = []
     for i, value in enumerate(_list(doc, keys, allow_empty)):
         if not isinstance(value, str) or not INSTANCE_RE.match(value):
-            raise doc.error((*keys, i), f"bad object name {value!r}",
-                            "use a catalog class such as `blue-bottle`, or `class#N` for a second one", "T007")
+            raise doc.error(
+                (*keys, i),
+                f"bad object name {value!r}",
+                "use a catalog class such as `blue-bottle`, or `class#N` for a second one",
+                "T007",
+            )
         if value in names:
-            raise doc.error((*keys, i), f"object {value!r} is listed twice",
-                            f"name a second one `{value}#2`", "T008")
+            raise doc.error(
+                (*keys, i), f"object {value!r} is listed twice", f"name a second one `{value}#2`", "T008"
+            )
         names.append(value)
     return names
 
@@ -166,8 +185,9 @@ def _primitives(doc: YamlDoc, keys: tuple[Any, ...]) -> list[str]:
     out = []
     for i, value in enumerate(_list(doc, keys, allow_empty=False)):
         if value not in PRIMITIVES:
-            raise doc.error((*keys, i), f"unknown primitive {value!r}",
-                            f"use one of: {', '.join(PRIMITIVES)}", "T009")
+            raise doc.error(
+                (*keys, i), f"unknown primitive {value!r}", f"use one of: {', '.join(PRIMITIVES)}", "T009"
+            )
         out.append(value)
     return out
 
@@ -177,19 +197,35 @@ def _expected(doc: YamlDoc, known: set[str]) -> list[GroundStep]:
     for i, value in enumerate(_list(doc, ("expected",), allow_empty=True)):
         words = value.split() if isinstance(value, str) else []
         if not words:
-            raise doc.error(("expected", i), f"expected step must be a string like `pick banana`, got {_kind(value)}",
-                            None, "T010")
+            raise doc.error(
+                ("expected", i),
+                f"expected step must be a string like `pick banana`, got {_kind(value)}",
+                None,
+                "T010",
+            )
         action, args = words[0], tuple(words[1:])
         if action not in ACTION_ARITY:
-            raise doc.error(("expected", i), f"unknown action {action!r} in an expected step",
-                            f"use one of: {', '.join(ACTION_ARITY)}", "T009")
+            raise doc.error(
+                ("expected", i),
+                f"unknown action {action!r} in an expected step",
+                f"use one of: {', '.join(ACTION_ARITY)}",
+                "T009",
+            )
         if len(args) != ACTION_ARITY[action]:
-            raise doc.error(("expected", i), f"{action} takes {ACTION_ARITY[action]} object(s), got {len(args)}",
-                            "e.g. `pick banana`, `place banana plastic-box`", "T011")
+            raise doc.error(
+                ("expected", i),
+                f"{action} takes {ACTION_ARITY[action]} object(s), got {len(args)}",
+                "e.g. `pick banana`, `place banana plastic-box`",
+                "T011",
+            )
         for arg in args:
             if arg not in known:
-                raise doc.error(("expected", i), f"{arg!r} is not a workspace object",
-                                f"add it to workspace.objects or use one of: {', '.join(sorted(known))}", "T012")
+                raise doc.error(
+                    ("expected", i),
+                    f"{arg!r} is not a workspace object",
+                    f"add it to workspace.objects or use one of: {', '.join(sorted(known))}",
+                    "T012",
+                )
         steps.append(GroundStep(action, args))
     return steps
 
@@ -198,22 +234,39 @@ def _success(doc: YamlDoc, known: set[str]) -> list[SuccessSpec]:
     specs = []
     for i, value in enumerate(_list(doc, ("success",), allow_empty=True)):
         if not isinstance(value, dict):
-            raise doc.error(("success", i), f"a success check must be a mapping, got {_kind(value)}",
-                            "write `{predicate: inside, object: apple, container: plastic-box}`", "T002")
+            raise doc.error(
+                ("success", i),
+                f"a success check must be a mapping, got {_kind(value)}",
+                "write `{predicate: inside, object: apple, container: plastic-box}`",
+                "T002",
+            )
         if "predicate" not in value:
-            raise doc.error(("success", i), "missing field 'predicate' in a success check",
-                            "add `predicate: inside` (or pushed, poured, cap-turned)", "T004")
+            raise doc.error(
+                ("success", i),
+                "missing field 'predicate' in a success check",
+                "add `predicate: inside` (or pushed, poured, cap-turned)",
+                "T004",
+            )
         predicate = _string(doc, ("success", i, "predicate"))
         params = {k: v for k, v in value.items() if k != "predicate"}
         for key, param in params.items():
             if not isinstance(key, str):
-                raise doc.error(("success", i, key), f"success parameter name must be a string, got {key!r}",
-                                None, "T005")
+                raise doc.error(
+                    ("success", i, key), f"success parameter name must be a string, got {key!r}", None, "T005"
+                )
             if isinstance(param, (dict, list)) or param is None:
-                raise doc.error(("success", i, key), f"success parameter {key!r} must be a plain value, "
-                                f"got {_kind(param)}", None, "T005")
+                raise doc.error(
+                    ("success", i, key),
+                    f"success parameter {key!r} must be a plain value, got {_kind(param)}",
+                    None,
+                    "T005",
+                )
             if key in _OBJECT_PARAMS and param not in known:
-                raise doc.error(("success", i, key), f"{param!r} is not a workspace object",
-                                f"add it to workspace.objects or use one of: {', '.join(sorted(known))}", "T012")
+                raise doc.error(
+                    ("success", i, key),
+                    f"{param!r} is not a workspace object",
+                    f"add it to workspace.objects or use one of: {', '.join(sorted(known))}",
+                    "T012",
+                )
         specs.append(SuccessSpec(predicate, params))
     return specs

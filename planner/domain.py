@@ -92,14 +92,30 @@ DEFAULT_DOMAIN = Path("domains") / "manipulation.pddl"
 
 
 def load_domain(path: Path | str = DEFAULT_DOMAIN) -> Domain:
-    return parse_domain_text(read_text(path), path)
+    """The domain in `path`, parsed once per file version (parsing costs ~50 ms; planning ~1 ms)."""
+    try:
+        stat = Path(path).stat()
+        stamp = (str(Path(path).resolve()), stat.st_mtime_ns, stat.st_size)
+    except OSError:
+        stamp = None
+    if stamp is not None and stamp in _LOADED:
+        return _LOADED[stamp]
+    domain = parse_domain_text(read_text(path), path)
+    if stamp is not None:
+        _LOADED[stamp] = domain
+    return domain
+
+
+_LOADED: dict[tuple[str, int, int], Domain] = {}
 
 
 def parse_domain_text(text: str, path: Path | str = "<string>") -> Domain:
     signatures = pddl_check.check_domain(sexpr.read(text, path), path)
     model = _pddl_parse(text, path, "domain")
     schemas = {a.name: _schema(a, path) for a in sorted(model.actions, key=lambda a: a.name)}
-    return Domain(signatures.name, path, dict(signatures.types), dict(signatures.predicates), schemas, signatures)
+    return Domain(
+        signatures.name, path, dict(signatures.types), dict(signatures.predicates), schemas, signatures
+    )
 
 
 def check_problem_text(text: str, path: Path | str, domain: Domain) -> tuple[str, dict[str, str]]:
@@ -120,8 +136,12 @@ def _pddl_parse(text: str, path: Path | str, kind: str) -> Any:
     except Exception as exc:  # noqa: BLE001 - the pddl package raises lark, ValueError and its own errors
         line, col = getattr(exc, "line", 0) or 0, getattr(exc, "column", 0) or 0
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise SourceError(Location(path, max(line, 0), max(col, 0)), f"the PDDL parser refuses this {kind}: {first}",
-                          "compare with domains/manipulation.pddl", "P130") from None
+        raise SourceError(
+            Location(path, max(line, 0), max(col, 0)),
+            f"the PDDL parser refuses this {kind}: {first}",
+            "compare with domains/manipulation.pddl",
+            "P130",
+        ) from None
 
 
 def _term(term: Any) -> str:
@@ -142,11 +162,19 @@ def _conds(formula: Any, path: Path | str, action: str) -> tuple[Cond, ...]:
         return (Eq(_term(formula.left), _term(formula.right)),)
     if isinstance(formula, Not) and isinstance(formula.argument, (Predicate, EqualTo)):
         (inner,) = _conds(formula.argument, path, action)
-        return (Lit(inner.pred, inner.args, False),) if isinstance(inner, Lit) else (Eq(inner.left, inner.right, False),)
+        return (
+            (Lit(inner.pred, inner.args, False),)
+            if isinstance(inner, Lit)
+            else (Eq(inner.left, inner.right, False),)
+        )
     if isinstance(formula, Or):
         return (AnyOf(tuple(_conds(op, path, action) for op in formula.operands)),)
-    raise SourceError(Location(path), f"action {action!r}: mimic's planner cannot evaluate {formula}",
-                      "use and / or / not over predicates and =", "P131")
+    raise SourceError(
+        Location(path),
+        f"action {action!r}: mimic's planner cannot evaluate {formula}",
+        "use and / or / not over predicates and =",
+        "P131",
+    )
 
 
 def _effects(formula: Any, path: Path | str, action: str, when: tuple[Cond, ...] = ()) -> list[Effect]:
@@ -159,14 +187,21 @@ def _effects(formula: Any, path: Path | str, action: str, when: tuple[Cond, ...]
     else:
         plain, nested = ([], [formula]) if isinstance(formula, When) else ([formula], [])
     lits = [c for op in plain for c in _conds(op, path, action)]
-    out = [Effect(when, tuple(c for c in lits if isinstance(c, Lit) and c.positive),
-                  tuple(Lit(c.pred, c.args) for c in lits if isinstance(c, Lit) and not c.positive))]
+    out = [
+        Effect(
+            when,
+            tuple(c for c in lits if isinstance(c, Lit) and c.positive),
+            tuple(Lit(c.pred, c.args) for c in lits if isinstance(c, Lit) and not c.positive),
+        )
+    ]
     for op in nested:
         out += _effects(op.effect, path, action, when + _conds(op.condition, path, action))
     return [e for e in out if e.add or e.delete]
 
 
 def _schema(action: Any, path: Path | str) -> Schema:
-    params = tuple((f"?{v.name}", sorted(v.type_tags)[0] if v.type_tags else "object") for v in action.parameters)
+    params = tuple(
+        (f"?{v.name}", sorted(v.type_tags)[0] if v.type_tags else "object") for v in action.parameters
+    )
     pre = _conds(action.precondition, path, action.name) if action.precondition is not None else ()
     return Schema(str(action.name), params, pre, tuple(_effects(action.effect, path, str(action.name))))

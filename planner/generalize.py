@@ -4,12 +4,9 @@ The paper's complex task 1 put three items into a box, then handed the box over;
 four items gets four, one with two gets two. A run is two or more consecutive pick/place pairs whose
 places all go into the same container (not the table).
 
-Where the run is comes from the demonstration grounded on its own objects when those are known
-(a task file's `demonstration.objects`): the run is resized to the number of plain graspable
-items the workspace holds, largest first, until the resized sequence grounds with the whole run
-into one container. Without demonstration objects, a run found in the workspace grounding is
-extended with the items still on the table that no later step uses, and a run of pick/place
-primitives that cannot be grounded is shortened until it can.
+The run is found in the workspace grounding; `grow_run` repeats it for the plain graspable items
+it left out; `fit_run` shortens a run of pick/place primitives that cannot be grounded at all
+(more repetitions than the workspace has things for) until it can.
 """
 
 from __future__ import annotations
@@ -17,8 +14,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from planner.ground import Grounded, Grounder, GroundingResult, GroundStatus, Key, Origin
-from planner.state import apply, applicable
+from planner.ground import Fixed, Grounded, Grounder, GroundingResult, GroundStatus, Key
 
 ITEM_TYPE = "graspable"  # what a repeated pattern moves: plain items, not containers or bottles
 
@@ -44,12 +40,15 @@ def pair_runs(key: Key) -> list[Run]:
     return runs
 
 
-def resize(key: Key, run: Run, m: int) -> Key:
-    """The key with the run's pairs made `m`; pairs beyond the demonstrated ones are marked None."""
-    pairs = key[run.start: run.start + 2 * run.count]
-    new: Key = list(pairs[: 2 * m])
-    new += [(None, a) for _ in range(m - run.count) for a in ("pick", "place")]
-    return key[: run.start] + new + key[run.start + 2 * run.count:]
+def resize(key: Key, run: Run, m: int, at: int | None = None) -> Key:
+    """The key with the run's pairs made `m`: the last ones dropped, or pairs marked None (repeated)
+    inserted at key position `at` (default: the end of the run)."""
+    end = run.start + 2 * run.count
+    if m <= run.count:
+        return key[: run.start + 2 * m] + key[end:]
+    at = end if at is None else at
+    extra: Key = [(None, a) for _ in range(m - run.count) for a in ("pick", "place")]
+    return key[:at] + extra + key[at:]
 
 
 def run_container(steps: list[Grounded], start: int, count: int, grounder: Grounder) -> str | None:
@@ -66,27 +65,80 @@ def run_container(steps: list[Grounded], start: int, count: int, grounder: Groun
     return None if grounder.scene.get(dest).is_surface else dest
 
 
-def demonstrated_runs(demo: GroundingResult, key: Key, grounder: Grounder) -> list[Run]:
-    """Runs of the key whose demonstration grounding put every pair into one container."""
-    if demo.status is not GroundStatus.OK or len(demo.steps) != len(key):
-        return []
+def same_container_runs(steps: list[Grounded], grounder: Grounder) -> list[tuple[int, int, str]]:
+    """(start, count, container) of each run of two or more pick/place pairs into one container."""
     runs, k = [], 0
-    while k < len(demo.steps):
+    while k < len(steps):
         count = 0
-        while run_container(demo.steps, k, count + 1, grounder) is not None:
+        while run_container(steps, k, count + 1, grounder) is not None:
             count += 1
         if count >= 2:
-            runs.append(Run(k, count))
+            runs.append((k, count, steps[k + 1].args[1]))
         k += max(2 * count, 1)
     return runs
 
 
-def plain_items(grounder: Grounder) -> int:
-    return sum(1 for i in grounder.scene.instances if i.type == ITEM_TYPE)
+def grow_run(
+    key: Key, result: GroundingResult, ground: Callable[[Key, Fixed], GroundingResult], grounder: Grounder
+) -> tuple[Key, GroundingResult, str] | None:
+    """The demonstrated run grown by the plain items the grounding left out of its container.
+
+    A run of pick/place primitives grounds to some pairs that put a plain item into the container C
+    and some that do something else (hand C over, put a pear into the person's hand). The grown run
+    puts every plain item into C, each place pinned to C, then does the other pairs as before. The
+    most items that fit win; a workspace with four items after a demonstration of three gets four.
+    """
+    if len(result.steps) != len(key):
+        return None
+    for start, _, container in same_container_runs(result.steps, grounder):
+        run = next((r for r in pair_runs(key) if r.start <= start < r.start + 2 * r.count), None)
+        if run is None:
+            continue
+        pairs = [
+            (key[run.start + 2 * j], key[run.start + 2 * j + 1], result.steps[run.start + 2 * j + 1])
+            for j in range(run.count)
+        ]
+        into = [
+            (a, b)
+            for a, b, place in pairs
+            if place.args[1] == container and grounder.scene.get(place.args[0]).type == ITEM_TYPE
+        ]
+        rest = [
+            (a, b)
+            for a, b, place in pairs
+            if not (place.args[1] == container and grounder.scene.get(place.args[0]).type == ITEM_TYPE)
+        ]
+        inside = {place.args[0] for _, _, place in pairs if place.args[1] == container}
+        left = [
+            i
+            for i in grounder.scene.instances
+            if i.type == ITEM_TYPE and i.name not in inside and i.name != container
+        ]
+        for extra in range(len(left), 0, -1):
+            body: Key = [k for a, b in into for k in (a, b)]
+            body += [(None, a) for _ in range(extra) for a in ("pick", "place")]
+            body += [k for a, b in rest for k in (a, b)]
+            resized = key[: run.start] + body + key[run.start + 2 * run.count :]
+            pins: Fixed = {run.start + 2 * i + 1: {1: container} for i in range(len(into) + extra)}
+            grown = ground(resized, pins)
+            if grown.status is GroundStatus.OK:
+                note = (
+                    f"the demonstration put {len(into)} item(s) one by one into {container}; the workspace "
+                    f"holds {len(into) + extra}, so the pattern is repeated for each "
+                    f"({extra} more pick → place)"
+                )
+                return resized, grown, note
+    return None
 
 
-def fit_run(key: Key, run: Run, sizes: list[int], ground: Callable[[Key], GroundingResult],
-            grounder: Grounder, same_container: bool = True) -> tuple[Key, GroundingResult, str] | None:
+def fit_run(
+    key: Key,
+    run: Run,
+    sizes: list[int],
+    ground: Callable[[Key], GroundingResult],
+    grounder: Grounder,
+    same_container: bool = True,
+) -> tuple[Key, GroundingResult, str] | None:
     """The first size in `sizes` whose resized key grounds (with the whole run into one container
     when `same_container`)."""
     for m in sizes:
@@ -97,62 +149,17 @@ def fit_run(key: Key, run: Run, sizes: list[int], ground: Callable[[Key], Ground
         if result.status is GroundStatus.OK:
             dest = run_container(result.steps, run.start, m, grounder)
             if not same_container:
-                note = (f"the demonstration repeated pick → place {run.count} times; the workspace has things "
-                        f"for only {m}, so the plan does it {m} times")
+                note = (
+                    f"the demonstration repeated pick → place {run.count} times; the workspace has things "
+                    f"for only {m}, so the plan does it {m} times"
+                )
                 return resized, result, note
             if dest is not None:
                 if m == run.count:
                     return resized, result, ""
-                note = (f"the demonstration put {run.count} item(s) one by one into a container; the workspace "
-                        f"holds {m} such item(s), so the plan puts {m} into {dest}")
+                note = (
+                    f"the demonstration put {run.count} item(s) one by one into a container; the workspace "
+                    f"holds {m} such item(s), so the plan puts {m} into {dest}"
+                )
                 return resized, result, note
     return None
-
-
-def extend(steps: list[Grounded], grounder: Grounder) -> tuple[list[Grounded], list[str]]:
-    """Each same-container run in the grounding repeated for the items left on the table."""
-    notes: list[str] = []
-    k = 0
-    while k < len(steps):
-        count = 0
-        while run_container(steps, k, count + 1, grounder) is not None:
-            count += 1
-        if count >= 2:
-            steps, added = _extend(steps, k, count, grounder, notes)
-            k += 2 * (count + added)
-        else:
-            k += 1
-    return steps, notes
-
-
-def _extend(steps: list[Grounded], start: int, count: int, grounder: Grounder,
-            notes: list[str]) -> tuple[list[Grounded], int]:
-    end = start + 2 * count
-    container = steps[start + 1].args[1]
-    items = [steps[start + 2 * i].args[0] for i in range(count)]
-    state = grounder.scene.init
-    for s in steps[:end]:
-        state = apply(grounder.domain.schemas[s.action], s.args, state)[0]
-    later = {arg for s in steps[end:] for arg in s.args}
-    pick, place = grounder.domain.schemas["pick"], grounder.domain.schemas["place"]
-    pool = [i.name for i in grounder.scene.instances
-            if i.type == ITEM_TYPE and i.name not in later and i.name not in items]
-    pool.sort(key=lambda name: (grounder.score("pick", (name,))[0], name))
-    extra: list[Grounded] = []
-    for name in pool:
-        if not applicable(pick, (name,), state):
-            continue
-        mid = apply(pick, (name,), state)[0]
-        if not applicable(place, (name, container), mid):
-            continue
-        state = apply(place, (name, container), mid)[0]
-        note = (f"repeated: the demonstration put {count} items into {container} one by one "
-                f"({', '.join(items)}); {name} is one more such item in the workspace")
-        for action, args in (("pick", (name,)), ("place", (name, container))):
-            cost, ev = grounder.score(action, args)
-            extra.append(Grounded(action, args, None, Origin.REPEATED, cost, ev, (), (), note))
-    if extra:
-        names = [s.args[0] for s in extra[::2]]
-        notes.append(f"repeated pick → place into {container} for {', '.join(names)} (the demonstration did it "
-                     f"{count} time(s); the workspace holds {count + len(names)} such items)")
-    return steps[:end] + extra + steps[end:], len(extra) // 2

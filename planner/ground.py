@@ -17,6 +17,7 @@ from __future__ import annotations
 import heapq
 import itertools
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from enum import Enum
 
@@ -125,6 +126,7 @@ class _Move:
 
 # A key primitive: its 1-based index in the recognised sequence (None: added by generalisation).
 Key = list[tuple[int | None, str]]
+Fixed = dict[int, dict[int, str]]
 
 
 class Grounder:
@@ -134,12 +136,14 @@ class Grounder:
         self.domain, self.scene, self.scorer = domain, scene, scorer
         self._by_type: dict[str, list[str]] = {}
         self._staged: dict[str, list[list[Cond]]] = {a: _stage(domain.schemas[a]) for a in ACTING}
+        self._fixed: Fixed = {}
         self._options: dict[tuple[str, State], list[tuple[tuple[str, ...], float, tuple[Evidence, ...]]]] = {}
 
     def candidates(self, type_name: str) -> list[str]:
         if type_name not in self._by_type:
-            self._by_type[type_name] = [i.name for i in self.scene.instances
-                                        if self.domain.is_subtype(i.type, type_name)]
+            self._by_type[type_name] = [
+                i.name for i in self.scene.instances if self.domain.is_subtype(i.type, type_name)
+            ]
         return self._by_type[type_name]
 
     def score(self, action: str, args: tuple[str, ...]) -> tuple[float, tuple[Evidence, ...]]:
@@ -189,7 +193,9 @@ class Grounder:
         objs = self.candidates(schema.params[param][1])
         return min((self.scorer.cost(action, o) for o in objs), default=0.0)
 
-    def ground(self, key: Key, repair: bool = True) -> GroundingResult:
+    def ground(self, key: Key, repair: bool = True, fixed: Fixed | None = None) -> GroundingResult:
+        """The likeliest valid grounding of `key`; `fixed` pins arguments: {position: {param: object}}."""
+        self._fixed = fixed or {}
         strict = self._search(key, self.scene.init, max_edits=0)
         if strict.status is not GroundStatus.FAILED or not repair:
             return strict
@@ -204,18 +210,32 @@ class Grounder:
         tail = [0.0] * (n + 1)
         for j in range(n - 1, -1, -1):
             tail[j] = tail[j + 1] + self.best_cost(key[j][1])
-        nodes: list[tuple[int, State, int, float, int, _Move | None]] = [(0, init, 0, 0.0, -1, None)]
-        heap = [((0, tail[0]), 0, 0)]
+        nodes: list[tuple[int, State, int, float, int, _Move | None]] = []
+        # Successor states are made when popped, not when pushed: most pushed nodes are never popped.
+        heap: list[tuple[tuple[int, float], int, int, _Move | None, int, int, float]] = [
+            ((0, tail[0]), 0, -1, None, 0, 0, 0.0)
+        ]
         tie = itertools.count(1)
         closed: set[tuple[int, State]] = set()
         deepest = (0, 0)  # (position, node id) of the deepest zero-edit node
         expansions = 0
         while heap:
-            _, _, nid = heapq.heappop(heap)
-            i, state, edits, cost, _, _ = nodes[nid]
+            _, _, parent, move, i, edits, cost = heapq.heappop(heap)
+            if move is None:
+                state = init
+            elif move.kind == "drop":
+                state = nodes[parent][1]
+            else:
+                state = apply(self.domain.schemas[move.action], move.args, nodes[parent][1])[0]
             if (i, state) in closed:
                 continue
+            if move is not None and move.kind != "drop" and _revisits(nodes, parent, state):
+                continue
+            if move is not None and move.action == "place" and self._out_of_order(nodes, parent, move):
+                continue
             closed.add((i, state))
+            nodes.append((i, state, edits, cost, parent, move))
+            nid = len(nodes) - 1
             if edits == 0 and i > deepest[0]:
                 deepest = (i, nid)
             if i == n:
@@ -223,20 +243,17 @@ class Grounder:
             expansions += 1
             if expansions > MAX_EXPANSIONS:
                 break
-            for move, nxt, step in self._moves(key, i, state, edits < max_edits):
-                if (step, nxt) in closed or (move.kind != "drop" and _revisits(nodes, nid, nxt)):
-                    continue
-                if move.action == "place" and self._out_of_order(nodes, nid, move):
-                    continue
-                ne = edits + (move.kind != "consume")
-                nodes.append((step, nxt, ne, cost + move.cost, nid, move))
-                heapq.heappush(heap, ((ne, cost + move.cost + tail[step]), next(tie), len(nodes) - 1))
+            for nxt_move, step in self._moves(key, i, state, edits < max_edits):
+                ne = edits + (nxt_move.kind != "consume")
+                g = cost + nxt_move.cost
+                heapq.heappush(heap, ((ne, g + tail[step]), next(tie), nid, nxt_move, step, ne, g))
         pos, nid = deepest
         failure = self.diagnose(key, pos, nodes[nid][1], self._path(nodes, nid))
         return GroundingResult(GroundStatus.FAILED, [], failure=failure, expansions=expansions)
 
-    def _out_of_order(self, nodes: list[tuple[int, State, int, float, int, _Move | None]], nid: int,
-                      move: _Move) -> bool:
+    def _out_of_order(
+        self, nodes: list[tuple[int, State, int, float, int, _Move | None]], nid: int, move: _Move
+    ) -> bool:
         """Two pick/place pairs into the same container in a row are independent: both orders give the
         same state and cost. Only the order with the likelier pick first is searched."""
         chain: list[_Move] = []
@@ -249,23 +266,28 @@ class Grounder:
         pick_x, place_y, pick_y = chain
         if any(len(m.args) != n for m, n in ((pick_x, 1), (place_y, 2), (pick_y, 1))) or len(move.args) != 2:
             return False
-        if not (pick_x.action == "pick" and place_y.action == "place" and pick_y.action == "pick"
-                and place_y.args == (pick_y.args[0], move.args[1]) and pick_x.args[0] == move.args[0]):
+        if not (
+            pick_x.action == "pick"
+            and place_y.action == "place"
+            and pick_y.action == "pick"
+            and place_y.args == (pick_y.args[0], move.args[1])
+            and pick_x.args[0] == move.args[0]
+        ):
             return False
         return (pick_y.cost, pick_y.args) > (pick_x.cost, pick_x.args)
 
-    def _moves(self, key: Key, i: int, state: State, may_edit: bool):  # type: ignore[no-untyped-def]
+    def _moves(self, key: Key, i: int, state: State, may_edit: bool) -> Iterator[tuple[_Move, int]]:
         index, action = key[i]
+        pins = self._fixed.get(i, {})
         for args, cost, ev in self.options(action, state):
-            nxt, _ = apply(self.domain.schemas[action], args, state)
-            yield _Move("consume", action, args, cost, ev, index), nxt, i + 1
+            if all(args[p] == obj for p, obj in pins.items()):
+                yield _Move("consume", action, args, cost, ev, index), i + 1
         if not may_edit:
             return
-        yield _Move("drop", action, (), DROP_COST, (), index), state, i + 1
+        yield _Move("drop", action, (), DROP_COST, (), index), i + 1
         for extra in INSERTABLE:
             for args, cost, ev in self.options(extra, state):
-                nxt, _ = apply(self.domain.schemas[extra], args, state)
-                yield _Move("insert", extra, args, cost, ev, index), nxt, i
+                yield _Move("insert", extra, args, cost, ev, index), i
 
     @staticmethod
     def _path(nodes: list[tuple[int, State, int, float, int, _Move | None]], nid: int) -> list[_Move]:
@@ -291,15 +313,25 @@ class Grounder:
             pre = check(schema, move.args, state)
             note = ""
             if move.kind == "insert":
-                reason = self._insert_reason(moves[k + 1:], state)
-                repairs.append(Repair(RepairKind.INSERT, move.primitive_index, move.action, move.args, reason))
+                reason = self._insert_reason(moves[k + 1 :], state)
+                repairs.append(
+                    Repair(RepairKind.INSERT, move.primitive_index, move.action, move.args, reason)
+                )
                 note = repairs[-1].text()
             state, fired = apply(schema, move.args, state)
-            origin = (Origin.INSERTED if move.kind == "insert" else
-                      Origin.REPEATED if move.primitive_index is None else Origin.DEMONSTRATED)
+            origin = (
+                Origin.INSERTED
+                if move.kind == "insert"
+                else Origin.REPEATED
+                if move.primitive_index is None
+                else Origin.DEMONSTRATED
+            )
             index = None if move.kind == "insert" else move.primitive_index
-            steps.append(Grounded(move.action, move.args, index, origin, move.cost, move.evidence,
-                                  pre.held, fired, note))
+            steps.append(
+                Grounded(
+                    move.action, move.args, index, origin, move.cost, move.evidence, pre.held, fired, note
+                )
+            )
         if not steps:  # repair must not turn a demonstration into nothing
             failure = Failure(None, "", "every demonstrated step would have to be dropped", ())
             return GroundingResult(GroundStatus.FAILED, [], repairs, failure, expansions)
@@ -334,7 +366,9 @@ class Grounder:
 
     def diagnose(self, key: Key, pos: int, state: State, done: list[_Move]) -> Failure:
         index, action = key[pos]
-        prefix = ", ".join(f"{m.action}({', '.join(m.args)})" for m in done if m.kind == "consume") or "the start"
+        prefix = (
+            ", ".join(f"{m.action}({', '.join(m.args)})" for m in done if m.kind == "consume") or "the start"
+        )
         detail = self._why_not(action, state)
         failed: tuple[str, ...] = ()
         schema = self.domain.schemas[action]
@@ -381,5 +415,14 @@ def key_primitives(primitives: list[str]) -> Key:
     return [(k, p) for k, p in enumerate(primitives, start=1) if p in ACTING]
 
 
-__all__ = ["Grounder", "GroundingResult", "GroundStatus", "Grounded", "Origin", "Repair", "RepairKind",
-           "binding_of", "key_primitives"]
+__all__ = [
+    "Grounder",
+    "GroundingResult",
+    "GroundStatus",
+    "Grounded",
+    "Origin",
+    "Repair",
+    "RepairKind",
+    "binding_of",
+    "key_primitives",
+]

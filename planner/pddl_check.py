@@ -15,8 +15,14 @@ from pathlib import Path
 from kb.errors import SourceError
 from planner.sexpr import Atom, Node, SList, where
 
-SUPPORTED_REQUIREMENTS = {":strips", ":typing", ":negative-preconditions", ":disjunctive-preconditions",
-                          ":equality", ":conditional-effects"}
+SUPPORTED_REQUIREMENTS = {
+    ":strips",
+    ":typing",
+    ":negative-preconditions",
+    ":disjunctive-preconditions",
+    ":equality",
+    ":conditional-effects",
+}
 _CONNECTIVES = {"and", "or", "not", "imply"}
 
 
@@ -42,6 +48,14 @@ class Signatures:
 class _Checker:
     def __init__(self, path: Path | str) -> None:
         self.path = path
+        self.requirements: set[str] | None = None  # None: a problem (its domain's were checked)
+
+    def need(self, node: Node, requirement: str, what: str) -> None:
+        """A feature the domain uses must be declared, or another planner will refuse the file."""
+        if self.requirements is None or requirement in self.requirements or ":adl" in self.requirements:
+            return
+        raise self.fail(node, f"{what} needs the requirement {requirement}",
+                        f"add {requirement} to (:requirements ...)", "P126")
 
     def fail(self, node: Node, message: str, hint: str | None = None, code: str = "P100") -> SourceError:
         return SourceError(where(self.path, node), message, hint, code)
@@ -49,18 +63,30 @@ class _Checker:
     def define(self, nodes: list[Node], kind: str) -> tuple[str, list[SList]]:
         """`(define (KIND NAME) sections...)`: the name and the sections."""
         if not nodes:
-            raise SourceError(where(self.path, Atom("", 1, 1)), f"empty file: no PDDL {kind}",
-                              f"write `(define ({kind} NAME) ...)`", "P101")
+            raise SourceError(
+                where(self.path, Atom("", 1, 1)),
+                f"empty file: no PDDL {kind}",
+                f"write `(define ({kind} NAME) ...)`",
+                "P101",
+            )
         top = nodes[0]
         if len(nodes) > 1:
-            raise self.fail(nodes[1], "text after the end of the (define ...) form",
-                            "remove it, or check the parentheses before it", "P102")
+            raise self.fail(
+                nodes[1],
+                "text after the end of the (define ...) form",
+                "remove it, or check the parentheses before it",
+                "P102",
+            )
         if not isinstance(top, SList) or top.head() != "define" or len(top.items) < 2:
             raise self.fail(top, f"expected `(define ({kind} NAME) ...)`", None, "P101")
         header = top.items[1]
         if not isinstance(header, SList) or header.head() != kind or len(header.items) != 2:
             other = "problem" if kind == "domain" else "domain"
-            hint = f"this looks like a {other} file" if isinstance(header, SList) and header.head() == other else None
+            hint = (
+                f"this looks like a {other} file"
+                if isinstance(header, SList) and header.head() == other
+                else None
+            )
             raise self.fail(header, f"expected `({kind} NAME)` after define", hint, "P101")
         sections = []
         for item in top.items[2:]:
@@ -74,7 +100,9 @@ class _Checker:
             raise self.fail(node, "expected a name", None, "P104")
         return node.text
 
-    def typed_list(self, items: tuple[Node, ...], sig: Signatures, variables: bool) -> Iterator[tuple[Atom, str]]:
+    def typed_list(
+        self, items: tuple[Node, ...], sig: Signatures, variables: bool
+    ) -> Iterator[tuple[Atom, str]]:
         """`a b - t c` → (a, t), (b, t), (c, object); every type must be declared."""
         pending: list[Atom] = []
         i = 0
@@ -97,16 +125,21 @@ class _Checker:
 
     def known_type(self, node: Node, sig: Signatures) -> str:
         if not isinstance(node, Atom):
-            raise self.fail(node, "expected a type name", "`either` types are not supported: declare a common parent")
+            raise self.fail(
+                node, "expected a type name", "`either` types are not supported: declare a common parent"
+            )
         if node.text not in sig.types:
             known = ", ".join(sorted(sig.types))
-            raise self.fail(node, f"unknown type {node.text!r}", f"declare it in (:types ...); known: {known}", "P105")
+            raise self.fail(
+                node, f"unknown type {node.text!r}", f"declare it in (:types ...); known: {known}", "P105"
+            )
         return node.text
 
     def atom_args(self, node: SList, sig: Signatures, scope: dict[str, str]) -> None:
         """`(pred a ?b)`: declared, right arity, each argument bound and of a fitting type."""
         name = node.head()
         if name == "=":
+            self.need(node, ":equality", "`=`")
             if len(node.items) != 3:
                 raise self.fail(node, "`=` compares exactly two terms", "write `(= ?a ?b)`", "P106")
             for arg in node.items[1:]:
@@ -116,29 +149,47 @@ class _Checker:
             raise self.fail(node, "expected a predicate name after '('", None, "P104")
         if name not in sig.predicates:
             known = ", ".join(sorted(sig.predicates))
-            raise self.fail(node.items[0], f"undeclared predicate {name!r}",
-                            f"declare it in (:predicates ...) or use one of: {known}", "P107")
+            raise self.fail(
+                node.items[0],
+                f"undeclared predicate {name!r}",
+                f"declare it in (:predicates ...) or use one of: {known}",
+                "P107",
+            )
         wanted = sig.predicates[name]
         args = node.items[1:]
         if len(args) != len(wanted):
-            raise self.fail(node, f"predicate {name!r} takes {len(wanted)} argument(s), got {len(args)}",
-                            f"write ({name}{''.join(' ' + t for t in wanted)})", "P108")
+            raise self.fail(
+                node,
+                f"predicate {name!r} takes {len(wanted)} argument(s), got {len(args)}",
+                f"write ({name}{''.join(' ' + t for t in wanted)})",
+                "P108",
+            )
         for arg, want in zip(args, wanted, strict=True):
             got = self.term_type(arg, sig, scope)
             if not sig.is_subtype(got, want):
-                raise self.fail(arg, f"{arg.text} is a {got}, but {name!r} wants a {want} here",  # type: ignore[union-attr]
-                                f"give a {want}, or change the type of {arg.text}", "P109")  # type: ignore[union-attr]
+                raise self.fail(
+                    arg,
+                    f"{arg.text} is a {got}, but {name!r} wants a {want} here",  # type: ignore[union-attr]
+                    f"give a {want}, or change the type of {arg.text}",
+                    "P109",
+                )  # type: ignore[union-attr]
 
     def term_type(self, node: Node, sig: Signatures, scope: dict[str, str]) -> str:
         if not isinstance(node, Atom):
             raise self.fail(node, "expected a variable or an object name", None, "P104")
         if node.text.startswith("?"):
             if node.text not in scope:
-                raise self.fail(node, f"variable {node.text} is not a parameter here",
-                                "add it to :parameters (or the quantifier)", "P110")
+                raise self.fail(
+                    node,
+                    f"variable {node.text} is not a parameter here",
+                    "add it to :parameters (or the quantifier)",
+                    "P110",
+                )
             return scope[node.text]
         if node.text not in sig.constants:
-            raise self.fail(node, f"unknown object {node.text!r}", "declare it in :objects or :constants", "P111")
+            raise self.fail(
+                node, f"unknown object {node.text!r}", "declare it in :objects or :constants", "P111"
+            )
         return sig.constants[node.text]
 
     def formula(self, node: Node, sig: Signatures, scope: dict[str, str], effect: bool) -> None:
@@ -149,24 +200,36 @@ class _Checker:
             for child in node.items[1:]:
                 self.formula(child, sig, scope, effect)
         elif head == "not":
+            if not effect:
+                self.need(node, ":negative-preconditions", "a negated precondition")
             if len(node.items) != 2:
                 raise self.fail(node, "`not` takes exactly one formula", None, "P112")
             inner = node.items[1]
             if effect and not (isinstance(inner, SList) and inner.head() not in _CONNECTIVES | {"when", "="}):
-                raise self.fail(node, "an effect may negate only a predicate", "write `(not (pred ...))`", "P112")
+                raise self.fail(
+                    node, "an effect may negate only a predicate", "write `(not (pred ...))`", "P112"
+                )
             self.formula(inner, sig, scope, effect)
         elif head == "or" and not effect:
+            self.need(node, ":disjunctive-preconditions", "`or`")
             for child in node.items[1:]:
                 self.formula(child, sig, scope, effect)
         elif head == "when" and effect:
+            self.need(node, ":conditional-effects", "`when`")
             if len(node.items) != 3:
-                raise self.fail(node, "`when` takes a condition and an effect", "write `(when COND EFFECT)`", "P112")
+                raise self.fail(
+                    node, "`when` takes a condition and an effect", "write `(when COND EFFECT)`", "P112"
+                )
             self.formula(node.items[1], sig, scope, effect=False)
             self.formula(node.items[2], sig, scope, effect=True)
         elif head in ("forall", "exists", "either", "or", "imply", "when", "increase", "decrease", "assign"):
             place = "an effect" if effect else "a precondition"
-            raise self.fail(node, f"`{head}` is not supported in {place} by mimic's planner",
-                            "use and / not / = (and `or` in preconditions, `when` in effects)", "P113")
+            raise self.fail(
+                node,
+                f"`{head}` is not supported in {place} by mimic's planner",
+                "use and / not / = (and `or` in preconditions, `when` in effects)",
+                "P113",
+            )
         else:
             if effect and head == "=":
                 raise self.fail(node, "an effect cannot assert equality", None, "P112")
@@ -176,6 +239,7 @@ class _Checker:
 def check_domain(nodes: list[Node], path: Path | str) -> Signatures:
     """Check a domain's s-expressions; its declarations for checking problems against it."""
     ck = _Checker(path)
+    ck.requirements = {":strips"}  # the PDDL default when a domain declares none
     name, sections = ck.define(nodes, "domain")
     sig = Signatures(name)
     order = {":requirements": 0, ":types": 1, ":constants": 2, ":predicates": 3, ":action": 4}
@@ -183,15 +247,25 @@ def check_domain(nodes: list[Node], path: Path | str) -> Signatures:
     for section in sections:
         head = section.head() or ""
         if head not in order:
-            raise ck.fail(section, f"section {head!r} is not supported by mimic's planner",
-                          f"use {', '.join(order)}", "P114")
+            raise ck.fail(
+                section,
+                f"section {head!r} is not supported by mimic's planner",
+                f"use {', '.join(order)}",
+                "P114",
+            )
         if order[head] < last:
-            raise ck.fail(section, f"{head} must come before the sections above it",
-                          "order: :requirements, :types, :constants, :predicates, :action", "P115")
+            raise ck.fail(
+                section,
+                f"{head} must come before the sections above it",
+                "order: :requirements, :types, :constants, :predicates, :action",
+                "P115",
+            )
         last = order[head]
         if head == ":requirements":
             _requirements(ck, section)
+            ck.requirements = {i.text for i in section.items[1:] if isinstance(i, Atom)}
         elif head == ":types":
+            ck.need(section, ":typing", "(:types ...)")
             _types(ck, section, sig)
         elif head == ":constants":
             for atom, type_name in ck.typed_list(section.items[1:], sig, variables=False):
@@ -207,8 +281,12 @@ def _requirements(ck: _Checker, section: SList) -> None:
     for item in section.items[1:]:
         if not isinstance(item, Atom) or item.text not in SUPPORTED_REQUIREMENTS:
             text = item.text if isinstance(item, Atom) else "(...)"
-            raise ck.fail(item, f"requirement {text} is not supported by mimic's planner",
-                          f"supported: {', '.join(sorted(SUPPORTED_REQUIREMENTS))}", "P116")
+            raise ck.fail(
+                item,
+                f"requirement {text} is not supported by mimic's planner",
+                f"supported: {', '.join(sorted(SUPPORTED_REQUIREMENTS))}",
+                "P116",
+            )
 
 
 def _types(ck: _Checker, section: SList, sig: Signatures) -> None:
@@ -227,7 +305,9 @@ def _types(ck: _Checker, section: SList, sig: Signatures) -> None:
         while probe is not None:
             if probe in seen:
                 node = next(i for i in items if isinstance(i, Atom) and i.text == type_name)
-                raise ck.fail(node, f"type {type_name!r} is its own ancestor", "break the cycle in (:types ...)", "P117")
+                raise ck.fail(
+                    node, f"type {type_name!r} is its own ancestor", "break the cycle in (:types ...)", "P117"
+                )
             seen.add(probe)
             probe = sig.types.get(probe)
 
@@ -244,7 +324,9 @@ def _predicates(ck: _Checker, section: SList, sig: Signatures) -> None:
 
 def _action(ck: _Checker, section: SList, sig: Signatures) -> None:
     if len(section.items) < 2:
-        raise ck.fail(section, "an action needs a name", "write `(:action NAME :parameters (...) ...)`", "P119")
+        raise ck.fail(
+            section, "an action needs a name", "write `(:action NAME :parameters (...) ...)`", "P119"
+        )
     name = ck._name(section.items[1])
     if name in sig.actions:
         raise ck.fail(section.items[1], f"action {name!r} is defined twice", "rename or remove one", "P119")
@@ -289,8 +371,12 @@ def check_problem(nodes: list[Node], path: Path | str, domain: Signatures) -> tu
         if head == ":domain":
             got = ck._name(section.items[1]) if len(section.items) == 2 else None
             if got != domain.name:
-                raise ck.fail(section, f"problem is for domain {got!r}, not {domain.name!r}",
-                              f"write `(:domain {domain.name})`", "P121")
+                raise ck.fail(
+                    section,
+                    f"problem is for domain {got!r}, not {domain.name!r}",
+                    f"write `(:domain {domain.name})`",
+                    "P121",
+                )
         elif head == ":objects":
             for atom, type_name in ck.typed_list(section.items[1:], sig, variables=False):
                 if atom.text in sig.constants:
@@ -299,15 +385,21 @@ def check_problem(nodes: list[Node], path: Path | str, domain: Signatures) -> tu
         elif head == ":init":
             for fact in section.items[1:]:
                 if not isinstance(fact, SList) or fact.head() in _CONNECTIVES:
-                    raise ck.fail(fact, "an initial fact is a ground predicate like `(handempty)`", None, "P123")
+                    raise ck.fail(
+                        fact, "an initial fact is a ground predicate like `(handempty)`", None, "P123"
+                    )
                 ck.atom_args(fact, sig, {})
         elif head == ":goal":
             if len(section.items) != 2:
                 raise ck.fail(section, "the goal is one formula", "wrap several in `(and ...)`", "P124")
             ck.formula(section.items[1], sig, {}, effect=False)
         else:
-            raise ck.fail(section, f"section {head!r} is not supported in a problem",
-                          "use :domain, :objects, :init, :goal", "P114")
+            raise ck.fail(
+                section,
+                f"section {head!r} is not supported in a problem",
+                "use :domain, :objects, :init, :goal",
+                "P114",
+            )
     for needed in (":domain", ":init", ":goal"):
         if needed not in seen:
             raise ck.fail(nodes[0], f"the problem has no {needed} section", f"add `({needed} ...)`", "P125")

@@ -18,7 +18,7 @@ from typing import Any
 
 from planner.domain import DEFAULT_DOMAIN, Domain, load_domain
 from planner.errors import NoPlanError, PlanInputError
-from planner.generalize import demonstrated_runs, extend, fit_run, pair_runs, plain_items
+from planner.generalize import fit_run, grow_run, pair_runs
 from planner.ground import (
     ACTING,
     PASSIVE,
@@ -32,7 +32,7 @@ from planner.ground import (
 )
 from planner.ranking import Evidence, Scorer
 from planner.scene import Scene, build_scene
-from planner.state import State, apply, check, show
+from planner.state import GroundAtom, State, apply, check, show
 
 PRIMITIVES = (*PASSIVE, *ACTING)
 # Fluents a demonstration means to bring about; the goal is those it made true, plus an empty hand.
@@ -73,6 +73,7 @@ class Plan:
     repairs: list[str] = field(default_factory=list)
     generalized: list[str] = field(default_factory=list)
     goal: list[str] = field(default_factory=list)
+    goal_atoms: list[GroundAtom] = field(default_factory=list)
     final_state: list[str] = field(default_factory=list)
     expansions: int = 0
 
@@ -89,8 +90,11 @@ class Plan:
 
     def require_valid(self) -> Plan:
         if not self.valid:
-            raise NoPlanError("no valid plan: " + "; ".join(self.errors),
-                              "check the recognised primitives and the detected objects", "L001")
+            raise NoPlanError(
+                "no valid plan: " + "; ".join(self.errors),
+                "check the recognised primitives and the detected objects",
+                "L001",
+            )
         return self
 
 
@@ -98,17 +102,26 @@ def check_primitives(primitives: Sequence[str]) -> list[str]:
     """Normalised primitive names, or a PlanInputError naming the bad one and its position."""
     out = [p.strip().lower() for p in primitives if p.strip()]
     if not out:
-        raise PlanInputError("the primitive sequence is empty",
-                             f"give --primitives with some of: {', '.join(PRIMITIVES)}", "L002")
+        raise PlanInputError(
+            "the primitive sequence is empty",
+            f"give --primitives with some of: {', '.join(PRIMITIVES)}",
+            "L002",
+        )
     for k, p in enumerate(out, start=1):
         if p not in PRIMITIVES:
             close = difflib.get_close_matches(p, PRIMITIVES, n=1)
             hint = f"did you mean {close[0]!r}? " if close else ""
-            raise PlanInputError(f"unknown primitive {p!r} at position {k}",
-                                 f"{hint}known primitives: {', '.join(PRIMITIVES)}", "L003")
+            raise PlanInputError(
+                f"unknown primitive {p!r} at position {k}",
+                f"{hint}known primitives: {', '.join(PRIMITIVES)}",
+                "L003",
+            )
     if not any(p in ACTING for p in out):
-        raise PlanInputError("nothing to plan: no primitive in the sequence acts on an object",
-                             f"add one of: {', '.join(ACTING)}", "L004")
+        raise PlanInputError(
+            "nothing to plan: no primitive in the sequence acts on an object",
+            f"add one of: {', '.join(ACTING)}",
+            "L004",
+        )
     return out
 
 
@@ -119,19 +132,14 @@ def make_plan(
     domain: Domain | None = None,
     generalize: bool = True,
     repair: bool = True,
-    demo_objects: Sequence[str] | None = None,
 ) -> Plan:
-    """Ground, repeat, simulate. `kb` has `catalog` (resolve, ancestors) and `rank(action, objects, given)`.
-
-    `demo_objects`, when known, are the objects of the demonstration itself: grounding the sequence
-    on them shows which pick/place pairs formed a repeated pattern.
-    """
+    """Ground, repeat, simulate. `kb` has `catalog` (resolve, ancestors) and `rank(action, objects, given=)`."""
     prims = check_primitives(primitives)
     domain = domain or load_domain(DEFAULT_DOMAIN)
     scene = build_scene(objects, kb.catalog)
     grounder = Grounder(domain, scene, Scorer(kb, scene))
     key = key_primitives(prims)
-    result, notes = _ground(key, grounder, kb, domain, generalize, repair, demo_objects)
+    result, notes = _ground(key, grounder, generalize, repair)
     plan = Plan(PlanStatus.FAILED, prims, scene, expansions=result.expansions)
     if result.status is GroundStatus.FAILED:
         assert result.failure is not None
@@ -139,38 +147,37 @@ def make_plan(
         plan.failed = result.failure.failed
         return plan
     plan.repairs = [r.text() for r in result.repairs]
-    steps = [replace(g, note=g.note or notes[0]) if g.origin is Origin.REPEATED and notes else g
-             for g in result.steps]
-    if generalize:
-        steps, more = extend(steps, grounder)
-        notes += more
+    steps = [
+        replace(g, note=g.note or notes[0]) if g.origin is Origin.REPEATED and notes else g
+        for g in result.steps
+    ]
     plan.generalized = notes
     final = _simulate(plan, steps, domain)
     plan.status = PlanStatus.REPAIRED if result.repairs else PlanStatus.VALID
     plan.final_state = sorted(show(a) for a in final if a[0] not in _STATIC)
-    plan.goal = implied_goal(scene.init, final)
+    plan.goal_atoms = implied_goal(scene.init, final)
+    plan.goal = [show(a) for a in plan.goal_atoms]
     return plan
 
 
-def _ground(key: Key, grounder: Grounder, kb: Any, domain: Domain, generalize: bool, repair: bool,
-            demo_objects: Sequence[str] | None) -> tuple[GroundingResult, list[str]]:
+def _ground(
+    key: Key, grounder: Grounder, generalize: bool, repair: bool
+) -> tuple[GroundingResult, list[str]]:
     """Strict grounding, resized to the workspace when the demonstration repeated a pattern, then repair."""
+
     def strict(k: Key) -> GroundingResult:
         return grounder.ground(k, repair=False)
 
-    if generalize and demo_objects:
-        demo_scene = build_scene(demo_objects, kb.catalog)
-        demo_grounder = Grounder(domain, demo_scene, Scorer(kb, demo_scene))
-        runs = demonstrated_runs(demo_grounder.ground(key, repair=False), key, demo_grounder)
-        if runs:
-            run = runs[0]
-            fitted = fit_run(key, run, list(range(plain_items(grounder), 0, -1)), strict, grounder)
-            if fitted is not None:
-                return fitted[1], [fitted[2]] if fitted[2] else []
     result = strict(key)
+    if generalize and result.status is GroundStatus.OK:
+        grown = grow_run(key, result, lambda k, pins: grounder.ground(k, repair=False, fixed=pins), grounder)
+        if grown is not None:
+            return grown[1], [grown[2]]
     if result.status is GroundStatus.FAILED and generalize:
         for run in pair_runs(key):
-            fitted = fit_run(key, run, list(range(run.count - 1, 0, -1)), strict, grounder, same_container=False)
+            fitted = fit_run(
+                key, run, list(range(run.count - 1, 0, -1)), strict, grounder, same_container=False
+            )
             if fitted is not None:
                 return fitted[1], [fitted[2]]
     if result.status is GroundStatus.FAILED and repair:
@@ -188,17 +195,22 @@ def _simulate(plan: Plan, steps: list[Grounded], domain: Domain) -> State:
         schema = domain.schemas[g.action]
         pre = check(schema, g.args, state)
         if not pre.ok:  # never a plan that silently breaks a precondition
-            raise NoPlanError(f"internal: {g.action}({', '.join(g.args)}) fails {' and '.join(pre.failed)}",
-                              "please report this demonstration", "L900")
+            raise NoPlanError(
+                f"internal: {g.action}({', '.join(g.args)}) fails {' and '.join(pre.failed)}",
+                "please report this demonstration",
+                "L900",
+            )
         state, fired = apply(schema, g.args, state)
-        plan.steps.append(Step(g.action, g.args, pre.held, fired, g.origin, g.primitive_index, g.p,
-                               g.evidence, g.note))
+        plan.steps.append(
+            Step(g.action, g.args, pre.held, fired, g.origin, g.primitive_index, g.p, g.evidence, g.note)
+        )
     return state
 
 
-def implied_goal(init: State, final: State) -> list[str]:
-    """What the demonstration brought about: goal fluents true at the end but not at the start."""
-    goal = sorted(show(a) for a in final if a[0] in GOAL_PREDICATES and a not in init)
+def implied_goal(init: State, final: State) -> list[GroundAtom]:
+    """What the demonstration brought about: goal fluents true at the end but not at the start,
+    and an empty hand when it ends empty (else a planner may leave the bottle in the gripper)."""
+    goal = sorted(a for a in final if a[0] in GOAL_PREDICATES and a not in init)
     if ("handempty",) in final:
-        goal.append(show(("handempty",)))
+        goal.append(("handempty",))
     return goal

@@ -36,12 +36,9 @@ class Evidence:
 
     def text(self) -> str:
         cond = f"{self.object} | {self.action}" + (f", {self.given}" if self.given else "")
-        parts = [f"P({cond}) = {self.p:.3f}", f"{self.count} sentence(s)"]
-        if self.backoff:
-            parts.append(f"back-off: {self.backoff}")
-        text = "; ".join(parts)
-        if self.why:
-            text += f" ({self.why})"
+        text = f"P({cond}) = {self.p:.3f}: {self.why or f'{self.count} sentence(s)'}"
+        if self.backoff and self.backoff not in text:
+            text += f" (back-off: {self.backoff})"
         if self.examples:
             text += f"; e.g. {self.examples[0]}"
         return text
@@ -71,7 +68,9 @@ class Scorer:
         given_cls = self.scene.get(given).cls if given else None
         self.calls += 1
         ranking = self.ranker.rank(action, classes, given=given_cls)
-        role = getattr(getattr(ranking, "role", None), "value", None) or str(getattr(ranking, "role", "object"))
+        role = getattr(getattr(ranking, "role", None), "value", None) or str(
+            getattr(ranking, "role", "object")
+        )
         by_cls = {e.object: e for e in ranking.entries}
         out: dict[str, Evidence] = {}
         for inst in self.scene.instances:
@@ -79,6 +78,15 @@ class Scorer:
             if entry is None:
                 out[inst.name] = Evidence(action, role, given, inst.name, 0.0, 0, "no evidence", None)
                 continue
-            out[inst.name] = Evidence(action, role, given, inst.name, float(entry.p), int(entry.count),
-                                      str(entry.why or ""), entry.backoff, tuple(entry.examples or ())[:3])
+            out[inst.name] = Evidence(
+                action,
+                role,
+                given,
+                inst.name,
+                float(entry.p),
+                int(entry.count),
+                str(entry.why or ""),
+                entry.backoff,
+                tuple(entry.examples or ())[:3],
+            )
         return out

@@ -1,7 +1,7 @@
 """The workspace as typed PDDL objects and the initial symbolic state.
 
 A class's flags in the catalog give its PDDL type (domains/manipulation.pddl: graspable, pourable,
-carrier, receptacle, human-hand, surface). Two of a class are `apple` and `apple#2`. The table is
+carrier, receptacle, hand, surface). Two of a class are `apple` and `apple#2`. The table is
 always there. A class the catalog does not know is kept as a plain graspable item, flagged
 `known=False`, so that the knowledge base's back-off can still rank it.
 """
@@ -58,7 +58,7 @@ def _type_of(graspable: bool, container: bool, pourable: bool, hand: bool, surfa
     if graspable:
         return "pourable" if pourable else "carrier" if container else "graspable"
     if hand:
-        return "human-hand"
+        return "hand"
     if surface:
         return "surface"
     return "receptacle" if container else "fixture"
@@ -72,8 +72,10 @@ def instance(name: str, catalog: CatalogLike) -> Instance:
     spec = catalog.resolve(base)
     if spec is None:
         if not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9 _-]*", base):
-            raise PlanInputError(f"bad object name {name!r}",
-                                 "use a class from domains/objects.yaml such as `blue-bottle`, or `class#N`")
+            raise PlanInputError(
+                f"bad object name {name!r}",
+                "use a class from domains/objects.yaml such as `blue-bottle`, or `class#N`",
+            )
         cls = re.sub(r"[ _]+", "-", base.lower())
         return Instance(cls + suffix, cls, "graspable", False, False, False, False)
     ancestors = set(catalog.ancestors(spec.name))
@@ -99,8 +101,10 @@ def build_scene(names: Iterable[str], catalog: CatalogLike) -> Scene:
             inst = Instance(f"{inst.cls}#{count}", *_rest(inst))
         out.append(inst)
     if not out:
-        raise PlanInputError("no objects detected in the workspace",
-                             "give --objects a,b,c, or a task file whose workspace lists objects")
+        raise PlanInputError(
+            "no objects detected in the workspace",
+            "give --objects a,b,c, or a task file whose workspace lists objects",
+        )
     if not any(i.is_surface for i in out):
         out.append(instance(TABLE, catalog))
     return Scene(tuple(out), initial_state(out))

@@ -60,8 +60,12 @@ def read(text: str, path: Path | str = "<string>") -> list[Node]:
             stack.append(([], line, col))
         elif ch == ")":
             if not stack:
-                raise SourceError(Location(path, line, col), "unexpected ')': no '(' is open here",
-                                  "remove it, or add the '(' it should close", "P001")
+                raise SourceError(
+                    Location(path, line, col),
+                    "unexpected ')': no '(' is open here",
+                    "remove it, or add the '(' it should close",
+                    "P001",
+                )
             items, l0, c0 = stack.pop()
             node = SList(tuple(items), l0, c0, line, col)
             (stack[-1][0] if stack else top).append(node)
@@ -76,6 +80,10 @@ def read(text: str, path: Path | str = "<string>") -> list[Node]:
         col, i = col + 1, i + 1
     if stack:
         _, l0, c0 = stack[-1]
-        raise SourceError(Location(path, l0, c0), "this '(' is never closed",
-                          "add the missing ')' (the file ends first)", "P002")
+        raise SourceError(
+            Location(path, l0, c0),
+            "this '(' is never closed",
+            "add the missing ')' (the file ends first)",
+            "P002",
+        )
     return top

@@ -40,7 +40,11 @@ def ground(cond: Cond, binding: dict[str, str]) -> str:
     if isinstance(cond, Eq):
         return str(Eq(binding.get(cond.left, cond.left), binding.get(cond.right, cond.right), cond.positive))
     parts = [" ".join(ground(c, binding) for c in o) for o in cond.options]
-    return "(or " + " ".join(p if len(o) == 1 else f"(and {p})" for p, o in zip(parts, cond.options, strict=True)) + ")"
+    return (
+        "(or "
+        + " ".join(p if len(o) == 1 else f"(and {p})" for p, o in zip(parts, cond.options, strict=True))
+        + ")"
+    )
 
 
 def binding_of(schema: Schema, args: Iterable[str]) -> dict[str, str]:

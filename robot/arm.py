@@ -119,7 +119,8 @@ def build_urdf() -> Path:
 def load_arm(client: int, base_xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> Arm:
     """Load the UR5 + gripper into `client`, fixed base, self-collision on, at HOME_Q, gripper open."""
     path = build_urdf()
-    flags = p.URDF_USE_SELF_COLLISION | p.URDF_USE_SELF_COLLISION_EXCLUDE_PARENT | p.URDF_USE_INERTIA_FROM_FILE
+    flags = p.URDF_USE_SELF_COLLISION | p.URDF_USE_SELF_COLLISION_EXCLUDE_PARENT
+    flags |= p.URDF_USE_INERTIA_FROM_FILE
     body = p.loadURDF(
         str(path), basePosition=base_xyz, useFixedBase=True, flags=flags, physicsClientId=client
     )
@@ -140,6 +141,11 @@ def load_arm(client: int, base_xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)
     }
     for a, b in excluded:
         p.setCollisionFilterPair(body, body, a, b, 0, physicsClientId=client)
+    # The RG2's fingers are linked (one motor, a linkage): a gear constraint keeps them symmetric,
+    # so a grasp centres the object on the TCP instead of letting both fingers drift aside.
+    gear = p.createConstraint(body, finger_joints[0], body, finger_joints[1], p.JOINT_GEAR, (0, 1, 0),
+                              (0, 0, 0), (0, 0, 0), physicsClientId=client)
+    p.changeConstraint(gear, gearRatio=-1, erp=0.2, maxForce=200, physicsClientId=client)
     tcp_offset = np.eye(4)
     tcp_offset[2, 3] = TCP_IN_TOOL0
     # Friction grasp: grippy pads, a little spinning friction so a held object does not swivel.

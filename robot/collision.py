@@ -53,9 +53,12 @@ def _apart(a: Box, b: Box, gap: float) -> bool:
     """True when two boxes are more than `gap` apart along some axis (plain floats: numpy is slower here)."""
     (alo, ahi), (blo, bhi) = a, b
     return (
-        alo[0] > bhi[0] + gap or blo[0] > ahi[0] + gap
-        or alo[1] > bhi[1] + gap or blo[1] > ahi[1] + gap
-        or alo[2] > bhi[2] + gap or blo[2] > ahi[2] + gap
+        alo[0] > bhi[0] + gap
+        or blo[0] > ahi[0] + gap
+        or alo[1] > bhi[1] + gap
+        or blo[1] > ahi[1] + gap
+        or alo[2] > bhi[2] + gap
+        or blo[2] > ahi[2] + gap
     )
 
 
@@ -100,9 +103,7 @@ class _ArmTopology:
         group = {-1: -1}
         for j in range(n):  # pybullet lists parents before children
             group[j] = group[parent[j]] if jtype[j] == _JOINT_FIXED else j
-        shaped = [
-            link for link in range(-1, n) if p.getCollisionShapeData(body, link, physicsClientId=cid)
-        ]
+        shaped = [link for link in range(-1, n) if p.getCollisionShapeData(body, link, physicsClientId=cid)]
         arm_set = set(arm.arm_joints)
 
         def moved_by_arm(link: int) -> bool:
@@ -147,11 +148,16 @@ class _ArmTopology:
         return False
 
 
-_TOPOLOGY: dict[tuple[int, int], _ArmTopology] = {}
+_TOPOLOGY: dict[tuple[object, ...], _ArmTopology] = {}
 
 
 def _topology(arm: Arm) -> _ArmTopology:
-    key = (arm.client, arm.body)
+    # Client and body ids are reused after a disconnect: the link names tell one arm model from another.
+    names = tuple(
+        p.getJointInfo(arm.body, j, physicsClientId=arm.client)[12]
+        for j in range(p.getNumJoints(arm.body, physicsClientId=arm.client))
+    )
+    key = (arm.client, arm.body, names, tuple(arm.arm_joints), tuple(sorted(getattr(arm, "excluded_pairs", ()))))
     if key not in _TOPOLOGY:
         _TOPOLOGY[key] = _ArmTopology(arm)
     return _TOPOLOGY[key]
@@ -183,7 +189,9 @@ class CollisionChecker:
         held = attached.body if attached else None
         self.obstacles = [b for b in dict.fromkeys(obstacles) if b not in (arm.body, held)]
         self.arm_obstacles = [b for b in self.obstacles if not self._is_allowed(arm.body, b)]
-        self.held_obstacles = [b for b in self.obstacles if held is not None and not self._is_allowed(held, b)]
+        self.held_obstacles = [
+            b for b in self.obstacles if held is not None and not self._is_allowed(held, b)
+        ]
         self.held_vs_arm = held is not None and not self._is_allowed(held, arm.body)
         self._joints = list(arm.arm_joints)
         self.checks = 0  # configurations checked, for benchmarks
@@ -208,7 +216,10 @@ class CollisionChecker:
         held = None
         if self.attached is not None:
             b = self.attached.body
-            held = (p.getBasePositionAndOrientation(b, physicsClientId=cid), p.getBaseVelocity(b, physicsClientId=cid))
+            held = (
+                p.getBasePositionAndOrientation(b, physicsClientId=cid),
+                p.getBaseVelocity(b, physicsClientId=cid),
+            )
         self._depth = 1
         self._refresh_obstacle_boxes()
         try:
@@ -263,7 +274,9 @@ class CollisionChecker:
         )
 
     def _tcp_pose(self) -> np.ndarray:
-        s = p.getLinkState(self.arm.body, self.arm.tcp_link, computeForwardKinematics=True, physicsClientId=self.cid)
+        s = p.getLinkState(
+            self.arm.body, self.arm.tcp_link, computeForwardKinematics=True, physicsClientId=self.cid
+        )
         return _pose_to_matrix(s[4], s[5])
 
     def _refresh_obstacle_boxes(self) -> None:

@@ -18,6 +18,11 @@ DH_D = np.array([0.089159, 0.0, 0.0, 0.10915, 0.09465, 0.0823])  # m
 DH_A = np.array([0.0, -0.425, -0.39225, 0.0, 0.0, 0.0])  # m
 DH_ALPHA = np.array([math.pi / 2, 0.0, 0.0, math.pi / 2, -math.pi / 2, 0.0])  # rad
 
+_COS_ALPHA = [math.cos(a) for a in DH_ALPHA]
+_SIN_ALPHA = [math.sin(a) for a in DH_ALPHA]
+_A = [float(v) for v in DH_A]
+_D = [float(v) for v in DH_D]
+
 # Joint ranges: the UR5 data sheet gives +-360 deg for every joint; the elbow is held to +-180 deg
 # as in example-robot-data's ur5_robot.urdf (beyond that the forearm folds through the upper arm).
 JOINT_LIMITS = np.array(
@@ -37,29 +42,34 @@ MAX_JOINT_SPEED = np.full(6, math.pi)  # rad/s
 MAX_JOINT_ACCEL = np.full(6, 3.0)  # rad/s^2
 
 
-def _dh(theta: float, d: float, a: float, alpha: float) -> np.ndarray:
-    ct, st = math.cos(theta), math.sin(theta)
-    ca, sa = math.cos(alpha), math.sin(alpha)
-    return np.array(
-        [
-            [ct, -st * ca, st * sa, a * ct],
-            [st, ct * ca, -ct * sa, a * st],
-            [0.0, sa, ca, d],
-            [0.0, 0.0, 0.0, 1.0],
-        ]
-    )
-
-
 def fk(q: Sequence[float] | np.ndarray) -> np.ndarray:
     """The 4x4 pose of tool0 (flange) in the base frame for joint angles `q` (6,)."""
     T = np.eye(4)
     for i in range(6):
-        T = T @ _dh(float(q[i]), DH_D[i], DH_A[i], DH_ALPHA[i])
+        theta = float(q[i])
+        ct, st = math.cos(theta), math.sin(theta)
+        ca, sa = _COS_ALPHA[i], _SIN_ALPHA[i]
+        a, d = _A[i], _D[i]
+        # One DH link: Rz(theta) Tz(d) Tx(a) Rx(alpha), written out (numpy matmuls of tiny arrays are slow).
+        A = np.array(
+            [
+                [ct, -st * ca, st * sa, a * ct],
+                [st, ct * ca, -ct * sa, a * st],
+                [0.0, sa, ca, d],
+                [0.0, 0.0, 0.0, 1.0],
+            ]
+        )
+        T = T @ A
     return T
 
 
-def within_limits(q: np.ndarray, tol: float = 1e-9) -> bool:
-    return bool(np.all(q >= JOINT_LIMITS[:, 0] - tol) and np.all(q <= JOINT_LIMITS[:, 1] + tol))
+_TURN = 2 * math.pi
+_LO = [float(v) for v in JOINT_LIMITS[:, 0]]
+_HI = [float(v) for v in JOINT_LIMITS[:, 1]]
+
+
+def within_limits(q: Sequence[float] | np.ndarray, tol: float = 1e-9) -> bool:
+    return all(_LO[i] - tol <= float(q[i]) <= _HI[i] + tol for i in range(6))
 
 
 def _check_pose(T: np.ndarray) -> np.ndarray:
@@ -79,19 +89,22 @@ def ik(T: np.ndarray) -> list[np.ndarray]:
     import ur_analytic_ik
 
     T = _check_pose(T)
-    raw = ur_analytic_ik.ur5.inverse_kinematics(T)
+    solver = ur_analytic_ik.ur5
+    raw = solver.inverse_kinematics(T)
+    if not raw:
+        return []
+    qs = np.asarray(raw, dtype=float).reshape(-1, 6)  # one numpy pass: tiny-array calls are slow
+    qs = qs[np.all(np.isfinite(qs), axis=1)]
+    qs = (qs + math.pi) % (2 * math.pi) - math.pi
+    qs = qs[np.all((qs >= JOINT_LIMITS[:, 0] - 1e-9) & (qs <= JOINT_LIMITS[:, 1] + 1e-9), axis=1)]
     out: list[np.ndarray] = []
-    for sol in raw:
-        q = np.asarray(sol, dtype=float).reshape(6)
-        if not np.all(np.isfinite(q)):
+    for q in qs:
+        ql = q.tolist()
+        # The solver works in floating point; keep only solutions that really reach T (its own
+        # C++ fk, 2 us; tests hold both against pybullet).
+        if float(np.max(np.abs(np.asarray(solver.forward_kinematics(*ql)) - T))) > 1e-5:
             continue
-        q = (q + math.pi) % (2 * math.pi) - math.pi
-        if not within_limits(q):
-            continue
-        # The solver works in floating point; keep only solutions that really reach T.
-        if not np.allclose(fk(q), T, atol=1e-5):
-            continue
-        if any(np.allclose(q, o, atol=1e-7) for o in out):
+        if any(max(abs(a - b) for a, b in zip(ql, o.tolist(), strict=True)) < 1e-7 for o in out):
             continue
         out.append(q)
     return out
@@ -99,16 +112,16 @@ def ik(T: np.ndarray) -> list[np.ndarray]:
 
 def nearest_equivalent(q: np.ndarray, q_ref: np.ndarray) -> np.ndarray:
     """`q` with each joint shifted by whole turns to be closest to `q_ref`, staying within limits."""
-    out = np.array(q, dtype=float)
+    out = [float(v) for v in q]
+    ref = [float(v) for v in q_ref]
     for i in range(6):
-        lo, hi = JOINT_LIMITS[i]
         best = out[i]
-        for k in (-2, -1, 0, 1, 2):
-            cand = q[i] + 2 * math.pi * k
-            if lo - 1e-9 <= cand <= hi + 1e-9 and abs(cand - q_ref[i]) < abs(best - q_ref[i]):
+        for k in (-2, -1, 1, 2):
+            cand = out[i] + _TURN * k
+            if _LO[i] - 1e-9 <= cand <= _HI[i] + 1e-9 and abs(cand - ref[i]) < abs(best - ref[i]):
                 best = cand
         out[i] = best
-    return out
+    return np.array(out)
 
 
 def ik_all_closest(T: np.ndarray, q_ref: Sequence[float] | np.ndarray) -> list[np.ndarray]:

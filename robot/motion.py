@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from enum import Enum
 from typing import TYPE_CHECKING, Any
@@ -46,54 +46,41 @@ class MotionResult:
     planning_ms: float = 0.0  # planning incl. IK, simplification and timing
     path: np.ndarray | None = None  # the waypoints the trajectory follows (M, 6)
     checks: int = 0  # collision checks spent
+    timing_ms: float = 0.0  # of planning_ms, the part spent in time parameterisation
 
     @property
     def ok(self) -> bool:
         return self.status is MotionStatus.OK
 
 
-def _planners() -> dict[str, Callable[[Any], Any]]:
-    import ompl.geometric as og
-
-    names = [
-        "RRTConnect", "RRT", "RRTstar", "InformedRRTstar", "SORRTstar", "AORRTC", "BITstar", "PRM",
-        "PRMstar", "FMT", "BFMT", "KPIECE1", "BKPIECE1", "LBKPIECE1",
-    ]
-    return {n: getattr(og, n) for n in names if hasattr(og, n)}
+# OMPL geometric planners offered by name (the CLI can list these without importing ompl).
+PLANNER_NAMES = (
+    "RRTConnect", "RRT", "RRTstar", "InformedRRTstar", "SORRTstar", "AORRTC", "BITstar", "PRM",
+    "PRMstar", "FMT", "BFMT", "KPIECE1", "BKPIECE1", "LBKPIECE1",
+)  # fmt: skip
 
 
-class _Planners(dict[str, Callable[[Any], Any]]):
-    """OMPL geometric planners by name, looked up lazily so importing this module stays cheap."""
+class _Planners(Mapping[str, Callable[[Any], Any]]):
+    """Name -> OMPL planner class (called with a SpaceInformation); ompl is imported on first use."""
 
-    _loaded = False
+    def __getitem__(self, name: str) -> Callable[[Any], Any]:
+        if name not in PLANNER_NAMES:
+            raise KeyError(name)
+        import ompl.geometric as og
 
-    def _load(self) -> None:
-        if not self._loaded:
-            self.update(_planners())
-            self._loaded = True
+        return getattr(og, name)  # type: ignore[no-any-return]
 
-    def __getitem__(self, key: str) -> Callable[[Any], Any]:
-        self._load()
-        return super().__getitem__(key)
+    def __contains__(self, name: object) -> bool:
+        return name in PLANNER_NAMES
 
-    def __contains__(self, key: object) -> bool:
-        self._load()
-        return super().__contains__(key)
-
-    def __iter__(self):  # noqa: ANN204
-        self._load()
-        return super().__iter__()
-
-    def keys(self):  # noqa: ANN201
-        self._load()
-        return super().keys()
+    def __iter__(self) -> Iterator[str]:
+        return iter(PLANNER_NAMES)
 
     def __len__(self) -> int:
-        self._load()
-        return super().__len__()
+        return len(PLANNER_NAMES)
 
 
-PLANNERS: dict[str, Callable[[Any], Any]] = _Planners()
+PLANNERS: Mapping[str, Callable[[Any], Any]] = _Planners()
 
 
 def _pose_matrix(xyz: Any, quat: Any) -> np.ndarray:
@@ -166,13 +153,16 @@ class MotionPlanner:
         velocity_scale: float = 1.0,
         acceleration_scale: float = 1.0,
         dt: float = PHYSICS_DT,
+        planner_range: float = 1.0,
     ) -> None:
         if planner not in PLANNERS:
-            raise ValueError(f"unknown OMPL planner {planner!r}; choose one of: {', '.join(PLANNERS.keys())}")
+            raise ValueError(f"unknown OMPL planner {planner!r}; choose one of: {', '.join(PLANNER_NAMES)}")
         if not time_limit > 0:
             raise ValueError(f"time_limit must be > 0 s, got {time_limit}")
         if not resolution > 0:
             raise ValueError(f"resolution must be > 0 rad, got {resolution}")
+        if not planner_range > 0:
+            raise ValueError(f"planner_range must be > 0 rad, got {planner_range}")
         for name, scale in (("velocity_scale", velocity_scale), ("acceleration_scale", acceleration_scale)):
             if not 0 < scale <= 1:
                 raise ValueError(f"{name} must be in (0, 1], got {scale}")
@@ -183,6 +173,9 @@ class MotionPlanner:
         self.seed = seed
         self.resolution = float(resolution)  # rad between collision checks along a motion
         self.simplify = simplify
+        # Longest tree edge (rad). OMPL's default, a fifth of the space's extent, is 6 rad for the
+        # UR5's +-2 pi joints: edges that long mostly fail and wander; 1 rad halves planning time.
+        self.planner_range = float(planner_range)
         self.vmax = MAX_JOINT_SPEED * velocity_scale
         self.amax = MAX_JOINT_ACCEL * acceleration_scale
         self.dt = dt
@@ -219,7 +212,9 @@ class MotionPlanner:
         checks0 = self.checker.checks
         goals = ik_all_closest(self.flange_goal(T), qs)
         if not goals:
-            return self._finish(MotionResult(MotionStatus.UNREACHABLE, cause=self._why_unreachable(T)), budget, checks0)
+            return self._finish(
+                MotionResult(MotionStatus.UNREACHABLE, cause=self._why_unreachable(T)), budget, checks0
+            )
         with self.checker.preserved():
             result = self._ends(qs, goals, direct=False)
             if result is None:
@@ -260,13 +255,19 @@ class MotionPlanner:
         with self.checker.preserved():
             contact = self.checker.first_contact(qs)
             if contact is not None:
-                return self._finish(MotionResult(MotionStatus.START_IN_COLLISION, cause=f"start: {contact}"), budget, checks0)
+                return self._finish(
+                    MotionResult(MotionStatus.START_IN_COLLISION, cause=f"start: {contact}"), budget, checks0
+                )
             q = qs
             for k in range(1, n + 1):
                 if budget.left() <= 0:
                     return self._finish(
-                        MotionResult(MotionStatus.TIMEOUT, cause=f"Cartesian line not done within {self.time_limit:.2f} s"),
-                        budget, checks0,
+                        MotionResult(
+                            MotionStatus.TIMEOUT,
+                            cause=f"Cartesian line not done within {self.time_limit:.2f} s",
+                        ),
+                        budget,
+                        checks0,
                     )
                 s = k / n
                 Tk = np.eye(4)
@@ -289,7 +290,9 @@ class MotionPlanner:
                 if contact is not None:
                     status = MotionStatus.GOAL_IN_COLLISION if k == n else MotionStatus.NO_PATH
                     where = "at the goal" if k == n else f"blocked at {_fmt_xyz(Tk)} (step {k}/{n})"
-                    return self._finish(MotionResult(status, cause=f"straight line {where}: {contact}"), budget, checks0)
+                    return self._finish(
+                        MotionResult(status, cause=f"straight line {where}: {contact}"), budget, checks0
+                    )
                 path.append(q_next)
                 q = q_next
         result = MotionResult(MotionStatus.OK, path=np.array(path))
@@ -322,14 +325,20 @@ class MotionPlanner:
             if not within_limits(q):
                 i = int(np.argmax((q < JOINT_LIMITS[:, 0]) | (q > JOINT_LIMITS[:, 1])))
                 lo, hi = JOINT_LIMITS[i]
-                cause = f"{name}: joint {i + 1} at {q[i]:.3f} rad is outside its range [{lo:.3f}, {hi:.3f}] rad"
+                cause = (
+                    f"{name}: joint {i + 1} at {q[i]:.3f} rad is outside its range [{lo:.3f}, {hi:.3f}] rad"
+                )
                 return MotionResult(MotionStatus.UNREACHABLE, cause=cause)
         contact = self.checker.first_contact(qs)
         if contact is not None:
             return MotionResult(MotionStatus.START_IN_COLLISION, cause=f"start: {contact}")
         contacts = [self.checker.first_contact(g) for g in goals]
         if all(c is not None for c in contacts):
-            lead = "goal" if len(goals) == 1 else f"all {len(goals)} IK solutions of the goal collide; the nearest"
+            lead = (
+                "goal"
+                if len(goals) == 1
+                else f"all {len(goals)} IK solutions of the goal collide; the nearest"
+            )
             return MotionResult(MotionStatus.GOAL_IN_COLLISION, cause=f"{lead}: {contacts[0]}")
         for g, c in zip(goals, contacts, strict=True):
             if direct and c is None and self._segment_free(qs, g):
@@ -369,7 +378,19 @@ class MotionPlanner:
         space.setBounds(bounds)
         ss = og.SimpleSetup(space)
         checker = self.checker
-        ss.setStateValidityChecker(lambda s: checker.is_valid((s[0], s[1], s[2], s[3], s[4], s[5])))
+        failure: list[BaseException] = []
+
+        def valid(s: Any) -> bool:
+            # An exception must not unwind through OMPL's C++: keep it, stop the search, raise it after.
+            if failure:
+                return False
+            try:
+                return checker.is_valid((s[0], s[1], s[2], s[3], s[4], s[5]))
+            except BaseException as exc:  # noqa: BLE001 - re-raised below, outside OMPL
+                failure.append(exc)
+                return False
+
+        ss.setStateValidityChecker(valid)
         si = ss.getSpaceInformation()
         si.setStateValidityCheckingResolution(self.resolution / space.getMaximumExtent())
 
@@ -388,23 +409,34 @@ class MotionPlanner:
                 goal.addState(state(g))
             ss.setStartState(start)
             ss.setGoal(goal)
-        ss.setPlanner(PLANNERS[self.planner](si))
+        planner = PLANNERS[self.planner](si)
+        if hasattr(planner, "setRange"):
+            planner.setRange(self.planner_range)
+        ss.setPlanner(planner)
         limit = max(budget.left(), 1e-3)
-        solved = ss.solve(limit)
+        deadline = time.perf_counter() + limit
+        solved = ss.solve(ob.PlannerTerminationCondition(lambda: bool(failure) or time.perf_counter() > deadline))
+        if failure:
+            raise failure[0]
         if not (solved and ss.haveExactSolutionPath()):
             code = solved.getStatus()
             blocker = self._blocker(qs, goals[0])
             why = f"; the straight way is blocked: {blocker}" if blocker else ""
             if code == ob.PlannerStatus.INFEASIBLE:
-                return MotionResult(MotionStatus.NO_PATH, cause=f"{self.planner} proved the goal unreachable{why}")
+                return MotionResult(
+                    MotionStatus.NO_PATH, cause=f"{self.planner} proved the goal unreachable{why}"
+                )
             return MotionResult(
                 MotionStatus.TIMEOUT,
                 cause=f"no collision-free path found within {limit:.2f} s by {self.planner}{why}",
             )
-        if self.simplify:
-            # Shortcutting, bounded in time: at most 100 ms, at least 20 ms.
-            ss.simplifySolution(max(0.02, min(0.1, budget.left())))
         path = ss.getSolutionPath()
+        if self.simplify:
+            # Rope shortcutting then vertex reduction: on tabletop queries this gives paths as short
+            # as OMPL's full simplify() at a third of its collision checks (bench/motion.py).
+            simplifier = ss.getPathSimplifier()
+            simplifier.ropeShortcutPath(path)
+            simplifier.reduceVertices(path)
         states = path.getStates()
         waypoints = np.array([[s[i] for i in range(6)] for s in states])
         return MotionResult(MotionStatus.OK, path=waypoints)
@@ -418,6 +450,7 @@ class MotionPlanner:
         velocity_scale: float = 1.0,
     ) -> MotionResult:
         if result.ok and result.path is not None:
+            timed = time.perf_counter()
             try:
                 if len(result.path) == 1:
                     result.trajectory = hold(result.path[0], self.dt)
@@ -426,7 +459,10 @@ class MotionPlanner:
                         result.path, self.vmax * velocity_scale, self.amax, self.dt, smooth=smooth
                     )
             except TimingError as exc:
-                result = MotionResult(MotionStatus.NO_PATH, cause=f"the path cannot be timed: {exc}", path=result.path)
+                result = MotionResult(
+                    MotionStatus.NO_PATH, cause=f"the path cannot be timed: {exc}", path=result.path
+                )
+            result.timing_ms = (time.perf_counter() - timed) * 1000.0
         result.planning_ms = (time.perf_counter() - budget.start) * 1000.0
         result.checks = self.checker.checks - checks0
         return result

@@ -32,7 +32,7 @@ CAP_FRICTION_TORQUE = 0.01  # N*m: the thread's resistance; less than the bottle
 CONTENT_RADIUS = 0.0055  # m
 CONTENT_MASS = 0.004  # kg
 BOTTLE_WALL = 0.004  # m
-SHOULDER_SLOPE = math.radians(40.0)
+SHOULDER_SLOPE = math.radians(55.0)  # steep enough that content runs out past 125 deg of tilt
 _SPHERE_MESH = str(Path(pybullet_data.getDataPath()) / "sphere_smooth.obj")
 
 
@@ -342,7 +342,7 @@ def _fill(client: int, bottle: int, g: BottleGeometry, n: int) -> list[int]:
                  BOTTLE_WALL + CONTENT_RADIUS + 0.001 + layer * (2 * CONTENT_RADIUS + 0.001))
         world, _ = p.multiplyTransforms(pos, quat, local, _UP)
         body = p.createMultiBody(CONTENT_MASS, col, vis, basePosition=world, physicsClientId=client)
-        p.changeDynamics(body, -1, lateralFriction=0.1, rollingFriction=0.00005, restitution=0.05,
+        p.changeDynamics(body, -1, lateralFriction=0.3, rollingFriction=0.0005, restitution=0.0,
                          physicsClientId=client)
         spheres.append(body)
     return spheres

@@ -12,10 +12,12 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from robot.objects import ObjectSpec
+if TYPE_CHECKING:  # robot.objects imports pybullet; a scene file needs none of it
+    from robot.objects import ObjectSpec
 
 WORK_AREA = ((0.30, 0.70), (-0.30, 0.30))  # m: x range, y range, in front of the robot
 HAND_ZONE_CENTRE = (0.42, -0.45)  # m: where the person takes what the robot hands over

@@ -42,7 +42,9 @@ MIN_GRASP_Z = 0.02  # m: TCP height for flat objects (fingertips 5 mm above the 
 PUSH_DISTANCE = 0.13  # m the fingers travel once they touch ("push away": 10-15 cm)
 PUSH_GAP = 0.02  # m between the fingers and the object before the stroke
 FINGER_HALF_THICKNESS = 0.012  # m
-TILT_ANGLE = math.radians(135.0)
+TILT_ANGLE = math.radians(145.0)  # past 125 deg the content runs over the shoulder (robot.objects)
+PRE_TILT = math.radians(110.0)  # content against the shoulder, none out yet
+POUR_LEAD = 0.03  # m: aim the mouth short of the centre; the content leaves it moving forward
 CAP_STROKE = math.radians(90.0)
 CAP_STROKES = 3
 POUR_WAIT = 1.5  # s with the bottle turned over
@@ -99,6 +101,8 @@ class Held:
     picked_from: ObjectPose
     z_offset: float  # TCP height above the object's frame origin (m)
     yaw_offset: float  # object yaw - tool yaw (rad)
+    side: bool = False  # held from the side (tool z horizontal), not from above
+    grasp_tcp: np.ndarray | None = None  # the TCP pose of the grasp (4x4), for putting it back
 
 
 class SkillFailed(Exception):
@@ -185,6 +189,9 @@ class Skills:
             raise SkillFailed(SkillStatus.BAD_REQUEST, f"{name} is {width * 1000:.0f} mm across its short side; "
                               f"the gripper opens {GRIPPER_STROKE * 1000:.0f} mm")
         pose = self.pose(name)
+        if obj.spec.shape == "bottle":
+            self._pick_side(obj, pose)
+            return
         z = self._grasp_z(obj)
         actuate_gripper(self.world, GRIPPER_STROKE, hook=self.hook)
         yaw = self._go_above(pose.x, pose.y, z + APPROACH, self._yaw_choices(obj, pose), self._checker(),
@@ -198,13 +205,48 @@ class Skills:
         T_tcp = tcp_pose(self.arm)
         T_obj = self._object_matrix(obj)
         held = Held(name, obj.body, np.linalg.inv(T_tcp) @ T_obj, opening, pose,
-                    float(T_tcp[2, 3] - T_obj[2, 3]), wrap_angle(pose.theta - yaw))
+                    float(T_tcp[2, 3] - T_obj[2, 3]), wrap_angle(pose.theta - yaw), False, T_tcp)
         self.held = held
         lift = self._checker(allowed={(obj.body, self.world.table), (self.arm.body, self.world.table)},
                              margin=0.003)
         z0 = float(T_obj[2, 3])
         self._line(top_grasp_tcp(T_tcp[0, 3], T_tcp[1, 3], z + APPROACH, yaw), lift, f"lift {name}", speed=0.4)
         if float(self._object_matrix(obj)[2, 3]) < z0 + 0.5 * APPROACH:
+            self.held = None
+            raise SkillFailed(SkillStatus.GRASP_LOST, f"{name} slipped out of the fingers while lifting")
+
+    def _pick_side(self, obj: SimObject, pose: ObjectPose) -> None:
+        """Tall things (bottles) are taken from the side: the palm towards the robot, fingers across."""
+        name = obj.name
+        z = self._grasp_z(obj)
+        actuate_gripper(self.world, GRIPPER_STROKE, hook=self.hook)
+        centre = np.array([pose.x, pose.y, z])
+        candidates = []
+        for a in _around(push_direction(pose.x, pose.y)):
+            a3 = np.array([a[0], a[1], 0.0])
+            for up in (True, False):
+                candidates.append(side_grasp_tcp(centre - APPROACH * a3, a3, up))
+        T_pre = self._go_to(candidates, self._checker(), f"approach {name} from the side")
+        a3 = T_pre[:3, 2]
+        near = self._checker(allowed={(self.arm.body, obj.body)}, margin=0.003)
+        T_grasp = T_pre.copy()
+        T_grasp[:3, 3] = centre
+        self._line(T_grasp, near, f"reach around {name}", speed=0.4)
+        opening = actuate_gripper(self.world, 0.0, hook=self.hook)
+        if opening < 0.004:
+            raise SkillFailed(SkillStatus.GRASP_FAILED, f"the fingers closed on nothing at {name}")
+        T_tcp = tcp_pose(self.arm)
+        T_obj = self._object_matrix(obj)
+        held = Held(name, obj.body, np.linalg.inv(T_tcp) @ T_obj, opening, pose,
+                    float(T_tcp[2, 3] - T_obj[2, 3]), 0.0, True, T_tcp)
+        self.held = held
+        lift = self._checker(allowed={(obj.body, self.world.table), (self.arm.body, obj.body)}, margin=0.003)
+        T_up = T_tcp.copy()
+        T_up[2, 3] += APPROACH * 0.8
+        del a3
+        z0 = float(T_obj[2, 3])
+        self._line(T_up, lift, f"lift {name}", speed=0.4)
+        if float(self._object_matrix(obj)[2, 3]) < z0 + 0.4 * APPROACH:
             self.held = None
             raise SkillFailed(SkillStatus.GRASP_LOST, f"{name} slipped out of the fingers while lifting")
 
@@ -225,6 +267,9 @@ class Skills:
             else:  # on top of another object
                 floor, yaw_goal = box.spec.height, None
         release_z = floor + 0.012 + held.z_offset
+        if held.side:
+            self._place_side(held, obj, dest, target, release_z)
+            return
         tool_yaws = self._place_yaws(held, yaw_goal)
         carry = self._checker(attached=held)
         yaw = self._go_above(target.x, target.y, release_z + APPROACH, tool_yaws, carry, f"carry {name} to {dest}")
@@ -234,12 +279,45 @@ class Skills:
             allowed.add((held.body, self._object(dest).body))
         lower = self._checker(attached=held, allowed=allowed, margin=0.004)
         self._line(top_grasp_tcp(target.x, target.y, release_z, yaw), lower, f"lower {name} into {dest}", speed=0.4)
-        actuate_gripper(self.world, min(GRIPPER_STROKE, held.width + 0.03), hook=self.hook)
+        # Open just enough to let go: inside a box the fingers must stay clear of its walls.
+        actuate_gripper(self.world, min(GRIPPER_STROKE, held.width + 0.016), hook=self.hook)
         self.held = None
         wait(self.world, 0.2, self.hook)
         T = tcp_pose(self.arm)
-        away = self._checker(allowed={(self.arm.body, obj.body), (self.arm.body, self.world.table)}, margin=0.003)
+        allowed = {(self.arm.body, obj.body), (self.arm.body, self.world.table)}
+        if dest != "table":
+            allowed.add((self.arm.body, self._object(dest).body))
+        away = self._checker(allowed=allowed, margin=0.003)
         self._line(top_grasp_tcp(T[0, 3], T[1, 3], release_z + APPROACH, yaw), away, f"retreat from {dest}", speed=0.5)
+
+    def _place_side(self, held: Held, obj: SimObject, dest: str, target: ObjectPose, release_z: float) -> None:
+        """Set an object held from the side down upright at the target, let go, back off."""
+        name = held.name
+        if dest == "table" and held.grasp_tcp is not None:
+            candidates = [held.grasp_tcp.copy()]
+            candidates[0][2, 3] = release_z + APPROACH * 0.8
+        else:
+            candidates = []
+            up = bool(held.grasp_tcp is not None and held.grasp_tcp[2, 0] > 0)
+            for a in _around(push_direction(target.x, target.y)):
+                a3 = np.array([a[0], a[1], 0.0])
+                candidates.append(side_grasp_tcp(np.array([target.x, target.y, release_z + APPROACH * 0.8]), a3, up))
+        T = self._go_to(candidates, self._checker(attached=held), f"carry {name} to {dest}")
+        self._check_in_hand(held, f"carrying {name} to {dest}")
+        allowed = {(held.body, self.world.table)}
+        if dest != "table":
+            allowed.add((held.body, self._object(dest).body))
+        T_down = T.copy()
+        T_down[2, 3] = release_z
+        self._line(T_down, self._checker(attached=held, allowed=allowed, margin=0.004), f"set {name} down",
+                   speed=0.4)
+        actuate_gripper(self.world, min(GRIPPER_STROKE, held.width + 0.03), hook=self.hook)
+        self.held = None
+        wait(self.world, 0.2, self.hook)
+        T_back = tcp_pose(self.arm)
+        T_back[:3, 3] += -APPROACH * T_back[:3, 2] + np.array([0.0, 0.0, 0.05])
+        away = self._checker(allowed={(self.arm.body, obj.body), (self.arm.body, self.world.table)}, margin=0.003)
+        self._line(T_back, away, f"back off from {name}", speed=0.5)
 
     def _push(self, name: str, dest: str) -> None:
         if self.held is not None:
@@ -279,34 +357,52 @@ class Skills:
         obj = self._object(name)
         box = self._object(dest)
         target = self.pose(dest)
-        if obj.spec.shape != "bottle":
-            raise SkillFailed(SkillStatus.BAD_REQUEST, f"{name} is not a bottle; only bottles are poured")
+        if obj.spec.shape != "bottle" or not held.side:
+            raise SkillFailed(SkillStatus.BAD_REQUEST, f"{name} is not a bottle held from the side; only those pour")
         g = bottle_geometry(obj.spec)
         mouth = g.neck_top if obj.cap_joint is None else g.height
-        # Direction the mouth tips towards: along the container's long axis, away from the robot, so the
-        # bottle's body swings back towards the arm.
-        axis = np.array([math.cos(target.theta), math.sin(target.theta)])
-        if float(axis @ push_direction(target.x, target.y)) < 0:
-            axis = -axis
         lever = mouth - held.z_offset  # TCP to mouth along the bottle's axis
-        centre = np.array([target.x, target.y]) - lever * math.sin(TILT_ANGLE) * axis
-        z = box.spec.height + held.z_offset + 0.03
-        # Tool x along the tilt axis (perpendicular to the pads' normal: the grip resists the turn).
-        tilt_axis = np.array([-axis[1], axis[0], 0.0])
-        base_yaw = math.atan2(tilt_axis[1], tilt_axis[0])
-        carry = self._checker(attached=held)
-        yaw = self._go_above(centre[0], centre[1], z, [base_yaw, base_yaw + math.pi], carry, f"carry {name} over {dest}")
-        self._check_in_hand(held, f"carrying {name} over {dest}")
-        start = tcp_pose(self.arm)
-        # Rotating about tilt_axis by +angle turns the bottle's axis (up) towards +axis.
-        poses = [_rotated_about(start, tilt_axis, TILT_ANGLE * k / 24) for k in range(25)]
+        up = bool(held.grasp_tcp is not None and held.grasp_tcp[2, 0] > 0)
+        z = box.spec.height + held.z_offset + 0.025  # the upright bottle's bottom clears the rim
+        centre = np.array([target.x, target.y])
+        # Turning wrist_3 tilts the bottle in the plane across the approach: its mouth swings sideways
+        # by lever * sin(angle); start that far to the side, so the mouth ends over the centre.
+        q0 = get_arm_config(self.arm)
+        planner = self._planner(self._checker(attached=held))
         pour = self._checker(attached=held, allowed={(held.body, box.body)}, margin=0.0)
-        path = self._ik_path(poses, pour, f"tilt {name} over {dest}")
-        self._play_path(path, f"tilt {name}", speed=0.35)
+        options = []
+        for a in _around(push_direction(target.x, target.y)):
+            a3 = np.array([a[0], a[1], 0.0])
+            for side in (1.0, -1.0):
+                t = side * np.cross(a3, [0.0, 0.0, 1.0])
+                tcp = np.array([*(centre - (lever * math.sin(TILT_ANGLE) + POUR_LEAD) * t[:2]), z])
+                T = side_grasp_tcp(tcp, a3, up)
+                u = np.array([0.0, 0.0, 1.0])
+                delta = TILT_ANGLE if float(np.cross(a3, u) @ t) > 0 else -TILT_ANGLE
+                sol = ik_closest(planner.flange_goal(T), q0)
+                if sol is None:
+                    continue
+                turned = sol.copy()
+                turned[5] += delta
+                if within_limits(turned) and self._turn_free(sol, delta, pour):
+                    options.append((float(np.linalg.norm(sol - q0)), T, delta))
+        if not options:
+            raise SkillFailed(SkillStatus.UNREACHABLE, f"tilt {name} over {dest}: no pouring pose is reachable")
+        options.sort(key=lambda o: o[0])
+        T = self._go_to([o[1] for o in options], self._checker(attached=held), f"carry {name} beside {dest}")
+        delta = next(o[2] for o in options if o[1] is T)
+        self._check_in_hand(held, f"carrying {name} beside {dest}")
+        # Tip it until the content lies against the shoulder, then on slowly: it runs out gently,
+        # instead of shooting from the bottom of the bottle across the container.
+        q0 = get_arm_config(self.arm)
+        first = delta * PRE_TILT / TILT_ANGLE
+        self._wrist_turn(q0, first, f"tip {name} over {dest}", pour, speed=0.3)
+        wait(self.world, 0.4, self.hook)
+        self._wrist_turn(get_arm_config(self.arm), delta - first, f"pour {name} into {dest}", pour, speed=0.06)
         wait(self.world, POUR_WAIT, self.hook)
-        self._play_path(path[::-1], f"turn {name} upright", speed=0.5)
+        self._wrist_turn(get_arm_config(self.arm), q0[5] - get_arm_config(self.arm)[5], f"turn {name} upright",
+                         pour, speed=0.4)
         self._check_in_hand(held, f"pouring {name}")
-        del yaw
 
     def _rotate(self, name: str) -> None:
         if self.held is not None:
@@ -362,32 +458,39 @@ class Skills:
         if res.status is ExecStatus.BLOCKED:
             raise SkillFailed(SkillStatus.BLOCKED, f"{what}: {res.cause}")
 
-    def _go_above(
-        self, x: float, y: float, z: float, yaws: Sequence[float], checker: CollisionChecker, what: str,
-    ) -> float:
-        """Plan and play a free motion to the top-down TCP pose at (x, y, z); the yaw that reaches it best."""
+    def _go_to(self, poses: Sequence[np.ndarray], checker: CollisionChecker, what: str) -> np.ndarray:
+        """Plan and play a free motion to the first reachable of `poses` (nearest in joint space first)."""
         q0 = get_arm_config(self.arm)
         planner = self._planner(checker)
         ranked = []
-        for yaw in yaws:
-            sol = ik_closest(planner.flange_goal(top_grasp_tcp(x, y, z, yaw)), q0)
+        for i, T in enumerate(poses):
+            sol = ik_closest(planner.flange_goal(T), q0)
             if sol is not None:
-                ranked.append((float(np.linalg.norm(sol - q0)), yaw))
+                ranked.append((float(np.linalg.norm(sol - q0)), i))
         if not ranked:
-            raise SkillFailed(SkillStatus.UNREACHABLE, f"{what}: no IK solution puts the TCP above "
-                              f"({x:.3f}, {y:.3f}) at {z:.3f} m, pointing down")
+            x, y, z = poses[0][:3, 3]
+            raise SkillFailed(SkillStatus.UNREACHABLE, f"{what}: no IK solution puts the TCP at "
+                              f"({x:.3f}, {y:.3f}, {z:.3f}) m in any of {len(poses)} orientations")
         last: MotionResult | None = None
-        for _, yaw in sorted(ranked):
-            result = planner.plan_to_pose(q0, top_grasp_tcp(x, y, z, yaw))
+        for _, i in sorted(ranked)[:4]:
+            result = planner.plan_to_pose(q0, poses[i])
             self._tally.planning_ms += result.planning_ms
             if result.ok:
                 assert result.trajectory is not None
                 self._execute(result.trajectory, what)
-                return yaw
+                return poses[i]
             last = result
         assert last is not None
         self._record(last, what)
-        return yaws[0]
+        return poses[0]
+
+    def _go_above(
+        self, x: float, y: float, z: float, yaws: Sequence[float], checker: CollisionChecker, what: str,
+    ) -> float:
+        """A free motion to the top-down TCP pose at (x, y, z); returns the yaw that reached it."""
+        poses = [top_grasp_tcp(x, y, z, yaw) for yaw in yaws]
+        T = self._go_to(poses, checker, what)
+        return yaws[next(i for i, P in enumerate(poses) if P is T)]
 
     def _line(self, T: np.ndarray, checker: CollisionChecker, what: str, speed: float = 1.0) -> None:
         result = self._planner(checker).cartesian(get_arm_config(self.arm), T, velocity_scale=speed)
@@ -396,6 +499,8 @@ class Skills:
         self._execute(result.trajectory, what)
 
     def _joint_move(self, q_goal: np.ndarray, checker: CollisionChecker, what: str) -> None:
+        if float(np.max(np.abs(get_arm_config(self.arm) - q_goal))) < 1e-3:
+            return  # already there
         result = self._planner(checker).plan(get_arm_config(self.arm), q_goal)
         self._record(result, what)
         assert result.trajectory is not None
@@ -426,14 +531,32 @@ class Skills:
         traj = time_parameterize(path, MAX_JOINT_SPEED * speed, MAX_JOINT_ACCEL * speed, self.world.dt, smooth=True)
         self._execute(traj, what)
 
-    def _wrist_turn(self, q: np.ndarray, delta: float, what: str) -> None:
-        """Turn wrist_3 alone by `delta` (rad): a cap held between the fingers turns with it."""
+    def _turn_free(self, q: np.ndarray, delta: float, checker: CollisionChecker, steps: int = 12) -> bool:
+        """Would turning wrist_3 by `delta` from `q` stay free of collisions (checked, not moved)?"""
+        with checker.preserved():
+            for k in range(steps + 1):
+                qk = q.copy()
+                qk[5] += delta * k / steps
+                if not checker.is_valid(qk):
+                    return False
+        return True
+
+    def _wrist_turn(
+        self, q: np.ndarray, delta: float, what: str, checker: CollisionChecker | None = None, speed: float = 0.5,
+    ) -> None:
+        """Turn wrist_3 alone by `delta` (rad): what the fingers hold turns with it (a cap, a bottle)."""
         goal = q.copy()
         goal[5] += delta
         if not within_limits(goal):
-            goal[5] -= 2 * delta  # wrap the other way round within the joint's range
             raise SkillFailed(SkillStatus.UNREACHABLE, f"{what}: wrist_3 would leave its range")
-        self._play_path(np.array([q, goal]), what, speed=0.5)
+        path = np.array([q + (goal - q) * k / 12 for k in range(13)])
+        if checker is not None:
+            with checker.preserved():
+                for k, qk in enumerate(path[1:], start=1):
+                    contact = checker.first_contact(qk)
+                    if contact is not None:
+                        raise SkillFailed(SkillStatus.NO_PATH, f"{what}: blocked at {k}/12 of the turn: {contact}")
+        self._play_path(np.array([q, goal]), what, speed=speed)
 
     # -- helpers --------------------------------------------------------------------------------------
     def _object(self, name: str) -> SimObject:
@@ -471,8 +594,8 @@ class Skills:
 
     def _grasp_z(self, obj: SimObject) -> float:
         h = obj.spec.height
-        if obj.spec.shape == "bottle":
-            return bottle_geometry(obj.spec).shoulder_z - 0.025
+        if obj.spec.shape == "bottle":  # from the side, above the middle
+            return min(0.11, bottle_geometry(obj.spec).shoulder_z - 0.02)
         return max(MIN_GRASP_Z, min(h / 2, h - 0.015))
 
     def _yaw_choices(self, obj: SimObject, pose: ObjectPose) -> list[float]:
@@ -488,6 +611,23 @@ class Skills:
             return [now, now + math.pi]
         base = yaw_goal - held.yaw_offset
         return [base, base + math.pi]
+
+
+def side_grasp_tcp(position: np.ndarray, approach: np.ndarray, up: bool) -> np.ndarray:
+    """TCP pose with tool z along the horizontal `approach`, tool x vertical (up or down), fingers across."""
+    z = np.asarray(approach, dtype=float)
+    z = z / np.linalg.norm(z)
+    x = np.array([0.0, 0.0, 1.0 if up else -1.0])
+    T = np.eye(4)
+    T[:3, 0], T[:3, 1], T[:3, 2] = x, np.cross(z, x), z
+    T[:3, 3] = position
+    return T
+
+
+def _around(direction: np.ndarray) -> list[np.ndarray]:
+    """The direction, then turned by +-30 and +-60 deg: approach directions to try, best first."""
+    base = math.atan2(direction[1], direction[0])
+    return [np.array([math.cos(base + d), math.sin(base + d)]) for d in (0.0, 0.5, -0.5, 1.0, -1.0)]
 
 
 def _rotated_about(T: np.ndarray, axis: np.ndarray, angle: float) -> np.ndarray:

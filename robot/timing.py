@@ -87,7 +87,9 @@ def _toppra(waypoints: np.ndarray, v: np.ndarray, a: np.ndarray, n_grid: int, bc
         constraint.JointAccelerationConstraint(np.stack([-a, a], axis=1)),
     ]
     grid = np.linspace(0.0, 1.0, n_grid + 1)
-    traj = algo.TOPPRA(cons, spline, gridpoints=grid, parametrizer="ParametrizeConstAccel").compute_trajectory(0.0, 0.0)
+    traj = algo.TOPPRA(
+        cons, spline, gridpoints=grid, parametrizer="ParametrizeConstAccel"
+    ).compute_trajectory(0.0, 0.0)
     if traj is None:
         raise TimingError("TOPP-RA found no feasible speed profile along the path")
     return traj

@@ -7,7 +7,7 @@ Each command parses its arguments and calls `kb` (imported inside the command, s
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
@@ -17,12 +17,17 @@ if TYPE_CHECKING:
     from kb.api import KnowledgeBase
     from kb.facts import SentenceFacts
 
-app = typer.Typer(help="The knowledge base: corpus sentences → verb–object graph → P(object | action).",
-                  no_args_is_help=True)
+app = typer.Typer(
+    help="The knowledge base: corpus sentences → verb–object graph → P(object | action).",
+    no_args_is_help=True,
+)
 
-DOMAINS = typer.Option(Path("domains"), "--domains", help="Folder with objects.yaml, lexicon.yaml, corpus/.")
-CACHE = typer.Option(None, "--cache-dir", help="Cache folder (default $MIMIC_CACHE_DIR or ~/.cache/mimic).")
-JSON = typer.Option(False, "--json", help="Print one JSON document on stdout.")
+Domains = Annotated[Path, typer.Option("--domains", help="Folder with objects.yaml, lexicon.yaml, corpus/.")]
+CacheDir = Annotated[
+    Path | None,
+    typer.Option("--cache-dir", help="Cache folder (default $MIMIC_CACHE_DIR or ~/.cache/mimic)."),
+]
+AsJson = Annotated[bool, typer.Option("--json", help="Print one JSON document on stdout.")]
 
 
 def _load(domains: Path, cache_dir: Path | None, corpus: list[Path] | None = None) -> KnowledgeBase:
@@ -54,8 +59,13 @@ def _warn_skipped(skipped: list[SentenceFacts]) -> None:
 
 @app.command()
 def build(
-    corpus: list[Path] = typer.Option(None, "--corpus", help="Corpus file(s); default every domains/corpus/*.txt."),
-    domains: Path = DOMAINS, cache_dir: Path = CACHE, as_json: bool = JSON,
+    corpus: Annotated[
+        list[Path] | None,
+        typer.Option("--corpus", help="Corpus file(s); default every domains/corpus/*.txt."),
+    ] = None,
+    domains: Domains = Path("domains"),
+    cache_dir: CacheDir = None,
+    as_json: AsJson = False,
 ) -> None:
     """Build the knowledge base (or load it from the cache when nothing changed)."""
     kb = _load(domains, cache_dir, corpus)
@@ -63,21 +73,36 @@ def build(
     skipped = _skipped(kb)
     _warn_skipped(skipped)
     if as_json:
-        emit_json({
-            "origin": report.origin.value, "seconds": report.seconds, "key": report.key,
-            "sentences": sum(f.sentences for f in report.files), "facts": sum(f.facts for f in report.files),
-            "files": [{"path": f.path, "sentences": f.sentences, "facts": f.facts, "skipped": f.skipped,
-                       "origin": f.origin.value} for f in report.files],
-            "skipped": [{"source": str(s.source), "text": s.text, "reason": s.reason} for s in skipped],
-        })
+        emit_json(
+            {
+                "origin": report.origin.value,
+                "seconds": report.seconds,
+                "key": report.key,
+                "sentences": sum(f.sentences for f in report.files),
+                "facts": sum(f.facts for f in report.files),
+                "files": [
+                    {
+                        "path": f.path,
+                        "sentences": f.sentences,
+                        "facts": f.facts,
+                        "skipped": f.skipped,
+                        "origin": f.origin.value,
+                    }
+                    for f in report.files
+                ],
+                "skipped": [{"source": str(s.source), "text": s.text, "reason": s.reason} for s in skipped],
+            }
+        )
         return
-    _table(f"knowledge base {report.origin.value} in {report.seconds * 1000:.0f} ms",
-           ["file", "sentences", "facts", "skipped", "from"],
-           [[f.path, f.sentences, f.facts, f.skipped, f.origin.value] for f in report.files])
+    _table(
+        f"knowledge base {report.origin.value} in {report.seconds * 1000:.0f} ms",
+        ["file", "sentences", "facts", "skipped", "from"],
+        [[f.path, f.sentences, f.facts, f.skipped, f.origin.value] for f in report.files],
+    )
 
 
 @app.command()
-def stats(domains: Path = DOMAINS, cache_dir: Path = CACHE, as_json: bool = JSON) -> None:
+def stats(domains: Domains = Path("domains"), cache_dir: CacheDir = None, as_json: AsJson = False) -> None:
     """Sizes of the corpus and the graph, facts per primitive."""
     from collections import Counter
 
@@ -86,12 +111,17 @@ def stats(domains: Path = DOMAINS, cache_dir: Path = CACHE, as_json: bool = JSON
     per = Counter(f.primitive for f in facts)
     sentences = [s for group in kb.sentences.values() for s in group]
     doc = {
-        "files": len(kb.sentences), "sentences": len(sentences), "facts": len(facts),
-        "skipped": sum(1 for s in sentences if not s.facts), "retried": sum(1 for s in sentences if s.retried),
+        "files": len(kb.sentences),
+        "sentences": len(sentences),
+        "facts": len(facts),
+        "skipped": sum(1 for s in sentences if not s.facts),
+        "retried": sum(1 for s in sentences if s.retried),
         "per_primitive": dict(sorted(per.items())),
         "objects_named": sorted(kb.counts.named),
-        "catalog_classes": len(kb.catalog.classes), "lexicon_verbs": len(kb.lexicon.verbs),
-        "nodes": kb.graph.number_of_nodes(), "edges": kb.graph.number_of_edges(),
+        "catalog_classes": len(kb.catalog.classes),
+        "lexicon_verbs": len(kb.lexicon.verbs),
+        "nodes": kb.graph.number_of_nodes(),
+        "edges": kb.graph.number_of_edges(),
     }
     if as_json:
         emit_json(doc)
@@ -103,8 +133,10 @@ def stats(domains: Path = DOMAINS, cache_dir: Path = CACHE, as_json: bool = JSON
 
 @app.command()
 def parse(
-    sentences: list[str] = typer.Argument(..., help="English sentences, one argument each."),
-    domains: Path = DOMAINS, cache_dir: Path = CACHE, as_json: bool = JSON,
+    sentences: Annotated[list[str], typer.Argument(help="English sentences, one argument each.")],
+    domains: Domains = Path("domains"),
+    cache_dir: CacheDir = None,
+    as_json: AsJson = False,
 ) -> None:
     """The facts of sentences (nothing is added to the corpus)."""
     kb = _load(domains, cache_dir)
@@ -117,18 +149,33 @@ def parse(
         if not s.facts:
             rows.append([s.text, "-", "-", "-", "-", "-", f"no fact: {s.reason}"])
         for f in s.facts:
-            rows.append([s.text, f.primitive, f.verb, f.object or "-", f.target or "-", f.preposition or "-",
-                         ", ".join(f.attributes)])
+            rows.append(
+                [
+                    s.text,
+                    f.primitive,
+                    f.verb,
+                    f.object or "-",
+                    f.target or "-",
+                    f.preposition or "-",
+                    ", ".join(f.attributes),
+                ]
+            )
     _table("facts", ["sentence", "primitive", "verb", "object", "target", "preposition", "attributes"], rows)
 
 
 @app.command()
 def query(
-    action: str = typer.Argument(..., help="pick, place, push, tilt or rotate."),
-    objects: str = typer.Option(..., "--objects", help="Detected objects, comma-separated."),
-    given: str = typer.Option(None, "--given", help="The object held/pushed/tilted: rank its destination."),
-    explain: bool = typer.Option(False, "--explain", help="Also print example sentences (file:line)."),
-    domains: Path = DOMAINS, cache_dir: Path = CACHE, as_json: bool = JSON,
+    action: Annotated[str, typer.Argument(help="pick, place, push, tilt or rotate.")],
+    objects: Annotated[str, typer.Option("--objects", help="Detected objects, comma-separated.")],
+    given: Annotated[
+        str | None, typer.Option("--given", help="The object held/pushed/tilted: rank its destination.")
+    ] = None,
+    explain: Annotated[
+        bool, typer.Option("--explain", help="Also print example sentences (file:line).")
+    ] = False,
+    domains: Domains = Path("domains"),
+    cache_dir: CacheDir = None,
+    as_json: AsJson = False,
 ) -> None:
     """Rank objects for an action: P(object | action), or P(target | action, given)."""
     kb = _load(domains, cache_dir)
@@ -137,8 +184,11 @@ def query(
         emit_json(ranking.to_json())
         return
     title = f"{ranking.action}: P({ranking.role.value}" + (f" | {ranking.given})" if ranking.given else ")")
-    _table(title, ["object", "p", "count", "why"],
-           [[e.object, f"{e.p:.3f}", e.count, e.why] for e in ranking.entries])
+    _table(
+        title,
+        ["object", "p", "count", "why"],
+        [[e.object, f"{e.p:.3f}", e.count, e.why] for e in ranking.entries],
+    )
     if explain:
         for e in ranking.entries:
             for ex in e.examples:
@@ -147,16 +197,25 @@ def query(
 
 @app.command()
 def check(
-    files: list[Path] = typer.Argument(None, help="Corpus files; default every domains/corpus/*.txt."),
-    domains: Path = DOMAINS, cache_dir: Path = CACHE, as_json: bool = JSON,
+    files: Annotated[
+        list[Path] | None, typer.Argument(help="Corpus files; default every domains/corpus/*.txt.")
+    ] = None,
+    domains: Domains = Path("domains"),
+    cache_dir: CacheDir = None,
+    as_json: AsJson = False,
 ) -> None:
     """Validate the catalog, lexicon and corpus; list every sentence that yields no fact (exit 1 if any)."""
     kb = _load(domains, cache_dir, files)
     skipped = _skipped(kb)
     total = sum(len(g) for g in kb.sentences.values())
     if as_json:
-        emit_json({"ok": not skipped, "sentences": total,
-                   "skipped": [{"source": str(s.source), "text": s.text, "reason": s.reason} for s in skipped]})
+        emit_json(
+            {
+                "ok": not skipped,
+                "sentences": total,
+                "skipped": [{"source": str(s.source), "text": s.text, "reason": s.reason} for s in skipped],
+            }
+        )
     else:
         _warn_skipped(skipped)
         message(f"{total} sentences, {total - len(skipped)} with facts, {len(skipped)} without")
@@ -166,9 +225,14 @@ def check(
 
 @app.command()
 def add(
-    sentence: str = typer.Argument(..., help="One English sentence."),
-    corpus: Path = typer.Option(None, "--corpus", help="Corpus file to append to (default domains/corpus/added.txt)."),
-    domains: Path = DOMAINS, cache_dir: Path = CACHE, as_json: bool = JSON,
+    sentence: Annotated[str, typer.Argument(help="One English sentence.")],
+    corpus: Annotated[
+        Path | None,
+        typer.Option("--corpus", help="Corpus file to append to (default domains/corpus/added.txt)."),
+    ] = None,
+    domains: Domains = Path("domains"),
+    cache_dir: CacheDir = None,
+    as_json: AsJson = False,
 ) -> None:
     """Add a sentence to the corpus; refused (exit 2, file untouched) when it yields no fact."""
     from kb.corpus import append_sentence, check_sentence
@@ -184,15 +248,22 @@ def add(
     if as_json:
         emit_json({"added": str(where), **parsed.to_json()})
     else:
-        message(f"{where}: added; facts: " + "; ".join(
-            f"{f.primitive}({f.object}" + (f" → {f.target})" if f.target else ")") for f in parsed.facts))
+        message(
+            f"{where}: added; facts: "
+            + "; ".join(
+                f"{f.primitive}({f.object}" + (f" → {f.target})" if f.target else ")") for f in parsed.facts
+            )
+        )
 
 
 @app.command()
 def export(
-    fmt: str = typer.Option("json", "--format", help="json (node-link) or graphml."),
-    output: Path = typer.Option(None, "-o", "--output", help="File to write; default stdout."),
-    domains: Path = DOMAINS, cache_dir: Path = CACHE,
+    fmt: Annotated[str, typer.Option("--format", help="json (node-link) or graphml.")] = "json",
+    output: Annotated[
+        Path | None, typer.Option("-o", "--output", help="File to write; default stdout.")
+    ] = None,
+    domains: Domains = Path("domains"),
+    cache_dir: CacheDir = None,
 ) -> None:
     """Export the graph as node-link JSON or GraphML."""
     import io
@@ -228,8 +299,10 @@ def _write(path: Path, text: str) -> None:
 
 @app.command()
 def show(
-    name: str = typer.Argument(..., help="An action (pick, place, ...), an object or a category."),
-    domains: Path = DOMAINS, cache_dir: Path = CACHE, as_json: bool = JSON,
+    name: Annotated[str, typer.Argument(help="An action (pick, place, ...), an object or a category.")],
+    domains: Domains = Path("domains"),
+    cache_dir: CacheDir = None,
+    as_json: AsJson = False,
 ) -> None:
     """Neighbours of an action, object or category in the graph, with counts."""
     from kb.graph import neighbours, node_id
@@ -243,23 +316,36 @@ def show(
     else:
         resolved = kb.catalog.resolve_name(key)
         if resolved is None:
-            raise input_error("E405", name=name, hint="name an action (" + ", ".join(OBJECT_PRIMITIVES)
-                              + ") or a class of domains/objects.yaml")
+            raise input_error(
+                "E405",
+                name=name,
+                hint="name an action ("
+                + ", ".join(OBJECT_PRIMITIVES)
+                + ") or a class of domains/objects.yaml",
+            )
         node = node_id("category" if kb.catalog.is_category(resolved) else "object", resolved)
     rows = neighbours(kb.graph, node)
     if as_json:
-        emit_json({"node": node, "neighbours": [{"direction": d, "node": n, "edge": k, "count": c}
-                                                for d, n, k, c in rows]})
+        emit_json(
+            {
+                "node": node,
+                "neighbours": [{"direction": d, "node": n, "edge": k, "count": c} for d, n, k, c in rows],
+            }
+        )
         return
-    _table(node, ["direction", "node", "edge", "count"],
-           [["→" if d == "out" else "←", n, k, c if k != "is_a" else ""] for d, n, k, c in rows])
+    _table(
+        node,
+        ["direction", "node", "edge", "count"],
+        [["→" if d == "out" else "←", n, k, c if k != "is_a" else ""] for d, n, k, c in rows],
+    )
 
 
 @app.command()
 def plot(
-    output: Path = typer.Option(Path("kb.png"), "-o", "--output", help="PNG file to write."),
-    kind: str = typer.Option("table", "--kind", help="table (P(o|a) heatmap) or graph."),
-    domains: Path = DOMAINS, cache_dir: Path = CACHE,
+    output: Annotated[Path, typer.Option("-o", "--output", help="PNG file to write.")] = Path("kb.png"),
+    kind: Annotated[str, typer.Option("--kind", help="table (P(o|a) heatmap) or graph.")] = "table",
+    domains: Domains = Path("domains"),
+    cache_dir: CacheDir = None,
 ) -> None:
     """Draw P(object | action) as a heatmap (or the graph) into a PNG."""
     from kb.messages import input_error

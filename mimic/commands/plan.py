@@ -1,12 +1,90 @@
-"""`mimic plan ...`: ground key primitives on detected objects and explain the plan."""
+"""`mimic plan ...`: ground key primitives on detected objects and explain the plan.
+
+The command only parses arguments and calls `planner.plan.make_plan`; it imports the planner and the
+knowledge base inside the command, and never torch or pybullet.
+"""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import typer
+
+from mimic.output import emit_json, message
+
+
+def _split(text: str | None) -> list[str] | None:
+    return None if text is None else [t.strip() for t in text.split(",")]
 
 
 def register(app: typer.Typer) -> None:
     @app.command("plan")
-    def plan() -> None:
-        """Plan a task (not built yet)."""
-        raise typer.Exit(1)
+    def plan(
+        primitives: str = typer.Option(
+            None, "--primitives", help="Key primitives, e.g. idle,move,pick,move,place."
+        ),
+        objects: str = typer.Option(None, "--objects", help="Detected objects, e.g. plastic-box,banana."),
+        task: str = typer.Option(
+            None, "--task", help="A task NAME (domains/tasks/NAME.yaml) or a task file."
+        ),
+        domains: Path = typer.Option(
+            Path("domains"), "--domains", help="Folder with objects.yaml, corpus/, tasks/."
+        ),
+        domain_file: Path = typer.Option(
+            None, "--domain", help="PDDL domain (default DOMAINS/manipulation.pddl)."
+        ),
+        cache_dir: Path = typer.Option(
+            None, "--cache-dir", help="Knowledge base cache (default $MIMIC_CACHE_DIR)."
+        ),
+        explain: bool = typer.Option(
+            False, "--explain", help="Print each step's evidence, preconditions, effects."
+        ),
+        as_json: bool = typer.Option(False, "--json", help="Print one JSON document on stdout."),
+        pddl_out: Path = typer.Option(
+            None, "--pddl-out", help="Write domain.pddl, problem.pddl, plan.pddl here."
+        ),
+        no_generalize: bool = typer.Option(
+            False, "--no-generalize", help="Do not repeat demonstrated patterns."
+        ),
+        no_repair: bool = typer.Option(
+            False, "--no-repair", help="Refuse an invalid sequence instead of repairing."
+        ),
+    ) -> None:
+        """Plan a task: key primitives + workspace objects + knowledge base → a valid, explained plan."""
+        from kb.api import KnowledgeBase
+        from planner.domain import load_domain
+        from planner.errors import NoPlanError, PlanInputError
+        from planner.explain import plan_json, render_text
+        from planner.export import write_pddl
+        from planner.plan import make_plan
+
+        prims, objs = _split(primitives), _split(objects)
+        if task is not None:
+            from mimic.tasks import load_task
+
+            spec = load_task(task, domains)
+            prims = prims if prims is not None else spec.primitives
+            objs = objs if objs is not None else spec.workspace_objects
+        if prims is None:
+            raise PlanInputError(
+                "no primitives to plan", "give --primitives p1,p2,... or --task NAME", "L005"
+            )
+        if objs is None:
+            raise PlanInputError("no objects detected", "give --objects a,b,c or --task NAME", "L006")
+        domain_path = domain_file or domains / "manipulation.pddl"
+        domain = load_domain(domain_path)
+        kb = KnowledgeBase.load(domains, None, cache_dir)
+        result = make_plan(prims, objs, kb, domain, generalize=not no_generalize, repair=not no_repair)
+        if as_json:
+            emit_json(plan_json(result))
+        else:
+            message(render_text(result, explain=explain))
+        if not result.valid:
+            raise NoPlanError(
+                "no valid plan: " + "; ".join(result.errors),
+                "check the recognised primitives and the detected objects",
+                "L001",
+            )
+        if pddl_out is not None:
+            for path in write_pddl(result, pddl_out, domain_path, domain.name):
+                message(f"wrote {path}")

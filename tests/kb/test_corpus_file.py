@@ -99,8 +99,9 @@ def kb(tmp_path_factory: pytest.TempPathFactory) -> KnowledgeBase:
 
 
 def test_every_sentence_yields_a_fact(kb: KnowledgeBase) -> None:
-    empty = [f"{s.source}: {s.text!r}: {s.reason}" for group in kb.sentences.values() for s in group
-             if not s.facts]
+    empty = [
+        f"{s.source}: {s.text!r}: {s.reason}" for group in kb.sentences.values() for s in group if not s.facts
+    ]
     assert not empty, "sentences without facts (rephrase them):\n" + "\n".join(empty)
     assert sum(len(group) for group in kb.sentences.values()) == len(all_sentences())
 
@@ -135,13 +136,17 @@ RANKINGS = [
 ]
 
 
-@pytest.mark.parametrize(("action", "objects", "given", "first"), RANKINGS,
-                         ids=[f"{a}-{g or '_'}-{'/'.join(o)}" for a, o, g, _ in RANKINGS])
-def test_corpus_ranks_what_the_tasks_need(kb: KnowledgeBase, action: str, objects: list[str],
-                                          given: str | None, first: list[str]) -> None:
+@pytest.mark.parametrize(
+    ("action", "objects", "given", "first"),
+    RANKINGS,
+    ids=[f"{a}-{g or '_'}-{'/'.join(o)}" for a, o, g, _ in RANKINGS],
+)
+def test_corpus_ranks_what_the_tasks_need(
+    kb: KnowledgeBase, action: str, objects: list[str], given: str | None, first: list[str]
+) -> None:
     ranking = kb.rank(action, objects, given)
     order = [e.object for e in ranking.entries]
-    assert order[:len(first)] == first, f"{action} {objects} given {given}: {order}"
+    assert order[: len(first)] == first, f"{action} {objects} given {given}: {order}"
     assert ranking.entries[0].count > 0  # from sentences that name it, not from a back-off
 
 

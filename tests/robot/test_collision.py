@@ -11,7 +11,9 @@ from robot.collision import Attached, CollisionChecker
 from robot.kinematics import fk, ik_closest
 
 
-def _box(cid: int, half: tuple[float, float, float], xyz: tuple[float, float, float], mass: float = 0.0) -> int:
+def _box(
+    cid: int, half: tuple[float, float, float], xyz: tuple[float, float, float], mass: float = 0.0
+) -> int:
     shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=cid)
     return p.createMultiBody(mass, shape, basePosition=xyz, physicsClientId=cid)
 

@@ -10,7 +10,15 @@ from kb.errors import InputError, SourceError
 from mimic.tasks import GroundStep, list_tasks, load_task
 
 DOMAINS = Path(__file__).resolve().parents[2] / "domains"
-PAPER_TASKS = ["pick-place", "push-away", "open-bottle", "pour-water", "deliver-object", "complex-1", "complex-2"]
+PAPER_TASKS = [
+    "pick-place",
+    "push-away",
+    "open-bottle",
+    "pour-water",
+    "deliver-object",
+    "complex-1",
+    "complex-2",
+]
 
 
 def test_all_paper_tasks_are_shipped() -> None:
@@ -90,7 +98,9 @@ def test_bad_task_file_is_located(tmp_path: Path, old: str, new: str, line: int,
 
 def test_good_variant_loads(tmp_path: Path) -> None:
     path = tmp_path / "t.yaml"
-    path.write_text(GOOD.replace("objects: [banana, plastic-box]", "objects: [banana, banana#2, plastic-box]"))
+    path.write_text(
+        GOOD.replace("objects: [banana, plastic-box]", "objects: [banana, banana#2, plastic-box]")
+    )
     task = load_task(path, DOMAINS)
     assert task.workspace_objects == ["banana", "banana#2", "plastic-box"]
 

@@ -1,0 +1,176 @@
+"""Knowledge-base benchmarks: `python -m bench kb [--big] [--repeat N]`.
+
+- build throughput: sentences → facts → counts → graph, against bare `nlp.pipe` with the same
+  pipeline (same components, same sentences, same run); target ratio >= 0.9;
+- warm rebuild of an unchanged corpus through the cache (target < 100 ms);
+- query latency, p50 / p95 in µs (target p50 < 50 µs);
+- `--big`: a 100,000-sentence corpus (bundled sentences recombined, seeded) built in a child
+  process, reporting its time and peak RSS.
+"""
+
+from __future__ import annotations
+
+import argparse
+import random
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+DOMAINS = ROOT / "domains"
+BIG = 100_000
+
+
+def _corpus_lines() -> list:
+    from kb.build import corpus_lines
+    from kb.corpus import corpus_files
+
+    lines = []
+    for path in corpus_files(DOMAINS / "corpus"):
+        lines.extend(corpus_lines(path.read_bytes(), str(path)))
+    return lines
+
+
+def throughput(repeat: int) -> dict[str, float]:
+    from kb.build import parse_lines
+    from kb.catalog import load_catalog
+    from kb.counts import count_facts
+    from kb.extract import Extractor
+    from kb.graph import build_graph
+    from kb.lexicon import load_lexicon
+    from kb.nlp import BATCH_SIZE, load_nlp
+
+    nlp = load_nlp()
+    catalog = load_catalog(DOMAINS / "objects.yaml")
+    extractor = Extractor(catalog, load_lexicon(DOMAINS / "lexicon.yaml"))
+    lines = _corpus_lines()
+    texts = [ln.text for ln in lines]
+    list(nlp.pipe(texts[:200], batch_size=BATCH_SIZE))  # warm up both paths
+    bare, ours = [], []
+    retried = 0
+    for _ in range(repeat):  # interleaved, best of N: the machine is shared
+        t = time.perf_counter()
+        for _doc in nlp.pipe(texts, batch_size=BATCH_SIZE):
+            pass
+        bare.append(time.perf_counter() - t)
+        t = time.perf_counter()
+        parsed = parse_lines(extractor, lines)
+        count_facts(parsed)
+        build_graph(catalog, parsed)
+        ours.append(time.perf_counter() - t)
+        retried = sum(1 for s in parsed if s.retried)
+    n = len(texts)
+    return {"sentences": n, "bare_s": min(bare), "ours_s": min(ours), "bare_sps": n / min(bare),
+            "ours_sps": n / min(ours), "ratio": min(bare) / min(ours), "retried": retried}
+
+
+def warm_rebuild(repeat: int) -> dict[str, float]:
+    from kb.api import KnowledgeBase
+
+    with tempfile.TemporaryDirectory() as tmp:
+        KnowledgeBase.load(DOMAINS, cache_dir=Path(tmp))
+        times = []
+        for _ in range(repeat):
+            t = time.perf_counter()
+            KnowledgeBase.load(DOMAINS, cache_dir=Path(tmp))
+            times.append((time.perf_counter() - t) * 1000)
+    return {"p50_ms": statistics.median(times), "max_ms": max(times)}
+
+
+def query_latency(n: int) -> dict[str, float]:
+    from kb.api import KnowledgeBase
+
+    with tempfile.TemporaryDirectory() as tmp:
+        kb = KnowledgeBase.load(DOMAINS, cache_dir=Path(tmp))
+    queries = [("pick", ["plastic-box", "banana"], None), ("place", ["plastic-box", "banana"], "banana"),
+               ("tilt", ["paper-box", "blue-bottle"], "blue-bottle"), ("rotate", ["paper-box", "blue-bottle"], None),
+               ("pick", ["plate", "mango", "apple", "toy-train", "corn"], None)]
+    samples: list[float] = []
+    clock = time.perf_counter_ns
+    for i in range(n):
+        action, objects, given = queries[i % len(queries)]
+        t = clock()
+        kb.rank(action, objects, given)
+        samples.append((clock() - t) / 1000)
+    samples.sort()
+    return {"p50_us": samples[len(samples) // 2], "p95_us": samples[int(len(samples) * 0.95)], "n": n}
+
+
+def make_big_corpus(folder: Path, n: int, seed: int = 7) -> None:
+    """n sentences recombined from the bundled ones: single sentences and pairs joined by 'then'."""
+    rng = random.Random(seed)
+    base = [ln.text.rstrip(".!?") for ln in _corpus_lines()]
+    files = 10
+    for f in range(files):
+        out = []
+        for _ in range(n // files):
+            if rng.random() < 0.3:
+                out.append(f"{rng.choice(base)}, then {rng.choice(base).lower()}.")
+            else:
+                out.append(rng.choice(base) + ".")
+        (folder / f"big-{f:02d}.txt").write_text("\n".join(out) + "\n", encoding="utf-8")
+
+
+CHILD = """
+import sys, time, resource
+from pathlib import Path
+from kb.api import KnowledgeBase
+t = time.perf_counter()
+kb = KnowledgeBase.load(Path(sys.argv[1]), corpus=Path(sys.argv[2]), cache_dir=Path(sys.argv[3]))
+n = sum(len(g) for g in kb.sentences.values())
+print(n, len(kb.facts), time.perf_counter() - t, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
+"""
+
+
+def big(n: int) -> dict[str, float]:
+    with tempfile.TemporaryDirectory() as tmp:
+        corpus, cache_dir = Path(tmp) / "corpus", Path(tmp) / "cache"
+        corpus.mkdir()
+        make_big_corpus(corpus, n)
+        run = subprocess.run([sys.executable, "-c", CHILD, str(DOMAINS), str(corpus), str(cache_dir)],
+                             capture_output=True, text=True, cwd=ROOT, check=True)
+        sentences, facts, seconds, rss_kb = run.stdout.split()
+        baseline = subprocess.run([sys.executable, "-c", "import resource, kb.nlp as n; n.load_nlp(); "
+                                   "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"],
+                                  capture_output=True, text=True, cwd=ROOT, check=True)
+        warm = subprocess.run([sys.executable, "-c", CHILD, str(DOMAINS), str(corpus), str(cache_dir)],
+                              capture_output=True, text=True, cwd=ROOT, check=True)
+    return {"sentences": int(sentences), "facts": int(facts), "seconds": float(seconds),
+            "peak_rss_mb": int(rss_kb) / 1024, "model_only_rss_mb": int(baseline.stdout) / 1024,
+            "warm_seconds": float(warm.stdout.split()[2])}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m bench kb")
+    parser.add_argument("--big", action="store_true", help="also build a 100,000-sentence corpus (minutes)")
+    parser.add_argument("--repeat", type=int, default=3)
+    args, _ = parser.parse_known_args(argv or [])  # `python -m bench` passes every flag to every area
+    tp = throughput(args.repeat)
+    warm = warm_rebuild(20)
+    q = query_latency(20_000)
+    print(f"{'measure':38s} {'mimic kb':>14s} {'baseline':>16s} {'target':>12s}")
+    print(f"{'build throughput (sentences/s)':38s} {tp['ours_sps']:14.0f} {tp['bare_sps']:12.0f} bare "
+          f"{'':>12s}")
+    print(f"{'  ratio to bare nlp.pipe':38s} {tp['ratio']:14.3f} {1.0:16.3f} {'>= 0.9':>12s}")
+    print(f"{'  sentences / re-parsed (misparse)':38s} {tp['sentences']:>9d} / {tp['retried']:<4d}")
+    print(f"{'warm rebuild, unchanged corpus (ms)':38s} {warm['p50_ms']:14.1f} {tp['bare_s'] * 1000:13.0f} parse"
+          f" {'< 100':>12s}")
+    print(f"{'query latency p50 (µs)':38s} {q['p50_us']:14.1f} {'':16s} {'< 50':>12s}")
+    print(f"{'query latency p95 (µs)':38s} {q['p95_us']:14.1f}")
+    if args.big:
+        b = big(BIG)
+        print(f"{'100k corpus: sentences / facts':38s} {b['sentences']:>9d} / {b['facts']}")
+        print(f"{'100k corpus: cold build (s)':38s} {b['seconds']:14.1f} {b['sentences'] / tp['bare_sps']:12.1f}"
+              " bare")
+        print(f"{'100k corpus: peak RSS (MB)':38s} {b['peak_rss_mb']:14.0f} {b['model_only_rss_mb']:11.0f} model")
+        print(f"{'100k corpus: warm rebuild (s)':38s} {b['warm_seconds']:14.2f}")
+    ok = tp["ratio"] >= 0.9 and warm["p50_ms"] < 100 and q["p50_us"] < 50
+    print("targets met" if ok else "TARGET MISSED")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

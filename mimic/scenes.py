@@ -1,0 +1,111 @@
+"""Scene files: where each workspace object stands, as YAML a person can read and edit.
+
+```yaml
+version: 1
+seed: 3               # the seed it was drawn from (null for a hand-made scene)
+task: pick-place      # optional: the task it was drawn for
+objects:
+  - {class: plastic-box, x: 0.512, y: 0.081, theta: 0.31}   # metres and radians, table frame
+  - {class: banana, x: 0.41, y: -0.12, theta: -1.2}
+```
+`read_scene` checks every value where it stands (file:line:col, what is wrong, how to mend it);
+`write_scene` replaces the file atomically, so a reader never sees half a scene.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from kb.yamlio import YamlDoc, atomic_write_text, load_yaml
+from robot.scenes import ObjectPose, Scene
+
+VERSION = 1
+TABLE_X = (-0.30, 1.00)  # m: the table top in the robot's frame (robot.world)
+TABLE_Y = (-0.70, 0.70)
+_TOP_KEYS = {"version", "seed", "task", "objects"}
+_POSE_KEYS = ("class", "x", "y", "theta")
+
+
+def scene_to_text(scene: Scene, task: str | None = None) -> str:
+    doc: dict[str, Any] = {"version": VERSION, "seed": scene.seed}
+    if task:
+        doc["task"] = task
+    head = "# mimic scene: object poses on the table (x, y in m, theta in rad; robot base at the origin)\n"
+    body = yaml.safe_dump(doc, sort_keys=False)
+    lines = ["objects:"]
+    for o in scene.objects:
+        lines.append(f"  - {{class: {o.cls}, x: {o.x:.4f}, y: {o.y:.4f}, theta: {o.theta:.4f}}}")
+    return head + body + "\n".join(lines) + "\n"
+
+
+def write_scene(path: Path | str, scene: Scene, task: str | None = None) -> None:
+    atomic_write_text(path, scene_to_text(scene, task))
+
+
+def read_scene(path: Path | str) -> tuple[Scene, str | None]:
+    """The scene in a file and the task it names (if any)."""
+    return parse_scene(load_yaml(path))
+
+
+def parse_scene(doc: YamlDoc) -> tuple[Scene, str | None]:
+    data = doc.data
+    if not isinstance(data, dict):
+        raise doc.error((), "a scene file must be a mapping with `objects:`", "see `mimic sim scene --help`", "S001")
+    for key in data:
+        if key not in _TOP_KEYS:
+            raise doc.error((key,), f"unknown key {key!r} in a scene file",
+                            f"allowed keys: {', '.join(sorted(_TOP_KEYS))}", "S002")
+    if data.get("version", VERSION) != VERSION:
+        raise doc.error(("version",), f"unsupported scene version {data.get('version')!r}",
+                        f"this mimic reads version {VERSION}", "S003")
+    seed = data.get("seed")
+    if seed is not None and (not isinstance(seed, int) or isinstance(seed, bool)):
+        raise doc.error(("seed",), f"seed must be a whole number or null, got {seed!r}", None, "S004")
+    task = data.get("task")
+    if task is not None and not isinstance(task, str):
+        raise doc.error(("task",), f"task must be a task name, got {task!r}", None, "S004")
+    if "objects" not in data:
+        raise doc.error((), "missing field 'objects' in the scene file", "add `objects:` with one pose a line", "S005")
+    objects = data["objects"]
+    if not isinstance(objects, list) or not objects:
+        raise doc.error(("objects",), "objects must be a non-empty list of poses",
+                        "write `- {class: banana, x: 0.4, y: 0.0, theta: 0.0}`", "S005")
+    poses: list[ObjectPose] = []
+    for i, entry in enumerate(objects):
+        poses.append(_pose(doc, i, entry, {p.cls for p in poses}))
+    return Scene(tuple(poses), seed), task
+
+
+def _pose(doc: YamlDoc, i: int, entry: Any, seen: set[str]) -> ObjectPose:
+    keys = ("objects", i)
+    if not isinstance(entry, dict):
+        raise doc.error(keys, f"object {i + 1} must be a mapping {{class, x, y, theta}}",
+                        "write `- {class: banana, x: 0.4, y: 0.0, theta: 0.0}`", "S006")
+    for key in entry:
+        if key not in _POSE_KEYS:
+            raise doc.error((*keys, key), f"unknown key {key!r} in an object pose",
+                            f"allowed keys: {', '.join(_POSE_KEYS)}", "S002")
+    for key in _POSE_KEYS:
+        if key not in entry:
+            raise doc.error(keys, f"object {i + 1} has no {key!r}", f"add `{key}:`", "S005")
+    cls = entry["class"]
+    if not isinstance(cls, str) or not cls.strip():
+        raise doc.error((*keys, "class"), f"class must be an object name, got {cls!r}", None, "S006")
+    if cls in seen:
+        raise doc.error((*keys, "class"), f"{cls!r} is placed twice", f"name a second one `{cls}#2`", "S007")
+    values = {}
+    for key in ("x", "y", "theta"):
+        v = entry[key]
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(float(v)):
+            raise doc.error((*keys, key), f"{key} must be a finite number, got {v!r}",
+                            "metres for x and y, radians for theta", "S008")
+        values[key] = float(v)
+    for key, (lo, hi) in (("x", TABLE_X), ("y", TABLE_Y)):
+        if not lo <= values[key] <= hi:
+            raise doc.error((*keys, key), f"{cls} at {key} = {values[key]} m is off the table",
+                            f"the table spans {key} in [{lo}, {hi}] m (work area x 0.3..0.7, y -0.3..0.3)", "S009")
+    return ObjectPose(cls, values["x"], values["y"], values["theta"])

@@ -1,0 +1,160 @@
+"""Wiring for `mimic sim`: task -> object specs -> scene -> grounded steps -> trials -> report.
+
+The catalog (kb) gives each workspace object's size, shape, colour and mass; the robot receives
+them as plain `ObjectSpec` values. Trial i of `simulate(task, trials=N, seed=S)` draws its scene
+from seed S + i (or uses the scene file for all trials, the planner seeded by S + i).
+`ground(task, scene)` is the one place where a plan is chosen: the task's expected steps now; the
+planner plugs in here later.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from kb.errors import InputError
+
+if TYPE_CHECKING:
+    from mimic.tasks import GroundStep, Task
+    from robot.objects import ObjectSpec
+    from robot.scenes import Scene
+    from robot.trial import TrialResult
+
+PUSH_SWEEP = 0.16  # m of free table a pushed object needs ahead of it (robot.skills pushes ~13 cm)
+
+
+@dataclass
+class SimReport:
+    task: str
+    trials: list[TrialResult] = field(default_factory=list)
+
+    @property
+    def success_rate(self) -> float:
+        return sum(t.success for t in self.trials) / len(self.trials) if self.trials else 0.0
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "task": self.task,
+            "trials": [
+                {"seed": t.seed, "success": t.success, "reason": t.reason,
+                 "planning_ms": round(t.planning_ms, 1), "sim_seconds": round(t.sim_seconds, 2)}
+                for t in self.trials
+            ],
+            "success_rate": round(self.success_rate, 4),
+        }
+
+
+def class_of(instance: str) -> str:
+    """`apple#2` is an apple."""
+    return instance.split("#", 1)[0]
+
+
+def object_specs(names: Sequence[str], domains: Path = Path("domains")) -> list[ObjectSpec]:
+    """A spec per workspace object from the catalog (`table` is the cell's own, not an object)."""
+    from kb.catalog import load_catalog
+    from robot.objects import ObjectSpec
+
+    catalog = load_catalog(Path(domains) / "objects.yaml")
+    specs = []
+    for name in names:
+        if name == "table":
+            continue
+        cls = catalog.classes.get(class_of(name))
+        if cls is None:
+            raise InputError(f"object {name!r} is not in the catalog {Path(domains) / 'objects.yaml'}",
+                             "add the class to domains/objects.yaml or use a known one", "M101")
+        specs.append(ObjectSpec(name, cls.shape, tuple(cls.size), tuple(cls.colour), cls.mass,  # type: ignore[arg-type]
+                                dict(cls.extra)))
+    return specs
+
+
+def ground(task: Task, scene: Scene) -> list[GroundStep]:
+    """The steps the robot runs for `task` in `scene`: the task's expected grounding (for now)."""
+    if not task.expected:
+        raise InputError(f"task {task.name!r} has no `expected:` steps to run",
+                         f"add them to {task.path}, e.g. `- pick banana`", "M102")
+    return list(task.expected)
+
+
+def push_sweeps(task: Task) -> dict[str, float]:
+    return {step.args[0]: PUSH_SWEEP for step in task.expected if step.action == "push"}
+
+
+def trial_seeds(seed: int, trials: int) -> list[int]:
+    return [seed + i for i in range(trials)]
+
+
+def draw_scene(task: Task, seed: int, domains: Path = Path("domains")) -> Scene:
+    from robot.scenes import PlacementError, random_scene
+
+    specs = object_specs(task.workspace_objects, domains)
+    try:
+        return random_scene(specs, seed, sweeps=push_sweeps(task))
+    except PlacementError as exc:
+        raise InputError(f"task {task.name!r}: {exc}", None, "M103") from None
+
+
+def check_scene_objects(task: Task, scene: Scene, where: str) -> None:
+    want = {n for n in task.workspace_objects if n != "table"}
+    have = set(scene.names)
+    if want != have:
+        missing, extra = sorted(want - have), sorted(have - want)
+        parts = ([f"missing {', '.join(missing)}"] if missing else []) + ([f"extra {', '.join(extra)}"] if extra else [])
+        raise InputError(f"{where}: the scene does not fit task {task.name!r}: {'; '.join(parts)}",
+                         f"place exactly: {', '.join(sorted(want))}", "M104")
+
+
+def simulate(
+    task_ref: str | Path, trials: int = 1, seed: int = 0, *, scene_file: Path | None = None,
+    record: Path | None = None, camera: str = "side", gui: bool = False, planner: str = "RRTConnect",
+    time_limit: float = 2.0, domains: Path = Path("domains"), progress: Any = None,
+) -> SimReport:
+    """Run `trials` trials of a task and collect their results."""
+    from mimic.scenes import read_scene
+    from mimic.tasks import load_task
+    from robot.motion import PLANNERS
+    from robot.record import RecordError, check_output
+    from robot.success import PREDICATES, Check
+    from robot.trial import StepRequest, run_trial
+
+    if trials < 1:
+        raise InputError(f"--trials must be at least 1, got {trials}", None, "M105")
+    if not (time_limit > 0 and math.isfinite(time_limit)):
+        raise InputError(f"--time-limit must be a positive number of seconds, got {time_limit}", None, "M105")
+    if planner not in PLANNERS:
+        raise InputError(f"unknown planner {planner!r}", f"choose one of: {', '.join(PLANNERS.keys())}", "M106")
+    if camera not in ("top", "side"):
+        raise InputError(f"unknown camera {camera!r}", "use top or side", "M106")
+    if record is not None:
+        try:
+            check_output(record)
+        except RecordError as exc:
+            raise InputError(str(exc), None, "M107") from None
+    task = load_task(task_ref, domains)
+    for spec in task.success:
+        if spec.predicate not in PREDICATES:
+            raise InputError(f"{task.path}: unknown success predicate {spec.predicate!r}",
+                             f"use one of: {', '.join(PREDICATES)}", "M108")
+    specs = object_specs(task.workspace_objects, domains)
+    fixed = None
+    if scene_file is not None:
+        fixed, _ = read_scene(scene_file)
+        check_scene_objects(task, fixed, str(scene_file))
+    checks = [Check(s.predicate, dict(s.params)) for s in task.success]
+    report = SimReport(task.name)
+    for i, trial_seed in enumerate(trial_seeds(seed, trials)):
+        scene = fixed if fixed is not None else draw_scene(task, trial_seed, domains)
+        if fixed is not None:
+            from robot.scenes import Scene
+
+            scene = Scene(fixed.objects, trial_seed)
+        steps = [StepRequest(s.action, tuple(s.args)) for s in ground(task, scene)]
+        result = run_trial(specs, scene, steps, checks, planner=planner, time_limit=time_limit, gui=gui,
+                           record=record if i == 0 else None, camera=camera)
+        report.trials.append(result)
+        if progress is not None:
+            progress(i, result)
+    return report

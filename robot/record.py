@@ -1,0 +1,66 @@
+"""Record a trial as a video: frames from the top or the side camera, saved as mp4 (OpenCV) or gif (Pillow).
+
+The recorder hangs on the executor's step hook and grabs a frame every 1/fps simulated seconds,
+so the video runs at real time whatever the wall-clock speed of the simulation.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from robot.world import PHYSICS_HZ, Camera, World
+
+FORMATS = (".mp4", ".gif")
+
+
+class RecordError(ValueError):
+    """The output cannot be written (unknown format, unwritable folder)."""
+
+
+def check_output(path: Path) -> None:
+    """Fail before a trial, not after it, when the video could not be saved."""
+    if path.suffix.lower() not in FORMATS:
+        raise RecordError(f"cannot record to {path}: use a .mp4 or .gif file name")
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        raise RecordError(f"cannot record to {path}: folder {folder} does not exist")
+
+
+class Recorder:
+    def __init__(self, camera: Camera, fps: int = 12) -> None:
+        self.camera = camera
+        self.fps = fps
+        self.every = max(1, PHYSICS_HZ // fps)
+        self.frames: list[np.ndarray] = []
+        self._count = 0
+
+    def hook(self, world: World) -> None:
+        self._count += 1
+        if self._count % self.every == 0:
+            self.capture(world)
+
+    def capture(self, world: World) -> None:
+        self.frames.append(world.render(self.camera))
+
+    def save(self, path: Path) -> Path:
+        check_output(path)
+        if not self.frames:
+            raise RecordError("no frames were recorded")
+        if path.suffix.lower() == ".gif":
+            from PIL import Image
+
+            images = [Image.fromarray(f).convert("P", palette=Image.Palette.ADAPTIVE) for f in self.frames]
+            images[0].save(path, save_all=True, append_images=images[1:], duration=int(1000 / self.fps), loop=0)
+        else:
+            import cv2
+
+            h, w = self.frames[0].shape[:2]
+            writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"mp4v"), self.fps, (w, h))
+            if not writer.isOpened():
+                raise RecordError(f"OpenCV cannot write {path}")
+            for frame in self.frames:
+                writer.write(np.ascontiguousarray(frame[:, :, ::-1]))
+            writer.release()
+        return path

@@ -1,0 +1,112 @@
+"""One trial: build the cell for a scene, run the grounded steps as skills, judge success from physics.
+
+Plain values in, a `TrialResult` out; the robot knows no task files. Bottles that a `poured` check
+names start open (no cap) with content inside: the pour task begins with an opened bottle. Every
+other bottle has its cap on.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from enum import Enum
+from pathlib import Path
+
+from robot.objects import ObjectSpec
+from robot.scenes import Scene
+from robot.skills import SkillResult, Skills
+from robot.success import Check, CheckError, CheckResult, evaluate, snapshot
+from robot.world import SIDE_CAMERA, TOP_CAMERA, make_world
+
+CONTENT_PIECES = 10
+SETTLE = 1.0  # s of physics after the last step, before judging
+
+
+class TrialStatus(Enum):
+    SUCCESS = "success"
+    CHECK_FAILED = "check failed"  # every step ran, the physics says the goal was not reached
+    SKILL_FAILED = "skill failed"  # a step could not be done (unreachable, no path, grasp lost, ...)
+
+
+@dataclass(frozen=True)
+class StepRequest:
+    """A grounded step: `pick banana` is StepRequest("pick", ("banana",))."""
+
+    action: str
+    args: tuple[str, ...]
+
+
+@dataclass
+class TrialResult:
+    seed: int | None
+    status: TrialStatus
+    reason: str
+    planning_ms: float
+    sim_seconds: float
+    wall_seconds: float
+    skills: list[SkillResult] = field(default_factory=list)
+    checks: list[CheckResult] = field(default_factory=list)
+
+    @property
+    def success(self) -> bool:
+        return self.status is TrialStatus.SUCCESS
+
+
+def spawn_options(specs: Sequence[ObjectSpec], checks: Sequence[Check]) -> dict[str, dict[str, object]]:
+    poured = {str(c.params.get("object")) for c in checks if c.predicate == "poured"}
+    return {s.name: {"open_bottle": True, "content": CONTENT_PIECES}
+            for s in specs if s.shape == "bottle" and s.name in poured}
+
+
+def run_trial(
+    specs: Sequence[ObjectSpec], scene: Scene, steps: Sequence[StepRequest], checks: Sequence[Check],
+    *, planner: str = "RRTConnect", time_limit: float = 2.0, gui: bool = False,
+    record: Path | None = None, camera: str = "side",
+) -> TrialResult:
+    """Run one trial in a fresh world; the seed of the scene seeds the planner too."""
+    t0 = time.perf_counter()
+    by_name = {s.name: s for s in specs}
+    for pose in scene.objects:
+        if pose.cls not in by_name:
+            raise CheckError(f"the scene places {pose.cls!r} but no object spec names it")
+    world = make_world(gui=gui)
+    recorder = None
+    try:
+        options = spawn_options(specs, checks)
+        for pose in scene.objects:
+            world.spawn(by_name[pose.cls], pose.x, pose.y, pose.theta, **options.get(pose.cls, {}))
+        world.settle(0.3)
+        if record is not None:
+            from robot.record import Recorder
+
+            recorder = Recorder(TOP_CAMERA if camera == "top" else SIDE_CAMERA)
+            recorder.capture(world)
+        start = snapshot(world)
+        skills = Skills(world, planner=planner, time_limit=time_limit, seed=scene.seed,
+                        hook=recorder.hook if recorder else None)
+        done: list[SkillResult] = []
+        failed: SkillResult | None = None
+        for step in steps:
+            result = skills.run(step.action, step.args)
+            done.append(result)
+            if not result.ok:
+                failed = result
+                break
+        skills.run("idle")
+        world.settle(SETTLE)
+        if recorder is not None:
+            recorder.capture(world)
+            recorder.save(record)  # type: ignore[arg-type]
+        planning = sum(r.planning_ms for r in done)
+        if failed is not None:
+            return TrialResult(scene.seed, TrialStatus.SKILL_FAILED, str(failed), planning, world.sim_seconds,
+                               time.perf_counter() - t0, done, [])
+        results = [evaluate(world, c, start) for c in checks]
+        bad = [r for r in results if not r.ok]
+        status = TrialStatus.CHECK_FAILED if bad else TrialStatus.SUCCESS
+        reason = "; ".join(r.reason for r in (bad or results))
+        return TrialResult(scene.seed, status, reason, planning, world.sim_seconds, time.perf_counter() - t0,
+                           done, results)
+    finally:
+        world.close()

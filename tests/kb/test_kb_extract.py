@@ -1,0 +1,107 @@
+"""Sentence → facts on the bundled catalog and lexicon: every rule of the issue, by example."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from kb.catalog import load_catalog
+from kb.evaluate import evaluate, load_cases
+from kb.extract import Extractor
+from kb.lexicon import load_lexicon
+from kb.parse import parse_texts
+
+DOMAINS = Path(__file__).resolve().parents[2] / "domains"
+HELDOUT = Path(__file__).with_name("heldout.yaml")
+
+
+@pytest.fixture(scope="module")
+def extractor() -> Extractor:
+    return Extractor(load_catalog(DOMAINS / "objects.yaml"), load_lexicon(DOMAINS / "lexicon.yaml"))
+
+
+def facts_of(extractor: Extractor, text: str) -> list[tuple]:
+    got = parse_texts(extractor, [text])[0]
+    return [(f.primitive, f.verb, f.object, f.target, f.preposition, f.attributes) for f in got.facts]
+
+
+@pytest.mark.parametrize(
+    "text, want",
+    [
+        # an adjective or compound that forms a class name is folded in
+        ("Grab the blue bottle.", [("pick", "grab", "blue-bottle", None, None, ())]),
+        ("Pick up the toy train.", [("pick", "pick up", "toy-train", None, None, ())]),
+        # a generic noun maps to its category; other adjectives stay as attributes
+        ("Lift the bottle.", [("pick", "lift", "bottle", None, None, ())]),
+        ("Pick up the white plate.", [("pick", "pick up", "plate", None, None, ("white",))]),
+        # parts name their object
+        ("Unscrew the cap of the black bottle.", [("rotate", "unscrew", "black-bottle", None, None, ())]),
+        # give / hand X to Y is place X with target Y
+        ("Give the grape to the person.", [("place", "give", "grape", "human-hand", "to", ())]),
+        ("Hand me the banana.", [("place", "hand", "banana", "human-hand", None, ())]),
+        # pronouns resolve to the last object of the sentence
+        (
+            "Pick up the pear and put it in the bowl.",
+            [("pick", "pick up", "pear", None, None, ()), ("place", "put", "pear", "bowl", "in", ())],
+        ),
+        (
+            "Grab the grapes and give them to me.",
+            [("pick", "grab", "grape", None, None, ()), ("place", "give", "grape", "human-hand", "to", ())],
+        ),
+        # misparsed imperatives are re-read
+        ("Grab banana.", [("pick", "grab", "banana", None, None, ())]),
+        ("Place toy train in plastic box.", [("place", "place", "toy-train", "plastic-box", "in", ())]),
+        # passives, phrasal verbs split around the object, multi-word prepositions, sources
+        (
+            "The banana was placed into the plastic box.",
+            [("place", "place", "banana", "plastic-box", "into", ())],
+        ),
+        ("Put the cake down on the tray.", [("place", "put down", "cake", "tray", "on", ())]),
+        ("Put the apple on top of the plate.", [("place", "put", "apple", "plate", "on top of", ())]),
+        ("Take the carrot out of the bowl.", [("pick", "take", "carrot", "bowl", "out of", ())]),
+        (
+            "Pour the water from the blue bottle into the cup.",
+            [("tilt", "pour", "blue-bottle", "cup", "into", ())],
+        ),
+        ("Move the carrot away.", [("push", "move away", "carrot", None, None, ())]),
+        ("Take the cup to the person.", [("place", "take", "cup", "human-hand", "to", ())]),
+    ],
+)
+def test_rules_of_the_issue(extractor: Extractor, text: str, want: list[tuple]) -> None:
+    assert facts_of(extractor, text) == want
+
+
+@pytest.mark.parametrize(
+    "text, reason",
+    [
+        ("", "empty"),
+        ("   ", "empty"),
+        ("The banana is yellow.", "no verb"),
+        ("Eat the apple.", "no verb"),
+        ("Pick up the knife.", "not an object of the catalog"),
+        ("Don't put the apple in the bowl.", "negated"),
+        ("Le chat mange la souris.", "no verb"),
+        ("\u00ff\u00fe garbage ### @@@", "no verb"),
+        ("x" * 5000, "no verb"),
+    ],
+)
+def test_sentences_without_facts_say_why(extractor: Extractor, text: str, reason: str) -> None:
+    got = parse_texts(extractor, [text])[0]
+    assert got.facts == [] and got.text == text
+    assert got.reason is not None and reason in got.reason
+
+
+def test_one_result_per_sentence_in_order(extractor: Extractor) -> None:
+    texts = ["Grab the apple.", "", "nonsense", "Pour the blue bottle into the cup."]
+    got = parse_texts(extractor, texts)
+    assert [g.text for g in got] == texts
+    assert [len(g.facts) for g in got] == [1, 0, 0, 1]
+
+
+def test_heldout_accuracy_at_least_95_percent(extractor: Extractor) -> None:
+    cases = load_cases(HELDOUT)
+    assert len(cases) >= 150
+    report = evaluate(parse_texts(extractor, [c.text for c in cases]), cases)
+    misses = "\n".join(f"{m.case.text!r}: want {m.case.facts} got {m.got.facts}" for m in report.misses)
+    assert report.accuracy >= 0.95, misses

@@ -1,0 +1,180 @@
+"""Grounding the paper's tasks and a catalog of valid and invalid sequences, with the real kb."""
+
+from __future__ import annotations
+
+from collections import Counter
+from pathlib import Path
+
+import pytest
+
+from kb.errors import InputError
+from mimic.tasks import list_tasks, load_task
+from planner.domain import Domain
+from planner.errors import NoPlanError, PlanInputError
+from planner.ground import Origin
+from planner.plan import PlanStatus, make_plan
+
+DOMAINS = Path(__file__).resolve().parents[2] / "domains"
+C1 = "idle move pick move place move pick move place move pick move place move pick move place".split()
+
+
+def calls(plan) -> list[str]:  # type: ignore[no-untyped-def]
+    return [s.call for s in plan.steps]
+
+
+@pytest.mark.parametrize("name", list_tasks(DOMAINS))
+def test_task_plans_as_expected(name: str, kb, domain: Domain) -> None:  # type: ignore[no-untyped-def]
+    task = load_task(name, DOMAINS)
+    plan = make_plan(task.primitives, task.workspace_objects, kb, domain)
+    assert plan.status is PlanStatus.VALID, plan.errors
+    expected = [str(s) for s in task.expected]
+    if name == "complex-1":  # the three items may come in any order, each once, before the box goes
+        assert Counter(calls(plan)) == Counter(expected)
+        assert calls(plan)[-2:] == expected[-2:]
+    else:
+        assert calls(plan) == expected
+    assert all(s.origin is Origin.DEMONSTRATED for s in plan.steps)
+
+
+def test_pick_place_goal_final_state_and_why(kb, domain: Domain) -> None:  # type: ignore[no-untyped-def]
+    plan = make_plan(["idle", "move", "pick", "move", "place"], ["plastic-box", "banana"], kb, domain)
+    assert plan.goal == ["(in banana plastic-box)", "(handempty)"]
+    assert "(in banana plastic-box)" in plan.final_state
+    pick, place = plan.steps
+    assert pick.primitive_index == 3 and place.primitive_index == 5
+    assert "(handempty)" in pick.preconditions and "(holding banana)" in pick.effects
+    assert place.evidence[0].given == "banana" and place.evidence[0].role == "target"
+    assert pick.evidence[0].examples and ".txt:" in pick.evidence[0].examples[0]
+    assert 0 < plan.joint_p <= 1
+
+
+def test_alias_names_resolve(kb, domain: Domain) -> None:  # type: ignore[no-untyped-def]
+    plan = make_plan(["pick", "place"], ["plastic box", "Bananas"], kb, domain)
+    assert calls(plan) == ["pick(banana)", "place(banana, plastic-box)"]
+
+
+def test_unknown_class_is_kept_with_backoff(kb, domain: Domain) -> None:  # type: ignore[no-untyped-def]
+    plan = make_plan(["pick", "place"], ["gizmo", "plastic-box"], kb, domain)
+    gizmo = plan.scene.get("gizmo")
+    assert not gizmo.known and gizmo.type == "graspable"
+    assert plan.valid and calls(plan)[0] == "pick(gizmo)"
+
+
+def test_two_of_a_class_are_two_instances(kb, domain: Domain) -> None:  # type: ignore[no-untyped-def]
+    plan = make_plan(["pick", "place", "pick", "place"], ["apple", "apple", "plastic-box"], kb, domain)
+    assert plan.scene.names[:2] == ["apple", "apple#2"]
+    assert sorted(calls(plan)) == sorted(["pick(apple)", "place(apple, plastic-box)",
+                                          "pick(apple#2)", "place(apple#2, plastic-box)"])
+
+
+# --- repairs and refusals -------------------------------------------------------------------------
+
+REPAIRS = [
+    # (primitives, objects, expected calls, fragment of the repair note)
+    ("idle move place", "plastic-box banana", ["pick(banana)", "place(banana, plastic-box)"], "inserted pick(banana)"),
+    ("idle move tilt", "paper-box blue-bottle", ["pick(blue-bottle)", "tilt(blue-bottle, paper-box)"],
+     "needs (holding blue-bottle)"),
+    ("rotate rotate", "blue-bottle", ["rotate(blue-bottle)"], "fails (closed blue-bottle)"),
+    ("pick pick place", "plastic-box banana apple", None, "(handempty)"),
+]
+
+
+@pytest.mark.parametrize(("prims", "objs", "expected", "fragment"), REPAIRS)
+def test_invalid_sequence_is_repaired(kb, domain: Domain, prims: str, objs: str, expected, fragment: str) -> None:  # type: ignore[no-untyped-def]
+    plan = make_plan(prims.split(), objs.split(), kb, domain)
+    assert plan.status is PlanStatus.REPAIRED
+    if expected is not None:
+        assert calls(plan) == expected
+    assert any(fragment in r for r in plan.repairs), plan.repairs
+    added = [s for s in plan.steps if s.origin is Origin.INSERTED]
+    assert all(s.note and s.primitive_index is None for s in added)
+
+
+REFUSALS = [
+    ("rotate", "banana plastic-box", "no pourable for rotate"),
+    ("idle move tilt", "banana plastic-box", "no pourable for tilt"),
+    ("push", "human-hand", "push"),
+]
+
+
+@pytest.mark.parametrize(("prims", "objs", "fragment"), REFUSALS)
+def test_unrepairable_sequence_is_refused(kb, domain: Domain, prims: str, objs: str, fragment: str) -> None:  # type: ignore[no-untyped-def]
+    plan = make_plan(prims.split(), objs.split(), kb, domain)
+    assert plan.status is PlanStatus.FAILED and not plan.steps
+    assert fragment in plan.errors[0]
+    with pytest.raises(NoPlanError) as info:
+        plan.require_valid()
+    assert info.value.exit_code == 1
+
+
+def test_no_repair_refuses_with_failed_precondition(kb, domain: Domain) -> None:  # type: ignore[no-untyped-def]
+    plan = make_plan(["idle", "move", "place"], ["plastic-box", "banana"], kb, domain, repair=False)
+    assert plan.status is PlanStatus.FAILED
+    assert "primitive #3 `place`" in plan.errors[0]
+    assert any(f.startswith("(holding ") for f in plan.failed), plan.failed
+
+
+def test_delivered_box_is_not_used_again(kb, domain: Domain) -> None:  # type: ignore[no-untyped-def]
+    plan = make_plan(["pick", "place", "pick", "place"], ["plastic-box", "human-hand"], kb, domain,
+                     repair=False, generalize=False)
+    assert not plan.valid  # after the hand-over nothing is left on the table to pick
+    assert "(ontable" in " ".join(plan.failed)
+
+
+@pytest.mark.parametrize(
+    ("prims", "objs", "fragment"),
+    [
+        ([], ["banana"], "sequence is empty"),
+        (["", " "], ["banana"], "sequence is empty"),
+        (["pick", "plaec"], ["banana"], "unknown primitive 'plaec' at position 2"),
+        (["idle", "move"], ["banana"], "nothing to plan"),
+        (["pick"], [], "no objects detected"),
+        (["pick"], ["", ""], "no objects detected"),
+        (["pick"], ["ban@na"], "bad object name"),
+    ],
+)
+def test_bad_input_is_exit_2(kb, domain: Domain, prims, objs, fragment: str) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(PlanInputError) as info:
+        make_plan(prims, objs, kb, domain)
+    assert fragment in info.value.render()
+    assert isinstance(info.value, InputError) and info.value.exit_code == 2
+
+
+def test_close_primitive_name_is_suggested(kb, domain: Domain) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(PlanInputError, match="did you mean 'place'"):
+        make_plan(["pick", "plaec"], ["banana"], kb, domain)
+
+
+# --- repeats ------------------------------------------------------------------------------------
+
+def test_complex_1_with_four_items_puts_four_in_the_box(kb, domain: Domain) -> None:  # type: ignore[no-untyped-def]
+    objs = ["plastic-box", "apple", "toy-train", "corn", "pear", "human-hand"]
+    plan = make_plan(C1, objs, kb, domain)
+    into = sorted(s.args[0] for s in plan.steps if s.action == "place" and s.args[1] == "plastic-box")
+    assert into == ["apple", "corn", "pear", "toy-train"]
+    assert calls(plan)[-2:] == ["pick(plastic-box)", "place(plastic-box, human-hand)"]
+    assert plan.generalized and "repeated" in plan.generalized[0]
+    repeated = [s for s in plan.steps if s.origin is Origin.REPEATED]
+    assert len(repeated) == 2 and all(s.note for s in repeated)
+
+
+def test_complex_1_with_two_items_puts_two_in_the_box(kb, domain: Domain) -> None:  # type: ignore[no-untyped-def]
+    plan = make_plan(C1, ["plastic-box", "apple", "toy-train", "human-hand"], kb, domain)
+    assert plan.status is PlanStatus.VALID
+    assert Counter(calls(plan)) == Counter(["pick(apple)", "place(apple, plastic-box)", "pick(toy-train)",
+                                            "place(toy-train, plastic-box)", "pick(plastic-box)",
+                                            "place(plastic-box, human-hand)"])
+    assert plan.generalized
+
+
+def test_no_generalize_keeps_the_demonstrated_count(kb, domain: Domain) -> None:  # type: ignore[no-untyped-def]
+    objs = ["plastic-box", "apple", "toy-train", "corn", "pear", "human-hand"]
+    plan = make_plan(C1, objs, kb, domain, generalize=False)
+    assert len(plan.steps) == 8 and not plan.generalized
+    assert all(s.origin is Origin.DEMONSTRATED for s in plan.steps)
+
+
+def test_pick_place_is_not_generalised(kb, domain: Domain) -> None:  # type: ignore[no-untyped-def]
+    # One pick → place is no repeated pattern: the second fruit stays where it is.
+    plan = make_plan(["pick", "place"], ["plastic-box", "banana", "apple"], kb, domain)
+    assert len(plan.steps) == 2 and not plan.generalized

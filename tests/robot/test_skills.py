@@ -1,0 +1,152 @@
+"""Skills on the simulated cell: each primitive does its job, each failure names its cause."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from robot.objects import ObjectSpec, cap_angle
+from robot.skills import SkillStatus, Skills
+from robot.world import World, make_world
+
+BOX = ObjectSpec("plastic-box", "open-box", (0.22, 0.10, 0.06), (0.6, 0.85, 0.95), 0.2, {"wall": 0.006})
+BANANA = ObjectSpec("banana", "capsule", (0.16, 0.035, 0.035), (0.95, 0.85, 0.2), 0.12)
+CROISSANT = ObjectSpec("croissant", "ellipsoid", (0.12, 0.06, 0.04), (0.85, 0.6, 0.25), 0.06)
+BOTTLE = ObjectSpec("blue-bottle", "bottle", (0.06, 0.06, 0.20), (0.1, 0.2, 0.8), 0.35,
+                    {"cap_diameter": 0.035, "cap_height": 0.025})
+PAPER_BOX = ObjectSpec("paper-box", "open-box", (0.18, 0.10, 0.08), (0.75, 0.6, 0.4), 0.15, {"wall": 0.006})
+HAND = ObjectSpec("human-hand", "zone", (0.20, 0.15, 0.01), (0.9, 0.7, 0.6), 0.0)
+
+
+@pytest.fixture
+def world() -> World:
+    w = make_world()
+    yield w
+    w.close()
+
+
+def _skills(world: World, *placed: tuple[ObjectSpec, float, float, float], **kw: object) -> Skills:
+    for spec, x, y, theta in placed:
+        world.spawn(spec, x, y, theta, **kw.get(spec.name, {}))  # type: ignore[arg-type]
+    world.settle(0.2)
+    return Skills(world, seed=0)
+
+
+def test_pick_then_place_puts_the_banana_in_the_box(world: World) -> None:
+    skills = _skills(world, (BOX, 0.55, 0.12, 0.4), (BANANA, 0.42, -0.12, -0.8))
+    pick = skills.run("pick", ["banana"])
+    assert pick.ok, str(pick)
+    assert skills.held is not None and skills.held.name == "banana"
+    assert world.pose("banana")[0][2] > 0.08  # lifted, held by friction only
+    place = skills.run("place", ["banana", "plastic-box"])
+    assert place.ok, str(place)
+    world.settle(0.5)
+    pos, yaw = world.pose("banana")
+    assert math.hypot(pos[0] - 0.55, pos[1] - 0.12) < 0.03
+    assert abs(math.sin(yaw - 0.4)) < 0.2  # the long axis turned along the box
+    assert place.planning_ms > 0 and place.sim_seconds > 1
+
+
+def test_push_moves_the_croissant_away_from_the_robot(world: World) -> None:
+    skills = _skills(world, (CROISSANT, 0.45, 0.10, 0.3))
+    before = world.pose("croissant")[0]
+    result = skills.run("push", ["croissant", "table"])
+    assert result.ok, str(result)
+    world.settle(0.5)
+    after = world.pose("croissant")[0]
+    away = np.array([0.45, 0.10]) / np.linalg.norm([0.45, 0.10])
+    assert float((after - before)[:2] @ away) > 0.08
+
+
+def test_rotate_unscrews_the_cap_by_more_than_half_a_turn(world: World) -> None:
+    skills = _skills(world, (BOTTLE, 0.5, -0.1, 0.0))
+    result = skills.run("rotate", ["blue-bottle"])
+    assert result.ok, str(result)
+    assert math.degrees(cap_angle(world.client, world.objects["blue-bottle"])) >= 180
+    assert world.pose("blue-bottle")[0][2] < 0.005  # the bottle stayed standing
+
+
+def test_pick_tilt_place_pours_the_content_into_the_box(world: World) -> None:
+    skills = _skills(world, (BOTTLE, 0.40, 0.15, 0.0), (PAPER_BOX, 0.55, -0.12, 0.3),
+                     **{"blue-bottle": {"open_bottle": True, "content": 10}})
+    for action, args in (("pick", ["blue-bottle"]), ("tilt", ["blue-bottle", "paper-box"]),
+                         ("place", ["blue-bottle", "table"])):
+        result = skills.run(action, args)
+        assert result.ok, str(result)
+    from robot.success import Check, evaluate, snapshot
+
+    check = evaluate(world, Check("poured", {"object": "blue-bottle", "container": "paper-box"}), snapshot(world))
+    assert check.ok, check.reason
+
+
+def test_deliver_sets_the_object_down_in_the_hand_zone(world: World) -> None:
+    grape = ObjectSpec("grape", "ellipsoid", (0.05, 0.04, 0.035), (0.45, 0.1, 0.45), 0.05)
+    skills = _skills(world, (HAND, 0.42, -0.45, 0.0), (grape, 0.5, 0.1, 1.0))
+    assert skills.run("pick", ["grape"]).ok
+    result = skills.run("place", ["grape", "human-hand"])
+    assert result.ok, str(result)
+    pos = world.pose("grape")[0]
+    assert abs(pos[0] - 0.42) < 0.1 and abs(pos[1] + 0.45) < 0.075
+
+
+def test_idle_and_move_above_an_object_and_home(world: World) -> None:
+    skills = _skills(world, (BANANA, 0.5, 0.1, 0.0))
+    assert skills.run("idle").ok
+    assert skills.run("move").ok  # already home: nothing to do
+    above = skills.run("move", ["banana"])
+    assert above.ok, str(above)
+    from robot.arm import tcp_pose
+
+    tcp = tcp_pose(world.arm)
+    assert math.hypot(tcp[0, 3] - 0.5, tcp[1, 3] - 0.1) < 0.01 and tcp[2, 3] > 0.12
+    assert skills.run("move").ok
+
+
+@pytest.mark.parametrize(
+    ("action", "args", "status", "words"),
+    [
+        ("fly", [], SkillStatus.BAD_REQUEST, "unknown primitive"),
+        ("pick", ["unicorn"], SkillStatus.BAD_REQUEST, "no object 'unicorn'"),
+        ("pick", ["banana", "plastic-box"], SkillStatus.BAD_REQUEST, "takes 1 object"),
+        ("place", ["banana", "plastic-box"], SkillStatus.BAD_REQUEST, "pick it first"),
+        ("tilt", ["banana", "plastic-box"], SkillStatus.BAD_REQUEST, "pick it first"),
+        ("rotate", ["banana"], SkillStatus.BAD_REQUEST, "no cap"),
+        ("pick", ["plastic-box"], SkillStatus.BAD_REQUEST, "short side"),
+    ],
+)
+def test_bad_requests_name_the_problem(world: World, action: str, args: list[str], status: SkillStatus,
+                                       words: str) -> None:
+    wide = ObjectSpec("plastic-box", "open-box", (0.22, 0.14, 0.06), (1, 1, 1), 0.2, {"wall": 0.006})
+    skills = _skills(world, (wide, 0.55, 0.12, 0.0), (BANANA, 0.42, -0.12, 0.0))
+    result = skills.run(action, args)
+    assert result.status is status
+    assert words in result.cause
+
+
+def test_an_object_out_of_reach_is_unreachable(world: World) -> None:
+    skills = _skills(world, (BANANA, 0.95, 0.55, 0.0))  # on the table, beyond the arm
+    result = skills.run("pick", ["banana"])
+    assert result.status is SkillStatus.UNREACHABLE
+    assert "no IK solution" in result.cause and "approach banana" in result.cause
+
+
+def test_a_blocked_object_fails_with_the_blocker_named(world: World) -> None:
+    # A heavy crate stands over the banana: every approach pose collides with it.
+    crate = ObjectSpec("crate", "box", (0.30, 0.30, 0.40), (0.3, 0.3, 0.3), 50.0)
+    skills = _skills(world, (BANANA, 0.5, 0.0, 0.0))
+    world.spawn(crate, 0.5, 0.0, 0.0, z=0.1)
+    world.settle(0.05)
+    result = skills.run("pick", ["banana"])
+    assert result.status in (SkillStatus.COLLISION, SkillStatus.TIMEOUT, SkillStatus.NO_PATH)
+    assert "crate" in result.cause
+
+
+def test_closing_on_nothing_is_a_failed_grasp(world: World) -> None:
+    needle = ObjectSpec("needle", "box", (0.06, 0.002, 0.03), (0.5, 0.5, 0.5), 0.01)
+    skills = _skills(world, (needle, 0.5, 0.0, 0.0))
+    result = skills.run("pick", ["needle"])
+    assert result.status is SkillStatus.GRASP_FAILED
+    assert "closed on nothing" in result.cause
+    assert skills.held is None
