@@ -51,20 +51,37 @@ def throughput(repeat: int) -> dict[str, float]:
     list(nlp.pipe(texts[:200], batch_size=BATCH_SIZE))  # warm up both paths
     bare, ours = [], []
     retried = 0
-    for _ in range(repeat):  # interleaved, best of N: the machine is shared
+
+    def run_bare() -> None:
         t = time.perf_counter()
         for _doc in nlp.pipe(texts, batch_size=BATCH_SIZE):
             pass
         bare.append(time.perf_counter() - t)
+
+    def run_ours() -> None:
+        nonlocal retried
         t = time.perf_counter()
         parsed = parse_lines(extractor, lines)
         count_facts(parsed)
         build_graph(catalog, parsed)
         ours.append(time.perf_counter() - t)
         retried = sum(1 for s in parsed if s.retried)
+
+    # Paired rounds in alternating order (ABBA), so that the load of a shared machine hits both alike;
+    # the ratio is the median of the rounds' ratios.
+    for i in range(repeat):
+        for step in (run_bare, run_ours) if i % 2 == 0 else (run_ours, run_bare):
+            step()
     n = len(texts)
-    return {"sentences": n, "bare_s": min(bare), "ours_s": min(ours), "bare_sps": n / min(bare),
-            "ours_sps": n / min(ours), "ratio": min(bare) / min(ours), "retried": retried}
+    return {
+        "sentences": n,
+        "bare_s": min(bare),
+        "ours_s": min(ours),
+        "bare_sps": n / min(bare),
+        "ours_sps": n / min(ours),
+        "ratio": statistics.median(b / o for b, o in zip(bare, ours, strict=True)),
+        "retried": retried,
+    }
 
 
 def warm_rebuild(repeat: int) -> dict[str, float]:
@@ -85,9 +102,13 @@ def query_latency(n: int) -> dict[str, float]:
 
     with tempfile.TemporaryDirectory() as tmp:
         kb = KnowledgeBase.load(DOMAINS, cache_dir=Path(tmp))
-    queries = [("pick", ["plastic-box", "banana"], None), ("place", ["plastic-box", "banana"], "banana"),
-               ("tilt", ["paper-box", "blue-bottle"], "blue-bottle"), ("rotate", ["paper-box", "blue-bottle"], None),
-               ("pick", ["plate", "mango", "apple", "toy-train", "corn"], None)]
+    queries = [
+        ("pick", ["plastic-box", "banana"], None),
+        ("place", ["plastic-box", "banana"], "banana"),
+        ("tilt", ["paper-box", "blue-bottle"], "blue-bottle"),
+        ("rotate", ["paper-box", "blue-bottle"], None),
+        ("pick", ["plate", "mango", "apple", "toy-train", "corn"], None),
+    ]
     samples: list[float] = []
     clock = time.perf_counter_ns
     for i in range(n):
@@ -130,44 +151,114 @@ def big(n: int) -> dict[str, float]:
         corpus, cache_dir = Path(tmp) / "corpus", Path(tmp) / "cache"
         corpus.mkdir()
         make_big_corpus(corpus, n)
-        run = subprocess.run([sys.executable, "-c", CHILD, str(DOMAINS), str(corpus), str(cache_dir)],
-                             capture_output=True, text=True, cwd=ROOT, check=True)
+        run = subprocess.run(
+            [sys.executable, "-c", CHILD, str(DOMAINS), str(corpus), str(cache_dir)],
+            capture_output=True,
+            text=True,
+            cwd=ROOT,
+            check=True,
+        )
         sentences, facts, seconds, rss_kb = run.stdout.split()
-        baseline = subprocess.run([sys.executable, "-c", "import resource, kb.nlp as n; n.load_nlp(); "
-                                   "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"],
-                                  capture_output=True, text=True, cwd=ROOT, check=True)
-        warm = subprocess.run([sys.executable, "-c", CHILD, str(DOMAINS), str(corpus), str(cache_dir)],
-                              capture_output=True, text=True, cwd=ROOT, check=True)
-    return {"sentences": int(sentences), "facts": int(facts), "seconds": float(seconds),
-            "peak_rss_mb": int(rss_kb) / 1024, "model_only_rss_mb": int(baseline.stdout) / 1024,
-            "warm_seconds": float(warm.stdout.split()[2])}
+        bare_sps = _bare_rate((corpus / "big-00.txt").read_text(encoding="utf-8").splitlines())
+        baseline = subprocess.run(
+            [
+                sys.executable,
+                "-c",
+                "import resource, kb.nlp as n; n.load_nlp(); "
+                "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)",
+            ],
+            capture_output=True,
+            text=True,
+            cwd=ROOT,
+            check=True,
+        )
+        warm = subprocess.run(
+            [sys.executable, "-c", CHILD, str(DOMAINS), str(corpus), str(cache_dir)],
+            capture_output=True,
+            text=True,
+            cwd=ROOT,
+            check=True,
+        )
+    return {
+        "sentences": int(sentences),
+        "facts": int(facts),
+        "seconds": float(seconds),
+        "peak_rss_mb": int(rss_kb) / 1024,
+        "model_only_rss_mb": int(baseline.stdout) / 1024,
+        "warm_seconds": float(warm.stdout.split()[2]),
+        "bare_seconds": int(sentences) / bare_sps,
+    }
+
+
+def _bare_rate(texts: list[str]) -> float:
+    """Sentences per second of bare nlp.pipe on a sample of the big corpus (its sentences are longer)."""
+    from kb.nlp import BATCH_SIZE, load_nlp
+
+    nlp = load_nlp()
+    t = time.perf_counter()
+    for _doc in nlp.pipe(texts, batch_size=BATCH_SIZE):
+        pass
+    return len(texts) / (time.perf_counter() - t)
+
+
+def heldout_accuracy() -> dict[str, float]:
+    """Fact accuracy on tests/kb/heldout.yaml, with and without re-parsing misread imperatives."""
+    from kb.catalog import load_catalog
+    from kb.evaluate import evaluate, load_cases
+    from kb.extract import Extractor
+    from kb.lexicon import load_lexicon
+    from kb.parse import parse_texts
+
+    extractor = Extractor(load_catalog(DOMAINS / "objects.yaml"), load_lexicon(DOMAINS / "lexicon.yaml"))
+    cases = load_cases(ROOT / "tests" / "kb" / "heldout.yaml")
+    texts = [c.text for c in cases]
+    with_retry = evaluate(parse_texts(extractor, texts), cases)
+    without = evaluate(parse_texts(extractor, texts, retry=False), cases)
+    return {
+        "n": len(cases),
+        "with": with_retry.accuracy,
+        "without": without.accuracy,
+        "retried": with_retry.retried,
+    }
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m bench kb")
     parser.add_argument("--big", action="store_true", help="also build a 100,000-sentence corpus (minutes)")
-    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--repeat", type=int, default=6)
     args, _ = parser.parse_known_args(argv or [])  # `python -m bench` passes every flag to every area
     tp = throughput(args.repeat)
     warm = warm_rebuild(20)
     q = query_latency(20_000)
+    acc = heldout_accuracy()
     print(f"{'measure':38s} {'mimic kb':>14s} {'baseline':>16s} {'target':>12s}")
-    print(f"{'build throughput (sentences/s)':38s} {tp['ours_sps']:14.0f} {tp['bare_sps']:12.0f} bare "
-          f"{'':>12s}")
+    print(
+        f"{'build throughput (sentences/s)':38s} {tp['ours_sps']:14.0f} {tp['bare_sps']:12.0f} bare {'':>12s}"
+    )
     print(f"{'  ratio to bare nlp.pipe':38s} {tp['ratio']:14.3f} {1.0:16.3f} {'>= 0.9':>12s}")
     print(f"{'  sentences / re-parsed (misparse)':38s} {tp['sentences']:>9d} / {tp['retried']:<4d}")
-    print(f"{'warm rebuild, unchanged corpus (ms)':38s} {warm['p50_ms']:14.1f} {tp['bare_s'] * 1000:13.0f} parse"
-          f" {'< 100':>12s}")
+    print(
+        f"{'warm rebuild, unchanged corpus (ms)':38s} {warm['p50_ms']:14.1f}"
+        f" {tp['bare_s'] * 1000:13.0f} parse"
+        f" {'< 100':>12s}"
+    )
     print(f"{'query latency p50 (µs)':38s} {q['p50_us']:14.1f} {'':16s} {'< 50':>12s}")
     print(f"{'query latency p95 (µs)':38s} {q['p95_us']:14.1f}")
+    print(
+        f"{'held-out fact accuracy (' + str(acc['n']) + ' sentences)':38s} {acc['with']:14.3f}"
+        f" {acc['without']:9.3f} no retry {'>= 0.95':>12s}"
+    )
     if args.big:
         b = big(BIG)
         print(f"{'100k corpus: sentences / facts':38s} {b['sentences']:>9d} / {b['facts']}")
-        print(f"{'100k corpus: cold build (s)':38s} {b['seconds']:14.1f} {b['sentences'] / tp['bare_sps']:12.1f}"
-              " bare")
-        print(f"{'100k corpus: peak RSS (MB)':38s} {b['peak_rss_mb']:14.0f} {b['model_only_rss_mb']:11.0f} model")
+        print(f"{'100k corpus: cold build (s)':38s} {b['seconds']:14.1f} {b['bare_seconds']:12.1f} bare")
+        print(f"{'  ratio to bare nlp.pipe (10k sample)':38s} {b['bare_seconds'] / b['seconds']:14.3f}")
+        print(
+            f"{'100k corpus: peak RSS (MB)':38s} {b['peak_rss_mb']:14.0f}"
+            f" {b['model_only_rss_mb']:11.0f} model"
+        )
         print(f"{'100k corpus: warm rebuild (s)':38s} {b['warm_seconds']:14.2f}")
-    ok = tp["ratio"] >= 0.9 and warm["p50_ms"] < 100 and q["p50_us"] < 50
+    ok = tp["ratio"] >= 0.9 and warm["p50_ms"] < 100 and q["p50_us"] < 50 and acc["with"] >= 0.95
     print("targets met" if ok else "TARGET MISSED")
     return 0
 

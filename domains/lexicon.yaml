@@ -147,4 +147,4 @@ part_nouns: [cap, lid, top, cork, stopper, screw cap, handle, neck, side, edge, 
 quantity_nouns: [piece, pieces, slice, slices, bunch, bunches, handful, handfuls, bit, bits, pair, couple]
 
 # Pronouns that stand for the last object of the sentence.
-pronouns: [it, them, this, that, these, those, one]
+pronouns: [it, them, this, that, these, those, one, its, their]

@@ -14,6 +14,10 @@ Pure over the dependency tree: it reads tokens (`lower_`, `lemma_`, `pos_`, `dep
 - the target is the first destination phrase (place, push, tilt; the dative of give/hand) or the
   source phrase (pick: "from the plate"); pour-like verbs take the vessel from the source phrase
   when their object is the content ("pour the water from the blue bottle").
+
+The small English model misreads bare imperatives ("Grab banana" → a proper noun). `extract` says
+so (`initial_verb_missed`) and `retry_text` gives the sentence with a subject ("You must grab
+banana"), which kb.parse re-parses for those sentences only.
 """
 
 from __future__ import annotations
@@ -34,27 +38,10 @@ MODIFIER_DEPS = {"amod", "compound", "nmod"}
 # Destinations that turn a with_destination verb ("take") into its other primitive ("take ... to").
 SHIFT_PREPOSITIONS = {"to", "into", "onto", "towards", "toward", "on top of", "inside", "over to"}
 # Words that may stand before an imperative verb; the retry parse drops them.
-LEAD_WORDS = {
-    "please",
-    "now",
-    "then",
-    "next",
-    "first",
-    "carefully",
-    "gently",
-    "slowly",
-    "quickly",
-    "just",
-    "also",
-    "and",
-    "finally",
-    "afterwards",
-    "so",
-    "simply",
-    "kindly",
-    "later",
-    ",",
-}
+LEAD_WORDS = frozenset(
+    "please now then next first carefully gently slowly quickly just also and finally afterwards so simply"
+    " kindly later ,".split()
+)
 NO_VERB = "no verb of the lexicon"
 ADVERB_CARRIERS = {"back", "away", "down", "up", "over", "out", "right", "straight", "directly", "carefully"}
 # "the cap of / on / from the bottle": a part noun names the object its phrase names.
@@ -99,6 +86,8 @@ class Extractor:
         verbs = [t for t in tokens if self._is_verb(t)]
         used = set()
         for verb in verbs:
+            if verb.i in state.consumed:
+                continue
             got = self._verb_facts(verb, state, reasons)
             if got:
                 used.add(verb.i)
@@ -182,9 +171,27 @@ class Extractor:
                     particle, objects = child, _with_conjuncts(noun)
                     primitive, entry = self.lexicon.primitive(base, child.lower_) or found
                     break
+                # "twist open the bottle": the particle was read as a verb of its own, with the object.
+                if (
+                    child.dep_ in ("xcomp", "ccomp")
+                    and child.i == verb.i + 1
+                    and (f"{base} {child.lower_}" in self.lexicon.verbs)
+                ):
+                    objs = [c for c in child.children if c.dep_ == "dobj"]
+                    if objs:
+                        particle, objects = child, _with_conjuncts(objs[0])
+                        primitive, entry = self.lexicon.primitive(base, child.lower_) or found
+                        state.consumed.add(child.i)
+                        break
+        dative = self._dative(verb, state)
+        second = [c for c in verb.children if c.dep_ == "oprd" and c.pos_ in ("NOUN", "PROPN")]
+        if primitive == "place" and dative is None and len(objects) == 1 and second:
+            # "hand the person a croissant": read as object + predicate, it is recipient + object.
+            recipient = self.phrase(objects[0], state).name
+            if recipient is not None:
+                dative, objects = (recipient, None), _with_conjuncts(second[0])
         phrases = [self.phrase(t, state) for t in objects]
         dest, source, on_verb = self._prepositional(verb, objects, particle, state)
-        dative = self._dative(verb, state)
         if primitive in ("place", "push", "tilt") or entry in self.lexicon.with_destination:
             target = dest or dative
         else:
@@ -228,8 +235,11 @@ class Extractor:
         for child in verb.children:
             if child.lower_ not in allowed:
                 continue
-            if child.dep_ == "prt" or (child.dep_ in ("advmod", "prep") and not list(child.children)):
+            kids = list(child.children)
+            if child.dep_ == "prt" or (child.dep_ in ("advmod", "prep") and not kids):
                 return child
+            if child.dep_ == "advmod" and all(k.dep_ == "prep" for k in kids):
+                return child  # "put the potatoes back in the basket": the phrase hangs on the particle
         return None
 
     def _object_tokens(self, verb: Token, state: _State) -> list[Token]:
@@ -312,7 +322,8 @@ class Extractor:
             for sub in particle.children:
                 if sub.dep_ == "prep":
                     for prep, noun in _phrase_of(sub):
-                        yield f"{particle.lower_} {prep}", noun
+                        joined = particle.lower_ in ("out", "off") and prep == "of"
+                        yield (f"{particle.lower_} {prep}" if joined else prep), noun
 
     def _dative(self, verb: Token, state: _State) -> tuple[str, str | None] | None:
         for child in verb.children:
@@ -338,7 +349,7 @@ class Extractor:
                 if inner is not None:
                     whole = self.catalog.resolve_name(f"{low} of {inner.lower_}")
                     if whole is not None and child.lower_ == "of":
-                        return self._remember(state, _Phrase(whole, (), f"{low} of {inner.lower_}"))
+                        return _Phrase(whole, (), f"{low} of {inner.lower_}")
                     if is_part or low in self.lexicon.quantity_nouns:
                         return self.phrase(inner, state)
         if is_part:
@@ -349,10 +360,10 @@ class Extractor:
             if mods:
                 found = self._fold(mods[-1], mods[:-1])
                 if found.name is not None:
-                    return self._remember(state, found)
+                    return found
         mods = self._modifiers(noun, state)
         found = self._fold(noun, mods)
-        return self._remember(state, found)
+        return found
 
     def _last_mention(self, state: _State, before: Token) -> str | None:
         """The nearest catalog noun before a pronoun, when no fact has named an object yet."""
@@ -362,10 +373,6 @@ class Extractor:
                 if name is not None:
                     return name
         return None
-
-    def _remember(self, state: _State, phrase: _Phrase) -> _Phrase:
-        # Only a fact's object becomes `last_object`; a pronoun before any fact looks back instead.
-        return phrase
 
     def _modifiers(self, noun: Token, state: _State | None = None) -> list[Token]:
         out: list[Token] = []
@@ -406,6 +413,7 @@ class _State:
     tokens: list[Token]
     last_object: str | None = None
     glued: dict[int, Token] = field(default_factory=dict)  # noun index -> the noun glued before it
+    consumed: set[int] = field(default_factory=set)  # verb tokens read as another verb's particle
 
 
 def _pobj(prep: Token) -> Token | None:

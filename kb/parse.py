@@ -14,9 +14,14 @@ EMPTY = "empty sentence"
 
 
 def parse_texts(
-    extractor: Extractor, texts: Sequence[str], sources: Sequence[Location | None] | None = None
+    extractor: Extractor,
+    texts: Sequence[str],
+    sources: Sequence[Location | None] | None = None,
+    retry: bool = True,
 ) -> list[SentenceFacts]:
-    """Facts for every text, in order; a text without facts carries the reason."""
+    """Facts for every text, in order; a text without facts carries the reason.
+
+    `retry=False` skips the second parse of misread imperatives (to measure what it buys)."""
     nlp = load_nlp()
     locs = list(sources) if sources is not None else [None] * len(texts)
     out: list[SentenceFacts] = []
@@ -26,14 +31,15 @@ def parse_texts(
         got = extractor.extract(doc)
         reason = got.reason if texts[i].strip() else EMPTY
         out.append(SentenceFacts(texts[i], _located(got.facts, locs[i]), reason, locs[i]))
-        if got.initial_verb_missed:
+        if retry and got.initial_verb_missed:
             again = extractor.retry_text(list(doc))
             if again is not None:
                 retry_at.append(i)
                 retry_texts.append(again)
     for i, doc in zip(retry_at, nlp.pipe(retry_texts, batch_size=BATCH_SIZE), strict=True):
         got = extractor.extract(doc)
-        if len(got.facts) > len(out[i].facts):
+        # Better: more facts, or as many and now the opening verb is read as one ("Twist open ...").
+        if got.facts and (len(got.facts), not got.initial_verb_missed) > (len(out[i].facts), False):
             out[i] = SentenceFacts(texts[i], _located(got.facts, locs[i]), None, locs[i], retried=True)
     return out
 

@@ -54,14 +54,24 @@ def read_scene(path: Path | str) -> tuple[Scene, str | None]:
 def parse_scene(doc: YamlDoc) -> tuple[Scene, str | None]:
     data = doc.data
     if not isinstance(data, dict):
-        raise doc.error((), "a scene file must be a mapping with `objects:`", "see `mimic sim scene --help`", "S001")
+        raise doc.error(
+            (), "a scene file must be a mapping with `objects:`", "see `mimic sim scene --help`", "S001"
+        )
     for key in data:
         if key not in _TOP_KEYS:
-            raise doc.error((key,), f"unknown key {key!r} in a scene file",
-                            f"allowed keys: {', '.join(sorted(_TOP_KEYS))}", "S002")
+            raise doc.error(
+                (key,),
+                f"unknown key {key!r} in a scene file",
+                f"allowed keys: {', '.join(sorted(_TOP_KEYS))}",
+                "S002",
+            )
     if data.get("version", VERSION) != VERSION:
-        raise doc.error(("version",), f"unsupported scene version {data.get('version')!r}",
-                        f"this mimic reads version {VERSION}", "S003")
+        raise doc.error(
+            ("version",),
+            f"unsupported scene version {data.get('version')!r}",
+            f"this mimic reads version {VERSION}",
+            "S003",
+        )
     seed = data.get("seed")
     if seed is not None and (not isinstance(seed, int) or isinstance(seed, bool)):
         raise doc.error(("seed",), f"seed must be a whole number or null, got {seed!r}", None, "S004")
@@ -69,11 +79,17 @@ def parse_scene(doc: YamlDoc) -> tuple[Scene, str | None]:
     if task is not None and not isinstance(task, str):
         raise doc.error(("task",), f"task must be a task name, got {task!r}", None, "S004")
     if "objects" not in data:
-        raise doc.error((), "missing field 'objects' in the scene file", "add `objects:` with one pose a line", "S005")
+        raise doc.error(
+            (), "missing field 'objects' in the scene file", "add `objects:` with one pose a line", "S005"
+        )
     objects = data["objects"]
     if not isinstance(objects, list) or not objects:
-        raise doc.error(("objects",), "objects must be a non-empty list of poses",
-                        "write `- {class: banana, x: 0.4, y: 0.0, theta: 0.0}`", "S005")
+        raise doc.error(
+            ("objects",),
+            "objects must be a non-empty list of poses",
+            "write `- {class: banana, x: 0.4, y: 0.0, theta: 0.0}`",
+            "S005",
+        )
     poses: list[ObjectPose] = []
     for i, entry in enumerate(objects):
         poses.append(_pose(doc, i, entry, {p.cls for p in poses}))
@@ -83,12 +99,20 @@ def parse_scene(doc: YamlDoc) -> tuple[Scene, str | None]:
 def _pose(doc: YamlDoc, i: int, entry: Any, seen: set[str]) -> ObjectPose:
     keys = ("objects", i)
     if not isinstance(entry, dict):
-        raise doc.error(keys, f"object {i + 1} must be a mapping {{class, x, y, theta}}",
-                        "write `- {class: banana, x: 0.4, y: 0.0, theta: 0.0}`", "S006")
+        raise doc.error(
+            keys,
+            f"object {i + 1} must be a mapping {{class, x, y, theta}}",
+            "write `- {class: banana, x: 0.4, y: 0.0, theta: 0.0}`",
+            "S006",
+        )
     for key in entry:
         if key not in _POSE_KEYS:
-            raise doc.error((*keys, key), f"unknown key {key!r} in an object pose",
-                            f"allowed keys: {', '.join(_POSE_KEYS)}", "S002")
+            raise doc.error(
+                (*keys, key),
+                f"unknown key {key!r} in an object pose",
+                f"allowed keys: {', '.join(_POSE_KEYS)}",
+                "S002",
+            )
     for key in _POSE_KEYS:
         if key not in entry:
             raise doc.error(keys, f"object {i + 1} has no {key!r}", f"add `{key}:`", "S005")
@@ -101,11 +125,19 @@ def _pose(doc: YamlDoc, i: int, entry: Any, seen: set[str]) -> ObjectPose:
     for key in ("x", "y", "theta"):
         v = entry[key]
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(float(v)):
-            raise doc.error((*keys, key), f"{key} must be a finite number, got {v!r}",
-                            "metres for x and y, radians for theta", "S008")
+            raise doc.error(
+                (*keys, key),
+                f"{key} must be a finite number, got {v!r}",
+                "metres for x and y, radians for theta",
+                "S008",
+            )
         values[key] = float(v)
     for key, (lo, hi) in (("x", TABLE_X), ("y", TABLE_Y)):
         if not lo <= values[key] <= hi:
-            raise doc.error((*keys, key), f"{cls} at {key} = {values[key]} m is off the table",
-                            f"the table spans {key} in [{lo}, {hi}] m (work area x 0.3..0.7, y -0.3..0.3)", "S009")
+            raise doc.error(
+                (*keys, key),
+                f"{cls} at {key} = {values[key]} m is off the table",
+                f"the table spans {key} in [{lo}, {hi}] m (work area x 0.3..0.7, y -0.3..0.3)",
+                "S009",
+            )
     return ObjectPose(cls, values["x"], values["y"], values["theta"])

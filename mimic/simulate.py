@@ -10,6 +10,8 @@ planner plugs in here later.
 from __future__ import annotations
 
 import math
+import os
+import sys
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -39,8 +41,13 @@ class SimReport:
         return {
             "task": self.task,
             "trials": [
-                {"seed": t.seed, "success": t.success, "reason": t.reason,
-                 "planning_ms": round(t.planning_ms, 1), "sim_seconds": round(t.sim_seconds, 2)}
+                {
+                    "seed": t.seed,
+                    "success": t.success,
+                    "reason": t.reason,
+                    "planning_ms": round(t.planning_ms, 1),
+                    "sim_seconds": round(t.sim_seconds, 2),
+                }
                 for t in self.trials
             ],
             "success_rate": round(self.success_rate, 4),
@@ -64,18 +71,32 @@ def object_specs(names: Sequence[str], domains: Path = Path("domains")) -> list[
             continue
         cls = catalog.classes.get(class_of(name))
         if cls is None:
-            raise InputError(f"object {name!r} is not in the catalog {Path(domains) / 'objects.yaml'}",
-                             "add the class to domains/objects.yaml or use a known one", "M101")
-        specs.append(ObjectSpec(name, cls.shape, tuple(cls.size), tuple(cls.colour), cls.mass,  # type: ignore[arg-type]
-                                dict(cls.extra)))
+            raise InputError(
+                f"object {name!r} is not in the catalog {Path(domains) / 'objects.yaml'}",
+                "add the class to domains/objects.yaml or use a known one",
+                "M101",
+            )
+        specs.append(
+            ObjectSpec(
+                name,
+                cls.shape,
+                (float(cls.size[0]), float(cls.size[1]), float(cls.size[2])),
+                (float(cls.colour[0]), float(cls.colour[1]), float(cls.colour[2])),
+                cls.mass,
+                dict(cls.extra),
+            )
+        )
     return specs
 
 
 def ground(task: Task, scene: Scene) -> list[GroundStep]:
     """The steps the robot runs for `task` in `scene`: the task's expected grounding (for now)."""
     if not task.expected:
-        raise InputError(f"task {task.name!r} has no `expected:` steps to run",
-                         f"add them to {task.path}, e.g. `- pick banana`", "M102")
+        raise InputError(
+            f"task {task.name!r} has no `expected:` steps to run",
+            f"add them to {task.path}, e.g. `- pick banana`",
+            "M102",
+        )
     return list(task.expected)
 
 
@@ -102,17 +123,52 @@ def check_scene_objects(task: Task, scene: Scene, where: str) -> None:
     have = set(scene.names)
     if want != have:
         missing, extra = sorted(want - have), sorted(have - want)
-        parts = ([f"missing {', '.join(missing)}"] if missing else []) + ([f"extra {', '.join(extra)}"] if extra else [])
-        raise InputError(f"{where}: the scene does not fit task {task.name!r}: {'; '.join(parts)}",
-                         f"place exactly: {', '.join(sorted(want))}", "M104")
+        parts = ([f"missing {', '.join(missing)}"] if missing else []) + (
+            [f"extra {', '.join(extra)}"] if extra else []
+        )
+        raise InputError(
+            f"{where}: the scene does not fit task {task.name!r}: {'; '.join(parts)}",
+            f"place exactly: {', '.join(sorted(want))}",
+            "M104",
+        )
+
+
+def quiet_imports() -> None:
+    """Import pybullet with its build-time banner swallowed, OMPL with its logging off, and TOPP-RA
+    up front (its import takes a second, which must not count as the first trial's planning time)."""
+    if "pybullet" not in sys.modules:
+        sys.stderr.flush()
+        saved = os.dup(2)
+        try:
+            with open(os.devnull, "w") as null:
+                os.dup2(null.fileno(), 2)
+                import pybullet  # noqa: F401
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+    import toppra  # noqa: F401
+
+    from robot.quiet import quiet_ompl
+
+    quiet_ompl()
 
 
 def simulate(
-    task_ref: str | Path, trials: int = 1, seed: int = 0, *, scene_file: Path | None = None,
-    record: Path | None = None, camera: str = "side", gui: bool = False, planner: str = "RRTConnect",
-    time_limit: float = 2.0, domains: Path = Path("domains"), progress: Any = None,
+    task_ref: str | Path,
+    trials: int = 1,
+    seed: int = 0,
+    *,
+    scene_file: Path | None = None,
+    record: Path | None = None,
+    camera: str = "side",
+    gui: bool = False,
+    planner: str = "RRTConnect",
+    time_limit: float = 2.0,
+    domains: Path = Path("domains"),
+    progress: Any = None,
 ) -> SimReport:
     """Run `trials` trials of a task and collect their results."""
+    quiet_imports()
     from mimic.scenes import read_scene
     from mimic.tasks import load_task
     from robot.motion import PLANNERS
@@ -125,7 +181,9 @@ def simulate(
     if not (time_limit > 0 and math.isfinite(time_limit)):
         raise InputError(f"--time-limit must be a positive number of seconds, got {time_limit}", None, "M105")
     if planner not in PLANNERS:
-        raise InputError(f"unknown planner {planner!r}", f"choose one of: {', '.join(PLANNERS.keys())}", "M106")
+        raise InputError(
+            f"unknown planner {planner!r}", f"choose one of: {', '.join(PLANNERS.keys())}", "M106"
+        )
     if camera not in ("top", "side"):
         raise InputError(f"unknown camera {camera!r}", "use top or side", "M106")
     if record is not None:
@@ -133,11 +191,18 @@ def simulate(
             check_output(record)
         except RecordError as exc:
             raise InputError(str(exc), None, "M107") from None
+    if gui and sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
+        raise InputError(
+            "--gui needs a display, and DISPLAY is not set", "run without --gui, or --record a video", "M109"
+        )
     task = load_task(task_ref, domains)
     for spec in task.success:
         if spec.predicate not in PREDICATES:
-            raise InputError(f"{task.path}: unknown success predicate {spec.predicate!r}",
-                             f"use one of: {', '.join(PREDICATES)}", "M108")
+            raise InputError(
+                f"{task.path}: unknown success predicate {spec.predicate!r}",
+                f"use one of: {', '.join(PREDICATES)}",
+                "M108",
+            )
     specs = object_specs(task.workspace_objects, domains)
     fixed = None
     if scene_file is not None:
@@ -152,8 +217,17 @@ def simulate(
 
             scene = Scene(fixed.objects, trial_seed)
         steps = [StepRequest(s.action, tuple(s.args)) for s in ground(task, scene)]
-        result = run_trial(specs, scene, steps, checks, planner=planner, time_limit=time_limit, gui=gui,
-                           record=record if i == 0 else None, camera=camera)
+        result = run_trial(
+            specs,
+            scene,
+            steps,
+            checks,
+            planner=planner,
+            time_limit=time_limit,
+            gui=gui,
+            record=record if i == 0 else None,
+            camera=camera,
+        )
         report.trials.append(result)
         if progress is not None:
             progress(i, result)

@@ -114,20 +114,32 @@ def grow_run(
             for i in grounder.scene.instances
             if i.type == ITEM_TYPE and i.name not in inside and i.name != container
         ]
-        for extra in range(len(left), 0, -1):
+
+        def attempt(extra: int) -> tuple[Key, GroundingResult]:
             body: Key = [k for a, b in into for k in (a, b)]
             body += [(None, a) for _ in range(extra) for a in ("pick", "place")]
             body += [k for a, b in rest for k in (a, b)]
             resized = key[: run.start] + body + key[run.start + 2 * run.count :]
             pins: Fixed = {run.start + 2 * i + 1: {1: container} for i in range(len(into) + extra)}
-            grown = ground(resized, pins)
+            return resized, ground(resized, pins)
+
+        # The most extra items that fit: all of them usually; else a binary search (fewer fit more easily).
+        found: tuple[int, Key, GroundingResult] | None = None
+        lo, hi = 1, len(left)
+        while lo <= hi:
+            mid = hi if found is None and lo == 1 else (lo + hi + 1) // 2
+            resized, grown = attempt(mid)
             if grown.status is GroundStatus.OK:
-                note = (
-                    f"the demonstration put {len(into)} item(s) one by one into {container}; the workspace "
-                    f"holds {len(into) + extra}, so the pattern is repeated for each "
-                    f"({extra} more pick → place)"
-                )
-                return resized, grown, note
+                found, lo = (mid, resized, grown), mid + 1
+            else:
+                hi = mid - 1
+        if found is not None:
+            extra, resized, grown = found
+            note = (
+                f"the demonstration put {len(into)} item(s) one by one into {container}; the workspace "
+                f"holds {len(into) + extra}, so the pattern is repeated for each ({extra} more pick → place)"
+            )
+            return resized, grown, note
     return None
 
 

@@ -21,10 +21,11 @@ from collections.abc import Iterator
 from dataclasses import dataclass, field
 from enum import Enum
 
-from planner.domain import Cond, Domain, Schema
+from planner.compiled import CompiledSchema, static_predicates
+from planner.domain import Domain, Schema
 from planner.ranking import Evidence, Scorer
 from planner.scene import Scene
-from planner.state import State, apply, binding_of, check, holds
+from planner.state import State, apply, binding_of, check
 
 ACTING = ("pick", "place", "push", "tilt", "rotate")
 PASSIVE = ("idle", "move")
@@ -39,6 +40,10 @@ ROLES: dict[str, tuple[tuple[int, int | None], ...]] = {
     "tilt": ((0, None), (1, 0)),
 }
 MAX_EDITS = 3
+# Exact A* gives way to a beam search after this many expansions (a long sequence over many objects:
+# orders of independent steps that cost the same multiply). The result says which one answered.
+EXACT_BUDGET = 300
+BEAM_WIDTH = 16
 # Cost of dropping a demonstrated primitive, as if it had P = 0.001: at equal edits, inserting a
 # plausible missing step beats losing one the person showed.
 DROP_COST = 6.9
@@ -55,6 +60,11 @@ class GroundStatus(Enum):
     OK = "ok"
     REPAIRED = "repaired"
     FAILED = "failed"
+
+
+class SearchKind(Enum):
+    EXACT = "exact"  # A*: the valid sequence of highest joint probability
+    BEAM = "beam"  # the best found keeping the BEAM_WIDTH likeliest states per step
 
 
 class RepairKind(Enum):
@@ -112,6 +122,7 @@ class GroundingResult:
     repairs: list[Repair] = field(default_factory=list)
     failure: Failure | None = None
     expansions: int = 0
+    search: SearchKind = SearchKind.EXACT
 
 
 @dataclass(frozen=True)
@@ -135,8 +146,18 @@ class Grounder:
     def __init__(self, domain: Domain, scene: Scene, scorer: Scorer) -> None:
         self.domain, self.scene, self.scorer = domain, scene, scorer
         self._by_type: dict[str, list[str]] = {}
-        self._staged: dict[str, list[list[Cond]]] = {a: _stage(domain.schemas[a]) for a in ACTING}
+        static = static_predicates(domain)
+        self._compiled = {
+            a: CompiledSchema(
+                domain.schemas[a],
+                [self.candidates(t) for _, t in domain.schemas[a].params],
+                scene.init,
+                static,
+            )
+            for a in ACTING
+        }
         self._fixed: Fixed = {}
+        self._scores: dict[tuple[str, tuple[str, ...]], tuple[float, tuple[Evidence, ...]]] = {}
         self._options: dict[tuple[str, State], list[tuple[tuple[str, ...], float, tuple[Evidence, ...]]]] = {}
 
     def candidates(self, type_name: str) -> list[str]:
@@ -147,6 +168,13 @@ class Grounder:
         return self._by_type[type_name]
 
     def score(self, action: str, args: tuple[str, ...]) -> tuple[float, tuple[Evidence, ...]]:
+        """-log P of the roles of action(args), and the evidence (independent of the state: cached)."""
+        key = (action, args)
+        if key not in self._scores:
+            self._scores[key] = self._score(action, args)
+        return self._scores[key]
+
+    def _score(self, action: str, args: tuple[str, ...]) -> tuple[float, tuple[Evidence, ...]]:
         cost, evidence = 0.0, []
         for param, given in ROLES[action]:
             giv = args[given] if given is not None else None
@@ -170,19 +198,7 @@ class Grounder:
         return self._options[key]
 
     def _applicable(self, schema: Schema, state: State) -> list[tuple[str, ...]]:
-        stages = self._staged[schema.name]
-        partial: list[tuple[str, ...]] = [()]
-        for k, (var, type_name) in enumerate(schema.params):
-            grown = []
-            for prefix in partial:
-                for obj in self.candidates(type_name):
-                    args = (*prefix, obj)
-                    binding = {v: a for (v, _), a in zip(schema.params, args, strict=False)}
-                    if all(holds(c, binding, state) for c in stages[k]):
-                        grown.append(args)
-            partial = grown
-            del var
-        return partial
+        return self._compiled[schema.name].applicable(state)
 
     def best_cost(self, action: str) -> float:
         """A lower bound on the cost of grounding `action` anywhere: its primary role at its likeliest."""
@@ -212,8 +228,8 @@ class Grounder:
             tail[j] = tail[j + 1] + self.best_cost(key[j][1])
         nodes: list[tuple[int, State, int, float, int, _Move | None]] = []
         # Successor states are made when popped, not when pushed: most pushed nodes are never popped.
-        heap: list[tuple[tuple[int, float], int, int, _Move | None, int, int, float]] = [
-            ((0, tail[0]), 0, -1, None, 0, 0, 0.0)
+        heap: list[tuple[tuple[int, float, int], int, int, _Move | None, int, int, float]] = [
+            ((0, tail[0], 0), 0, -1, None, 0, 0, 0.0)
         ]
         tie = itertools.count(1)
         closed: set[tuple[int, State]] = set()
@@ -241,15 +257,68 @@ class Grounder:
             if i == n:
                 return self._result(nodes, nid, max_edits, expansions)
             expansions += 1
-            if expansions > MAX_EXPANSIONS:
+            if expansions > (EXACT_BUDGET if max_edits == 0 else MAX_EXPANSIONS):
+                if max_edits == 0:
+                    beam = self._beam(key, init)
+                    beam.expansions += expansions
+                    return beam
                 break
             for nxt_move, step in self._moves(key, i, state, edits < max_edits):
                 ne = edits + (nxt_move.kind != "consume")
                 g = cost + nxt_move.cost
-                heapq.heappush(heap, ((ne, g + tail[step]), next(tie), nid, nxt_move, step, ne, g))
+                heapq.heappush(heap, ((ne, g + tail[step], -step), next(tie), nid, nxt_move, step, ne, g))
         pos, nid = deepest
         failure = self.diagnose(key, pos, nodes[nid][1], self._path(nodes, nid))
         return GroundingResult(GroundStatus.FAILED, [], failure=failure, expansions=expansions)
+
+    def _beam(self, key: Key, init: State) -> GroundingResult:
+        """Step by step, the BEAM_WIDTH cheapest distinct live states (strict grounding only).
+
+        Moves are ranked by cost before their successor states are made, so only about BEAM_WIDTH
+        states are built per step; a state in which the next primitive cannot happen is skipped.
+        """
+        nodes: list[tuple[int, State, int, float, int, _Move | None]] = [(0, init, 0, 0.0, -1, None)]
+        beam = [0]
+        expansions = 0
+        for i in range(len(key)):
+            moves = []
+            for nid in beam:
+                expansions += 1
+                cost = nodes[nid][3]
+                moves += [
+                    (cost + m.cost, m.args, nid, m) for m, _ in self._moves(key, i, nodes[nid][1], False)
+                ]
+            moves.sort(key=lambda t: (t[0], t[1], t[2]))
+            seen: set[State] = set()
+            fresh: list[int] = []
+            dead: tuple[float, int, _Move, State] | None = None
+            for g, _, nid, move in moves:
+                nxt = apply(self.domain.schemas[move.action], move.args, nodes[nid][1])[0]
+                if nxt in seen or _revisits(nodes, nid, nxt):
+                    continue
+                if move.action == "place" and self._out_of_order(nodes, nid, move):
+                    continue
+                seen.add(nxt)
+                if i + 1 < len(key) and next(self._moves(key, i + 1, nxt, False), None) is None:
+                    dead = dead or (g, nid, move, nxt)
+                    continue  # a dead end: the next primitive cannot happen here
+                nodes.append((i + 1, nxt, 0, g, nid, move))
+                fresh.append(len(nodes) - 1)
+                if len(fresh) == BEAM_WIDTH:
+                    break
+            if not fresh:
+                at, nid = i, beam[0]
+                if dead is not None:  # name the primitive that cannot follow, after the likeliest prefix
+                    nodes.append((i + 1, dead[3], 0, dead[0], dead[1], dead[2]))
+                    at, nid = i + 1, len(nodes) - 1
+                failure = self.diagnose(key, at, nodes[nid][1], self._path(nodes, nid))
+                return GroundingResult(
+                    GroundStatus.FAILED, [], failure=failure, expansions=expansions, search=SearchKind.BEAM
+                )
+            beam = fresh
+        result = self._result(nodes, beam[0], 0, expansions)
+        result.search = SearchKind.BEAM
+        return result
 
     def _out_of_order(
         self, nodes: list[tuple[int, State, int, float, int, _Move | None]], nid: int, move: _Move
@@ -389,25 +458,6 @@ def _revisits(nodes: list[tuple[int, State, int, float, int, _Move | None]], nid
             return True
         nid = nodes[nid][4]
     return False
-
-
-def _stage(schema: Schema) -> list[list[Cond]]:
-    """Preconditions grouped by the parameter after which all their variables are bound."""
-    order = {var: k for k, (var, _) in enumerate(schema.params)}
-    stages: list[list[Cond]] = [[] for _ in schema.params] or [[]]
-    for cond in schema.pre:
-        used = [order[v] for v in _variables(cond) if v in order]
-        stages[max(used, default=0)].append(cond)
-    return stages
-
-
-def _variables(cond: Cond) -> list[str]:
-    from planner.domain import AnyOf, Eq
-
-    if isinstance(cond, AnyOf):
-        return [v for option in cond.options for c in option for v in _variables(c)]
-    args = (cond.left, cond.right) if isinstance(cond, Eq) else cond.args
-    return [a for a in args if a.startswith("?")]
 
 
 def key_primitives(primitives: list[str]) -> Key:

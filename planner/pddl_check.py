@@ -54,8 +54,12 @@ class _Checker:
         """A feature the domain uses must be declared, or another planner will refuse the file."""
         if self.requirements is None or requirement in self.requirements or ":adl" in self.requirements:
             return
-        raise self.fail(node, f"{what} needs the requirement {requirement}",
-                        f"add {requirement} to (:requirements ...)", "P126")
+        raise self.fail(
+            node,
+            f"{what} needs the requirement {requirement}",
+            f"add {requirement} to (:requirements ...)",
+            "P126",
+        )
 
     def fail(self, node: Node, message: str, hint: str | None = None, code: str = "P100") -> SourceError:
         return SourceError(where(self.path, node), message, hint, code)

@@ -44,6 +44,8 @@ TCP_IN_TOOL0 = 0.135
 FINGER_LENGTH = 0.080
 # "Ready": the tool points down 30 cm above (0.45, 0, 0), fingers closing along world y.
 HOME_Q = np.array([2.897, -1.689, 1.674, -1.555, -1.571, -1.816])
+# Folded back behind the base: out of the top camera's view of the work area (for workspace images).
+CAMERA_CLEAR_Q = np.array([0.0, -1.4, 1.625, -3.0, -1.571, 0.0])
 
 
 @dataclass
@@ -143,15 +145,28 @@ def load_arm(client: int, base_xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)
         p.setCollisionFilterPair(body, body, a, b, 0, physicsClientId=client)
     # The RG2's fingers are linked (one motor, a linkage): a gear constraint keeps them symmetric,
     # so a grasp centres the object on the TCP instead of letting both fingers drift aside.
-    gear = p.createConstraint(body, finger_joints[0], body, finger_joints[1], p.JOINT_GEAR, (0, 1, 0),
-                              (0, 0, 0), (0, 0, 0), physicsClientId=client)
+    gear = p.createConstraint(
+        body,
+        finger_joints[0],
+        body,
+        finger_joints[1],
+        p.JOINT_GEAR,
+        (0, 1, 0),
+        (0, 0, 0),
+        (0, 0, 0),
+        physicsClientId=client,
+    )
     p.changeConstraint(gear, gearRatio=-1, erp=0.2, maxForce=200, physicsClientId=client)
     tcp_offset = np.eye(4)
     tcp_offset[2, 3] = TCP_IN_TOOL0
     # Friction grasp: grippy pads, a little spinning friction so a held object does not swivel.
     for link in finger_links:
         p.changeDynamics(
-            body, link, lateralFriction=1.5, spinningFriction=0.01, frictionAnchor=True,
+            body,
+            link,
+            lateralFriction=1.5,
+            spinningFriction=0.01,
+            frictionAnchor=True,
             physicsClientId=client,
         )
     arm = Arm(
@@ -187,8 +202,12 @@ def hold_arm(arm: Arm, q: np.ndarray | None = None) -> None:
     """Command the arm motors to hold `q` (default: where it is) under position control."""
     target = get_arm_config(arm) if q is None else np.asarray(q, dtype=float)
     p.setJointMotorControlArray(
-        arm.body, arm.arm_joints, p.POSITION_CONTROL, targetPositions=list(target),
-        forces=[150.0, 150.0, 150.0, 28.0, 28.0, 28.0], physicsClientId=arm.client,
+        arm.body,
+        arm.arm_joints,
+        p.POSITION_CONTROL,
+        targetPositions=list(target),
+        forces=[150.0, 150.0, 150.0, 28.0, 28.0, 28.0],
+        physicsClientId=arm.client,
     )
 
 
@@ -205,8 +224,13 @@ def command_gripper(arm: Arm, opening: float, force: float = GRIPPER_FORCE) -> N
     half = float(np.clip(opening, 0.0, GRIPPER_STROKE)) / 2.0
     for j in arm.finger_joints:
         p.setJointMotorControl2(
-            arm.body, j, p.POSITION_CONTROL, targetPosition=half, force=force,
-            maxVelocity=GRIPPER_SPEED, physicsClientId=arm.client,
+            arm.body,
+            j,
+            p.POSITION_CONTROL,
+            targetPosition=half,
+            force=force,
+            maxVelocity=GRIPPER_SPEED,
+            physicsClientId=arm.client,
         )
 
 

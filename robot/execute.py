@@ -16,6 +16,7 @@ import numpy as np
 import pybullet as p
 
 from robot.arm import command_gripper, get_arm_config, gripper_opening
+from robot.timing import Trajectory
 from robot.world import PHYSICS_HZ, World
 
 ARM_TORQUES = [150.0, 150.0, 150.0, 28.0, 28.0, 28.0]  # N*m, UR5 joint limits (example-robot-data)
@@ -49,13 +50,17 @@ def resample(t: np.ndarray, q: np.ndarray, dt: float) -> tuple[np.ndarray, np.nd
 
 
 def play(
-    world: World, traj: object, *, settle: float = 0.15, hook: StepHook | None = None,
+    world: World,
+    traj: Trajectory,
+    *,
+    settle: float = 0.15,
+    hook: StepHook | None = None,
 ) -> ExecResult:
     """Execute a `robot.timing.Trajectory` (t, q, qd) on `world`'s arm."""
     arm, cid = world.arm, world.client
-    t = np.asarray(traj.t, dtype=float)  # type: ignore[attr-defined]
-    q = np.asarray(traj.q, dtype=float)  # type: ignore[attr-defined]
-    qd = np.asarray(traj.qd, dtype=float)  # type: ignore[attr-defined]
+    t = np.asarray(traj.t, dtype=np.float64)
+    q = np.asarray(traj.q, dtype=np.float64)
+    qd = np.asarray(traj.qd, dtype=np.float64)
     dt = 1.0 / PHYSICS_HZ
     if len(t) > 1 and abs((t[1] - t[0]) - dt) > 1e-6:
         q, qd = resample(t, q, dt)
@@ -63,9 +68,15 @@ def play(
     worst = 0.0
     for i in range(len(q)):
         p.setJointMotorControlArray(
-            arm.body, arm.arm_joints, p.POSITION_CONTROL, targetPositions=list(q[i]),
-            targetVelocities=list(qd[i]), forces=ARM_TORQUES, positionGains=[0.3] * 6,
-            velocityGains=[1.0] * 6, physicsClientId=cid,
+            arm.body,
+            arm.arm_joints,
+            p.POSITION_CONTROL,
+            targetPositions=list(q[i]),
+            targetVelocities=list(qd[i]),
+            forces=ARM_TORQUES,
+            positionGains=[0.3] * 6,
+            velocityGains=[1.0] * 6,
+            physicsClientId=cid,
         )
         world.step()
         if hook is not None:
@@ -74,8 +85,14 @@ def play(
             worst = max(worst, float(np.max(np.abs(get_arm_config(arm) - q[i]))))
     final = q[-1] if len(q) else get_arm_config(arm)
     p.setJointMotorControlArray(
-        arm.body, arm.arm_joints, p.POSITION_CONTROL, targetPositions=list(final),
-        forces=ARM_TORQUES, positionGains=[0.3] * 6, velocityGains=[1.0] * 6, physicsClientId=cid,
+        arm.body,
+        arm.arm_joints,
+        p.POSITION_CONTROL,
+        targetPositions=list(final),
+        forces=ARM_TORQUES,
+        positionGains=[0.3] * 6,
+        velocityGains=[1.0] * 6,
+        physicsClientId=cid,
     )
     wait(world, settle, hook)
     worst = max(worst, float(np.max(np.abs(get_arm_config(arm) - final))))
@@ -93,7 +110,11 @@ def wait(world: World, seconds: float, hook: StepHook | None = None) -> None:
 
 
 def actuate_gripper(
-    world: World, opening: float, *, timeout: float = 1.2, hook: StepHook | None = None,
+    world: World,
+    opening: float,
+    *,
+    timeout: float = 1.2,
+    hook: StepHook | None = None,
 ) -> float:
     """Drive the fingers to `opening` (m) and step until they stop moving; returns the final opening.
 

@@ -381,7 +381,7 @@ class MotionPlanner:
         failure: list[BaseException] = []
 
         def valid(s: Any) -> bool:
-            # An exception must not unwind through OMPL's C++: keep it, stop the search, raise it after.
+            # An exception must not unwind through OMPL's C++: keep it, refuse every state, raise it after.
             if failure:
                 return False
             try:
@@ -414,8 +414,10 @@ class MotionPlanner:
             planner.setRange(self.planner_range)
         ss.setPlanner(planner)
         limit = max(budget.left(), 1e-3)
-        deadline = time.perf_counter() + limit
-        solved = ss.solve(ob.PlannerTerminationCondition(lambda: bool(failure) or time.perf_counter() > deadline))
+        # A plain time limit, not a Python termination callback: planners that grow their roadmap in
+        # a second thread (PRM) deadlock on a Python callback. After a failure every state reads as
+        # invalid, so the search ends at the time limit at the latest.
+        solved = ss.solve(limit)
         if failure:
             raise failure[0]
         if not (solved and ss.haveExactSolutionPath()):

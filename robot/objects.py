@@ -29,8 +29,8 @@ OBJECT_FRICTION = 1.0
 ROLLING_FRICTION = 0.0005
 SPINNING_FRICTION = 0.002
 CAP_FRICTION_TORQUE = 0.01  # N*m: the thread's resistance; less than the bottle's grip on the table
-CONTENT_RADIUS = 0.0055  # m
-CONTENT_MASS = 0.004  # kg
+CONTENT_RADIUS = 0.007  # m: few and not too small, so contacts stay cheap
+CONTENT_MASS = 0.006  # kg
 BOTTLE_WALL = 0.004  # m
 SHOULDER_SLOPE = math.radians(55.0)  # steep enough that content runs out past 125 deg of tilt
 _SPHERE_MESH = str(Path(pybullet_data.getDataPath()) / "sphere_smooth.obj")
@@ -78,8 +78,15 @@ class SimObject:
 
 
 def spawn_object(
-    client: int, spec: ObjectSpec, x: float, y: float, theta: float,
-    *, open_bottle: bool = False, content: int = 0, z: float = 0.0,
+    client: int,
+    spec: ObjectSpec,
+    x: float,
+    y: float,
+    theta: float,
+    *,
+    open_bottle: bool = False,
+    content: int = 0,
+    z: float = 0.0,
 ) -> SimObject:
     """Create `spec` resting on the surface at height `z`, centred at (x, y), long axis at `theta`."""
     quat = p.getQuaternionFromEuler((0.0, 0.0, theta))
@@ -88,15 +95,21 @@ def spawn_object(
         return _spawn_bottle(client, spec, (x, y, z), quat, rgba, open_bottle, content)
     shapes = _parts(spec)
     if spec.shape == "zone":  # a marked area: seen by the camera, never collided with
-        vis = p.createVisualShape(p.GEOM_BOX, halfExtents=[spec.size[0] / 2, spec.size[1] / 2, 0.0005],
-                                  rgbaColor=rgba, physicsClientId=client)
-        body = p.createMultiBody(0.0, -1, vis, basePosition=(x, y, z + 0.0005), baseOrientation=quat,
-                                 physicsClientId=client)
+        vis = p.createVisualShape(
+            p.GEOM_BOX,
+            halfExtents=[spec.size[0] / 2, spec.size[1] / 2, 0.0005],
+            rgbaColor=rgba,
+            physicsClientId=client,
+        )
+        body = p.createMultiBody(
+            0.0, -1, vis, basePosition=(x, y, z + 0.0005), baseOrientation=quat, physicsClientId=client
+        )
         return SimObject(spec, body)
     col = _collision_array(client, shapes)
     vis = _visual_array(client, shapes, rgba)
-    body = p.createMultiBody(float(spec.mass), col, vis, basePosition=(x, y, z), baseOrientation=quat,
-                             physicsClientId=client)
+    body = p.createMultiBody(
+        float(spec.mass), col, vis, basePosition=(x, y, z), baseOrientation=quat, physicsClientId=client
+    )
     _grippy(client, body, -1)
     return SimObject(spec, body)
 
@@ -119,8 +132,17 @@ def _ring(radius_in: float, radius_out: float, z0: float, z1: float, n: int) -> 
     parts = []
     for k in range(n):
         a = 2.0 * math.pi * k / n
-        parts.append(_box(mid * math.cos(a), mid * math.sin(a), 0.5 * (z0 + z1),
-                          radius_out - radius_in, width, z1 - z0, a))
+        parts.append(
+            _box(
+                mid * math.cos(a),
+                mid * math.sin(a),
+                0.5 * (z0 + z1),
+                radius_out - radius_in,
+                width,
+                z1 - z0,
+                a,
+            )
+        )
     return parts
 
 
@@ -134,8 +156,14 @@ def _cone(r_in: float, r_out: float, z_out: float, rise: float, thick: float, n:
     for k in range(n):
         a = 2.0 * math.pi * k / n
         quat = tuple(p.getQuaternionFromEuler((0.0, slope, a)))
-        parts.append((p.GEOM_BOX, {"halfExtents": [length / 2, width / 2, thick / 2]},
-                      (mid * math.cos(a), mid * math.sin(a), z_out + rise / 2), quat))
+        parts.append(
+            (
+                p.GEOM_BOX,
+                {"halfExtents": [length / 2, width / 2, thick / 2]},
+                (mid * math.cos(a), mid * math.sin(a), z_out + rise / 2),
+                quat,
+            )
+        )
     return parts  # type: ignore[return-value]
 
 
@@ -145,7 +173,9 @@ def _ellipsoid_vertices(a: float, b: float, c: float, n: int = 10) -> list[list[
         phi = math.pi * i / n
         for j in range(2 * n):
             lam = math.pi * j / n
-            verts.append([a * math.sin(phi) * math.cos(lam), b * math.sin(phi) * math.sin(lam), c * math.cos(phi)])
+            verts.append(
+                [a * math.sin(phi) * math.cos(lam), b * math.sin(phi) * math.sin(lam), c * math.cos(phi)]
+            )
     return verts
 
 
@@ -196,12 +226,18 @@ def _collision_array(client: int, parts: list[Part]) -> int:
         raise ValueError(f"{len(parts)} collision shapes on one link; pybullet keeps only {MAX_SHAPES}")
     if len(parts) == 1 and parts[0][0] != p.GEOM_MESH:
         geom, kw, pos, orn = parts[0]
-        return p.createCollisionShape(geom, collisionFramePosition=pos, collisionFrameOrientation=orn,
-                                      physicsClientId=client, **_col_kw(geom, kw))
+        return p.createCollisionShape(
+            geom,
+            collisionFramePosition=pos,
+            collisionFrameOrientation=orn,
+            physicsClientId=client,
+            **_col_kw(geom, kw),
+        )
     if len(parts) == 1:  # convex hull from vertices
         geom, kw, pos, orn = parts[0]
-        return p.createCollisionShape(geom, vertices=kw["vertices"], collisionFramePosition=pos,
-                                      physicsClientId=client)
+        return p.createCollisionShape(
+            geom, vertices=kw["vertices"], collisionFramePosition=pos, physicsClientId=client
+        )
     return p.createCollisionShapeArray(
         shapeTypes=[g for g, *_ in parts],
         halfExtents=[kw.get("halfExtents", [0, 0, 0]) for _, kw, *_ in parts],
@@ -227,12 +263,25 @@ def _visual_array(client: int, parts: list[Part], rgba: list[float]) -> int:
         if geom == p.GEOM_MESH:
             # Visual ellipsoid: pybullet_data's unit sphere mesh scaled per axis.
             ext = np.array(kw["vertices"]).max(axis=0)
-            return p.createVisualShape(p.GEOM_MESH, fileName=_SPHERE_MESH, meshScale=list(ext), rgbaColor=rgba,
-                                       visualFramePosition=pos, physicsClientId=client)
+            return p.createVisualShape(
+                p.GEOM_MESH,
+                fileName=_SPHERE_MESH,
+                meshScale=list(ext),
+                rgbaColor=rgba,
+                visualFramePosition=pos,
+                physicsClientId=client,
+            )
         extra = {"length": kw["height"]} if geom in (p.GEOM_CYLINDER, p.GEOM_CAPSULE) else {}
         base = {k: v for k, v in kw.items() if k != "height"}
-        return p.createVisualShape(geom, rgbaColor=rgba, visualFramePosition=pos, visualFrameOrientation=orn,
-                                   physicsClientId=client, **base, **extra)
+        return p.createVisualShape(
+            geom,
+            rgbaColor=rgba,
+            visualFramePosition=pos,
+            visualFrameOrientation=orn,
+            physicsClientId=client,
+            **base,
+            **extra,
+        )
     return p.createVisualShapeArray(
         shapeTypes=[g for g, *_ in parts],
         halfExtents=[kw.get("halfExtents", [0, 0, 0]) for _, kw, *_ in parts],
@@ -246,11 +295,18 @@ def _visual_array(client: int, parts: list[Part], rgba: list[float]) -> int:
 
 
 def _grippy(client: int, body: int, link: int) -> None:
-    p.changeDynamics(body, link, lateralFriction=OBJECT_FRICTION, rollingFriction=ROLLING_FRICTION,
-                     spinningFriction=SPINNING_FRICTION, physicsClientId=client)
+    p.changeDynamics(
+        body,
+        link,
+        lateralFriction=OBJECT_FRICTION,
+        rollingFriction=ROLLING_FRICTION,
+        spinningFriction=SPINNING_FRICTION,
+        physicsClientId=client,
+    )
 
 
 # --- bottles ---------------------------------------------------------------------------------
+
 
 @dataclass(frozen=True)
 class BottleGeometry:
@@ -271,8 +327,13 @@ def bottle_geometry(spec: ObjectSpec) -> BottleGeometry:
 
 
 def _spawn_bottle(
-    client: int, spec: ObjectSpec, pos: tuple[float, float, float], quat: tuple[float, ...],
-    rgba: list[float], open_bottle: bool, content: int,
+    client: int,
+    spec: ObjectSpec,
+    pos: tuple[float, float, float],
+    quat: tuple[float, ...],
+    rgba: list[float],
+    open_bottle: bool,
+    content: int,
 ) -> SimObject:
     g = bottle_geometry(spec)
     w = BOTTLE_WALL
@@ -284,42 +345,86 @@ def _spawn_bottle(
     # A conical shoulder (a funnel towards the neck), so that tilted content runs out of the mouth.
     rise = (g.radius - g.neck_radius) * math.tan(SHOULDER_SLOPE)
     neck = _cone(g.neck_radius - w, g.radius, 0.0, rise, w, 8)
-    neck += [_shift(part, -neck_z) for part in _ring(g.neck_radius - w, g.neck_radius, neck_z + rise, g.neck_top, 8)]
+    neck += [
+        _shift(part, -neck_z)
+        for part in _ring(g.neck_radius - w, g.neck_radius, neck_z + rise, g.neck_top, 8)
+    ]
     col = _collision_array(client, shell)
-    vis = _visual_array(client, [
-        (p.GEOM_CYLINDER, {"radius": g.radius, "height": g.shoulder_z}, (0, 0, g.shoulder_z / 2), _UP)], rgba)
+    vis = _visual_array(
+        client,
+        [(p.GEOM_CYLINDER, {"radius": g.radius, "height": g.shoulder_z}, (0, 0, g.shoulder_z / 2), _UP)],
+        rgba,
+    )
     neck_col = _collision_array(client, neck)
-    neck_vis = _visual_array(client, [
-        (p.GEOM_CYLINDER, {"radius": g.neck_radius, "height": g.neck_top - g.shoulder_z},
-         (0, 0, 0.5 * (g.neck_top - g.shoulder_z)), _UP)], rgba)
+    neck_vis = _visual_array(
+        client,
+        [
+            (
+                p.GEOM_CYLINDER,
+                {"radius": g.neck_radius, "height": g.neck_top - g.shoulder_z},
+                (0, 0, 0.5 * (g.neck_top - g.shoulder_z)),
+                _UP,
+            )
+        ],
+        rgba,
+    )
     masses = [float(spec.mass) * 0.05]
     cols, viss, poss, parents, types = [neck_col], [neck_vis], [(0.0, 0.0, neck_z)], [0], [p.JOINT_FIXED]
     if not open_bottle:
-        cols.append(p.createCollisionShape(p.GEOM_CYLINDER, radius=g.neck_radius, height=g.cap_height,
-                                           physicsClientId=client))
-        viss.append(p.createVisualShape(p.GEOM_CYLINDER, radius=g.neck_radius, length=g.cap_height,
-                                        rgbaColor=[0.9, 0.9, 0.9, 1.0], physicsClientId=client))
+        cols.append(
+            p.createCollisionShape(
+                p.GEOM_CYLINDER, radius=g.neck_radius, height=g.cap_height, physicsClientId=client
+            )
+        )
+        viss.append(
+            p.createVisualShape(
+                p.GEOM_CYLINDER,
+                radius=g.neck_radius,
+                length=g.cap_height,
+                rgbaColor=[0.9, 0.9, 0.9, 1.0],
+                physicsClientId=client,
+            )
+        )
         poss.append((0.0, 0.0, g.neck_top - neck_z + g.cap_height / 2))
         masses.append(float(spec.mass) * 0.05)
         parents.append(1)
         types.append(p.JOINT_REVOLUTE)
     n = len(cols)
     body = p.createMultiBody(
-        float(spec.mass) * (1.0 - 0.05 * n), col, vis, basePosition=pos, baseOrientation=quat,
-        linkMasses=masses, linkCollisionShapeIndices=cols, linkVisualShapeIndices=viss, linkPositions=poss,
-        linkOrientations=[_UP] * n, linkInertialFramePositions=[(0, 0, 0)] * n,
-        linkInertialFrameOrientations=[_UP] * n, linkParentIndices=parents, linkJointTypes=types,
-        linkJointAxis=[(0, 0, 1)] * n, physicsClientId=client,
+        float(spec.mass) * (1.0 - 0.05 * n),
+        col,
+        vis,
+        basePosition=pos,
+        baseOrientation=quat,
+        linkMasses=masses,
+        linkCollisionShapeIndices=cols,
+        linkVisualShapeIndices=viss,
+        linkPositions=poss,
+        linkOrientations=[_UP] * n,
+        linkInertialFramePositions=[(0, 0, 0)] * n,
+        linkInertialFrameOrientations=[_UP] * n,
+        linkParentIndices=parents,
+        linkJointTypes=types,
+        linkJointAxis=[(0, 0, 1)] * n,
+        physicsClientId=client,
     )
     for link in range(-1, n):
         _grippy(client, body, link)
     sim = SimObject(spec, body)
     if not open_bottle:
         cap = 1
-        p.changeDynamics(body, cap, jointLowerLimit=1.0, jointUpperLimit=-1.0, physicsClientId=client)  # no stop
+        p.changeDynamics(
+            body, cap, jointLowerLimit=1.0, jointUpperLimit=-1.0, physicsClientId=client
+        )  # no stop
         # The thread: a velocity motor at rest with a small torque is a friction the cap must beat.
-        p.setJointMotorControl2(body, cap, p.VELOCITY_CONTROL, targetVelocity=0.0, force=CAP_FRICTION_TORQUE,
-                                physicsClientId=client)
+        p.setJointMotorControl2(
+            body,
+            cap,
+            p.VELOCITY_CONTROL,
+            targetVelocity=0.0,
+            force=CAP_FRICTION_TORQUE,
+            physicsClientId=client,
+        )
         sim.cap_joint = cap
     if content:
         sim.content = _fill(client, body, g, content)
@@ -330,20 +435,27 @@ def _fill(client: int, bottle: int, g: BottleGeometry, n: int) -> list[int]:
     """Stack n content spheres inside the bottle body, a few per layer."""
     pos, quat = p.getBasePositionAndOrientation(bottle, physicsClientId=client)
     col = p.createCollisionShape(p.GEOM_SPHERE, radius=CONTENT_RADIUS, physicsClientId=client)
-    vis = p.createVisualShape(p.GEOM_SPHERE, radius=CONTENT_RADIUS, rgbaColor=[0.2, 0.5, 1.0, 1.0],
-                              physicsClientId=client)
+    vis = p.createVisualShape(
+        p.GEOM_SPHERE, radius=CONTENT_RADIUS, rgbaColor=[0.2, 0.5, 1.0, 1.0], physicsClientId=client
+    )
     inner = g.radius - BOTTLE_WALL - CONTENT_RADIUS - 0.001
     per_layer = 4
     spheres = []
     for k in range(n):
         layer, slot = divmod(k, per_layer)
         a = 2 * math.pi * slot / per_layer + 0.4 * layer
-        local = (0.6 * inner * math.cos(a), 0.6 * inner * math.sin(a),
-                 BOTTLE_WALL + CONTENT_RADIUS + 0.001 + layer * (2 * CONTENT_RADIUS + 0.001))
+        local = (
+            0.6 * inner * math.cos(a),
+            0.6 * inner * math.sin(a),
+            BOTTLE_WALL + CONTENT_RADIUS + 0.001 + layer * (2 * CONTENT_RADIUS + 0.001),
+        )
         world, _ = p.multiplyTransforms(pos, quat, local, _UP)
-        body = p.createMultiBody(CONTENT_MASS, col, vis, basePosition=world, physicsClientId=client)
-        p.changeDynamics(body, -1, lateralFriction=0.3, rollingFriction=0.0005, restitution=0.0,
-                         physicsClientId=client)
+        body = p.createMultiBody(
+            CONTENT_MASS, col, vis, basePosition=world, useMaximalCoordinates=True, physicsClientId=client
+        )
+        p.changeDynamics(
+            body, -1, lateralFriction=0.3, rollingFriction=0.0005, restitution=0.0, physicsClientId=client
+        )
         spheres.append(body)
     return spheres
 

@@ -52,12 +52,14 @@ class Recorder:
             from PIL import Image
 
             images = [Image.fromarray(f).convert("P", palette=Image.Palette.ADAPTIVE) for f in self.frames]
-            images[0].save(path, save_all=True, append_images=images[1:], duration=int(1000 / self.fps), loop=0)
+            images[0].save(
+                path, save_all=True, append_images=images[1:], duration=int(1000 / self.fps), loop=0
+            )
         else:
             import cv2
 
             h, w = self.frames[0].shape[:2]
-            writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"mp4v"), self.fps, (w, h))
+            writer = cv2.VideoWriter(str(path), cv2.VideoWriter.fourcc(*"mp4v"), self.fps, (w, h))
             if not writer.isOpened():
                 raise RecordError(f"OpenCV cannot write {path}")
             for frame in self.frames:

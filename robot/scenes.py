@@ -59,8 +59,12 @@ class PlacementError(ValueError):
 
 
 def random_scene(
-    specs: Sequence[ObjectSpec], seed: int, *, sweeps: Mapping[str, float] | None = None,
-    area: tuple[tuple[float, float], tuple[float, float]] = WORK_AREA, gap: float = GAP,
+    specs: Sequence[ObjectSpec],
+    seed: int,
+    *,
+    sweeps: Mapping[str, float] | None = None,
+    area: tuple[tuple[float, float], tuple[float, float]] = WORK_AREA,
+    gap: float = GAP,
 ) -> Scene:
     """Draw a placement for every spec; largest first, so the big ones find room."""
     rng = np.random.default_rng(seed)
@@ -86,8 +90,12 @@ def random_scene(
 
 
 def _draw(
-    spec: ObjectSpec, rng: np.random.Generator, placed: list[tuple[ObjectSpec, ObjectPose]],
-    sweeps: Mapping[str, float], area: tuple[tuple[float, float], tuple[float, float]], gap: float,
+    spec: ObjectSpec,
+    rng: np.random.Generator,
+    placed: list[tuple[ObjectSpec, ObjectPose]],
+    sweeps: Mapping[str, float],
+    area: tuple[tuple[float, float], tuple[float, float]],
+    gap: float,
 ) -> ObjectPose | None:
     (x0, x1), (y0, y1) = area
     r = spec.footprint_radius
@@ -98,7 +106,9 @@ def _draw(
         pose = ObjectPose(spec.name, round(x, 4), round(y, 4), round(theta, 4))
         if spec.name in sweeps and _push_end(pose, sweeps[spec.name])[0] > TABLE_REACH_X - r:
             continue
-        if all(_apart(spec, pose, other, opose, sweeps, gap) for other, opose in placed) and reachable(spec, pose):
+        if all(_apart(spec, pose, other, opose, sweeps, gap) for other, opose in placed) and reachable(
+            spec, pose
+        ):
             return pose
     return None
 
@@ -114,7 +124,9 @@ def _push_end(pose: ObjectPose, distance: float) -> np.ndarray:
     return np.array([pose.x, pose.y]) + distance * push_direction(pose.x, pose.y)
 
 
-def _segment(spec: ObjectSpec, pose: ObjectPose, sweeps: Mapping[str, float]) -> tuple[np.ndarray, np.ndarray]:
+def _segment(
+    spec: ObjectSpec, pose: ObjectPose, sweeps: Mapping[str, float]
+) -> tuple[np.ndarray, np.ndarray]:
     """The strip an object occupies: its centre, or (pushed) from its centre to where it ends."""
     c = np.array([pose.x, pose.y])
     if spec.name not in sweeps:
@@ -136,7 +148,12 @@ def _seg_distance(a0: np.ndarray, a1: np.ndarray, b0: np.ndarray, b1: np.ndarray
 
 
 def _apart(
-    a: ObjectSpec, pa: ObjectPose, b: ObjectSpec, pb: ObjectPose, sweeps: Mapping[str, float], gap: float,
+    a: ObjectSpec,
+    pa: ObjectPose,
+    b: ObjectSpec,
+    pb: ObjectPose,
+    sweeps: Mapping[str, float],
+    gap: float,
 ) -> bool:
     if b.shape == "zone" or a.shape == "zone":
         return math.hypot(pa.x - pb.x, pa.y - pb.y) > a.footprint_radius + b.footprint_radius

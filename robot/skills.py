@@ -21,7 +21,7 @@ that closed on nothing, an object lost on the way).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from enum import Enum
 
@@ -34,7 +34,7 @@ from robot.kinematics import ik_closest, within_limits
 from robot.motion import MotionPlanner, MotionResult, MotionStatus
 from robot.objects import SimObject, bottle_geometry
 from robot.scenes import ObjectPose, push_direction, top_grasp_tcp
-from robot.timing import time_parameterize
+from robot.timing import Trajectory, time_parameterize
 from robot.world import World, wrap_angle
 
 APPROACH = 0.12  # m above the grasp / release height
@@ -123,8 +123,13 @@ class Skills:
     """Runs primitives on one world, keeping what the hand holds between them."""
 
     def __init__(
-        self, world: World, planner: str = "RRTConnect", time_limit: float = 2.0, seed: int | None = None,
-        margin: float = 0.01, hook: StepHook | None = None,
+        self,
+        world: World,
+        planner: str = "RRTConnect",
+        time_limit: float = 2.0,
+        seed: int | None = None,
+        margin: float = 0.01,
+        hook: StepHook | None = None,
     ) -> None:
         self.world = world
         self.arm = world.arm
@@ -140,25 +145,43 @@ class Skills:
     def run(self, action: str, args: Sequence[str] = ()) -> SkillResult:
         """Run one primitive; never raises for a failure the robot can meet, returns it."""
         args = tuple(args)
-        handlers = {
-            "idle": (self._idle, 0), "move": (self._move, None), "pick": (self._pick, 1),
-            "place": (self._place, 2), "push": (self._push, 2), "tilt": (self._tilt, 2), "rotate": (self._rotate, 1),
+        handlers: dict[str, tuple[Callable[..., None], int | None]] = {
+            "idle": (self._idle, 0),
+            "move": (self._move, None),
+            "pick": (self._pick, 1),
+            "place": (self._place, 2),
+            "push": (self._push, 2),
+            "tilt": (self._tilt, 2),
+            "rotate": (self._rotate, 1),
         }
         self._tally = _Tally()
         start = self.world.sim_seconds
         if action not in handlers:
-            return SkillResult(action, args, SkillStatus.BAD_REQUEST, f"unknown primitive {action!r}; "
-                               f"use one of {', '.join(handlers)}")
+            return SkillResult(
+                action,
+                args,
+                SkillStatus.BAD_REQUEST,
+                f"unknown primitive {action!r}; use one of {', '.join(handlers)}",
+            )
         fn, arity = handlers[action]
         if arity is not None and len(args) != arity:
-            return SkillResult(action, args, SkillStatus.BAD_REQUEST, f"{action} takes {arity} object(s), got {len(args)}")
+            return SkillResult(
+                action, args, SkillStatus.BAD_REQUEST, f"{action} takes {arity} object(s), got {len(args)}"
+            )
         try:
             fn(*args)
             status, cause = SkillStatus.OK, ""
         except SkillFailed as exc:
             status, cause = exc.status, exc.cause
-        return SkillResult(action, args, status, cause, self._tally.planning_ms, self.world.sim_seconds - start,
-                           self._tally.motions)
+        return SkillResult(
+            action,
+            args,
+            status,
+            cause,
+            self._tally.planning_ms,
+            self.world.sim_seconds - start,
+            self._tally.motions,
+        )
 
     def pose(self, name: str) -> ObjectPose:
         """The object's pose as the camera would see it: centre and long-axis angle."""
@@ -176,41 +199,65 @@ class Skills:
         obj = self._object(args[0])
         pose = self.pose(obj.name)
         z = obj.spec.height + APPROACH + (self.held.z_offset if self.held else 0.0)
-        self._go_above(pose.x, pose.y, z, self._yaw_choices(obj, pose), self._checker(), f"move above {obj.name}")
+        self._go_above(
+            pose.x, pose.y, z, self._yaw_choices(obj, pose), self._checker(), f"move above {obj.name}"
+        )
 
     def _pick(self, name: str) -> None:
         if self.held is not None:
-            raise SkillFailed(SkillStatus.BAD_REQUEST, f"the hand already holds {self.held.name}; place it first")
+            raise SkillFailed(
+                SkillStatus.BAD_REQUEST, f"the hand already holds {self.held.name}; place it first"
+            )
         obj = self._object(name)
         if obj.spec.shape == "zone":
             raise SkillFailed(SkillStatus.BAD_REQUEST, f"{name} is a zone on the table; it cannot be picked")
         width = self._grip_width(obj)
         if width > GRIPPER_STROKE - 0.01:
-            raise SkillFailed(SkillStatus.BAD_REQUEST, f"{name} is {width * 1000:.0f} mm across its short side; "
-                              f"the gripper opens {GRIPPER_STROKE * 1000:.0f} mm")
+            raise SkillFailed(
+                SkillStatus.BAD_REQUEST,
+                f"{name} is {width * 1000:.0f} mm across its short side; "
+                f"the gripper opens {GRIPPER_STROKE * 1000:.0f} mm",
+            )
         pose = self.pose(name)
         if obj.spec.shape == "bottle":
             self._pick_side(obj, pose)
             return
         z = self._grasp_z(obj)
         actuate_gripper(self.world, GRIPPER_STROKE, hook=self.hook)
-        yaw = self._go_above(pose.x, pose.y, z + APPROACH, self._yaw_choices(obj, pose), self._checker(),
-                             f"approach {name}")
-        near = self._checker(allowed={(self.arm.body, obj.body), (self.arm.body, self.world.table)}, margin=0.003)
+        yaw = self._go_above(
+            pose.x, pose.y, z + APPROACH, self._yaw_choices(obj, pose), self._checker(), f"approach {name}"
+        )
+        near = self._checker(
+            allowed={(self.arm.body, obj.body), (self.arm.body, self.world.table)}, margin=0.003
+        )
         self._line(top_grasp_tcp(pose.x, pose.y, z, yaw), near, f"descend to {name}", speed=0.4)
         opening = actuate_gripper(self.world, 0.0, hook=self.hook)
         if opening < 0.004:
-            raise SkillFailed(SkillStatus.GRASP_FAILED, f"the fingers closed on nothing at {name} "
-                              f"({pose.x:.3f}, {pose.y:.3f})")
+            raise SkillFailed(
+                SkillStatus.GRASP_FAILED,
+                f"the fingers closed on nothing at {name} ({pose.x:.3f}, {pose.y:.3f})",
+            )
         T_tcp = tcp_pose(self.arm)
         T_obj = self._object_matrix(obj)
-        held = Held(name, obj.body, np.linalg.inv(T_tcp) @ T_obj, opening, pose,
-                    float(T_tcp[2, 3] - T_obj[2, 3]), wrap_angle(pose.theta - yaw), False, T_tcp)
+        held = Held(
+            name,
+            obj.body,
+            np.linalg.inv(T_tcp) @ T_obj,
+            opening,
+            pose,
+            float(T_tcp[2, 3] - T_obj[2, 3]),
+            wrap_angle(pose.theta - yaw),
+            False,
+            T_tcp,
+        )
         self.held = held
-        lift = self._checker(allowed={(obj.body, self.world.table), (self.arm.body, self.world.table)},
-                             margin=0.003)
+        lift = self._checker(
+            allowed={(obj.body, self.world.table), (self.arm.body, self.world.table)}, margin=0.003
+        )
         z0 = float(T_obj[2, 3])
-        self._line(top_grasp_tcp(T_tcp[0, 3], T_tcp[1, 3], z + APPROACH, yaw), lift, f"lift {name}", speed=0.4)
+        self._line(
+            top_grasp_tcp(T_tcp[0, 3], T_tcp[1, 3], z + APPROACH, yaw), lift, f"lift {name}", speed=0.4
+        )
         if float(self._object_matrix(obj)[2, 3]) < z0 + 0.5 * APPROACH:
             self.held = None
             raise SkillFailed(SkillStatus.GRASP_LOST, f"{name} slipped out of the fingers while lifting")
@@ -237,8 +284,17 @@ class Skills:
             raise SkillFailed(SkillStatus.GRASP_FAILED, f"the fingers closed on nothing at {name}")
         T_tcp = tcp_pose(self.arm)
         T_obj = self._object_matrix(obj)
-        held = Held(name, obj.body, np.linalg.inv(T_tcp) @ T_obj, opening, pose,
-                    float(T_tcp[2, 3] - T_obj[2, 3]), 0.0, True, T_tcp)
+        held = Held(
+            name,
+            obj.body,
+            np.linalg.inv(T_tcp) @ T_obj,
+            opening,
+            pose,
+            float(T_tcp[2, 3] - T_obj[2, 3]),
+            0.0,
+            True,
+            T_tcp,
+        )
         self.held = held
         lift = self._checker(allowed={(obj.body, self.world.table), (self.arm.body, obj.body)}, margin=0.003)
         T_up = T_tcp.copy()
@@ -272,13 +328,17 @@ class Skills:
             return
         tool_yaws = self._place_yaws(held, yaw_goal)
         carry = self._checker(attached=held)
-        yaw = self._go_above(target.x, target.y, release_z + APPROACH, tool_yaws, carry, f"carry {name} to {dest}")
+        yaw = self._go_above(
+            target.x, target.y, release_z + APPROACH, tool_yaws, carry, f"carry {name} to {dest}"
+        )
         self._check_in_hand(held, f"carrying {name} to {dest}")
         allowed = {(held.body, self.world.table)}
         if dest != "table":
             allowed.add((held.body, self._object(dest).body))
         lower = self._checker(attached=held, allowed=allowed, margin=0.004)
-        self._line(top_grasp_tcp(target.x, target.y, release_z, yaw), lower, f"lower {name} into {dest}", speed=0.4)
+        self._line(
+            top_grasp_tcp(target.x, target.y, release_z, yaw), lower, f"lower {name} into {dest}", speed=0.4
+        )
         # Open just enough to let go: inside a box the fingers must stay clear of its walls.
         actuate_gripper(self.world, min(GRIPPER_STROKE, held.width + 0.016), hook=self.hook)
         self.held = None
@@ -288,9 +348,16 @@ class Skills:
         if dest != "table":
             allowed.add((self.arm.body, self._object(dest).body))
         away = self._checker(allowed=allowed, margin=0.003)
-        self._line(top_grasp_tcp(T[0, 3], T[1, 3], release_z + APPROACH, yaw), away, f"retreat from {dest}", speed=0.5)
+        self._line(
+            top_grasp_tcp(T[0, 3], T[1, 3], release_z + APPROACH, yaw),
+            away,
+            f"retreat from {dest}",
+            speed=0.5,
+        )
 
-    def _place_side(self, held: Held, obj: SimObject, dest: str, target: ObjectPose, release_z: float) -> None:
+    def _place_side(
+        self, held: Held, obj: SimObject, dest: str, target: ObjectPose, release_z: float
+    ) -> None:
         """Set an object held from the side down upright at the target, let go, back off."""
         name = held.name
         if dest == "table" and held.grasp_tcp is not None:
@@ -301,7 +368,9 @@ class Skills:
             up = bool(held.grasp_tcp is not None and held.grasp_tcp[2, 0] > 0)
             for a in _around(push_direction(target.x, target.y)):
                 a3 = np.array([a[0], a[1], 0.0])
-                candidates.append(side_grasp_tcp(np.array([target.x, target.y, release_z + APPROACH * 0.8]), a3, up))
+                candidates.append(
+                    side_grasp_tcp(np.array([target.x, target.y, release_z + APPROACH * 0.8]), a3, up)
+                )
         T = self._go_to(candidates, self._checker(attached=held), f"carry {name} to {dest}")
         self._check_in_hand(held, f"carrying {name} to {dest}")
         allowed = {(held.body, self.world.table)}
@@ -309,19 +378,24 @@ class Skills:
             allowed.add((held.body, self._object(dest).body))
         T_down = T.copy()
         T_down[2, 3] = release_z
-        self._line(T_down, self._checker(attached=held, allowed=allowed, margin=0.004), f"set {name} down",
-                   speed=0.4)
+        self._line(
+            T_down, self._checker(attached=held, allowed=allowed, margin=0.004), f"set {name} down", speed=0.4
+        )
         actuate_gripper(self.world, min(GRIPPER_STROKE, held.width + 0.03), hook=self.hook)
         self.held = None
         wait(self.world, 0.2, self.hook)
         T_back = tcp_pose(self.arm)
         T_back[:3, 3] += -APPROACH * T_back[:3, 2] + np.array([0.0, 0.0, 0.05])
-        away = self._checker(allowed={(self.arm.body, obj.body), (self.arm.body, self.world.table)}, margin=0.003)
+        away = self._checker(
+            allowed={(self.arm.body, obj.body), (self.arm.body, self.world.table)}, margin=0.003
+        )
         self._line(T_back, away, f"back off from {name}", speed=0.5)
 
     def _push(self, name: str, dest: str) -> None:
         if self.held is not None:
-            raise SkillFailed(SkillStatus.BAD_REQUEST, f"the hand holds {self.held.name}; place it before pushing")
+            raise SkillFailed(
+                SkillStatus.BAD_REQUEST, f"the hand holds {self.held.name}; place it before pushing"
+            )
         obj = self._object(name)
         pose = self.pose(name)
         if dest == "table":
@@ -344,13 +418,20 @@ class Skills:
         yaws = [phi, phi + math.pi]  # tool x along the stroke, the fingers side by side across it
         yaw = self._go_above(start[0], start[1], z + APPROACH, yaws, self._checker(), f"go behind {name}")
         near = self._checker(allowed={(self.arm.body, self.world.table)}, margin=0.003)
-        self._line(top_grasp_tcp(start[0], start[1], z, yaw), near, f"lower the fingers behind {name}", speed=0.4)
-        stroke = self._checker(allowed={(self.arm.body, self.world.table), (self.arm.body, obj.body)}, margin=0.003)
+        self._line(
+            top_grasp_tcp(start[0], start[1], z, yaw), near, f"lower the fingers behind {name}", speed=0.4
+        )
+        stroke = self._checker(
+            allowed={(self.arm.body, self.world.table), (self.arm.body, obj.body)}, margin=0.003
+        )
         self._line(top_grasp_tcp(end[0], end[1], z, yaw), stroke, f"push {name}", speed=0.12)
         wait(self.world, 0.3, self.hook)
-        self._line(top_grasp_tcp(end[0] - 0.02 * d[0], end[1] - 0.02 * d[1], z + APPROACH, yaw),
-                   self._checker(allowed={(self.arm.body, self.world.table), (self.arm.body, obj.body)}, margin=0.0),
-                   f"retreat from {name}", speed=0.5)
+        self._line(
+            top_grasp_tcp(end[0] - 0.02 * d[0], end[1] - 0.02 * d[1], z + APPROACH, yaw),
+            self._checker(allowed={(self.arm.body, self.world.table), (self.arm.body, obj.body)}, margin=0.0),
+            f"retreat from {name}",
+            speed=0.5,
+        )
 
     def _tilt(self, name: str, dest: str) -> None:
         held = self._holding(name)
@@ -358,7 +439,9 @@ class Skills:
         box = self._object(dest)
         target = self.pose(dest)
         if obj.spec.shape != "bottle" or not held.side:
-            raise SkillFailed(SkillStatus.BAD_REQUEST, f"{name} is not a bottle held from the side; only those pour")
+            raise SkillFailed(
+                SkillStatus.BAD_REQUEST, f"{name} is not a bottle held from the side; only those pour"
+            )
         g = bottle_geometry(obj.spec)
         mouth = g.neck_top if obj.cap_joint is None else g.height
         lever = mouth - held.z_offset  # TCP to mouth along the bottle's axis
@@ -387,7 +470,9 @@ class Skills:
                 if within_limits(turned) and self._turn_free(sol, delta, pour):
                     options.append((float(np.linalg.norm(sol - q0)), T, delta))
         if not options:
-            raise SkillFailed(SkillStatus.UNREACHABLE, f"tilt {name} over {dest}: no pouring pose is reachable")
+            raise SkillFailed(
+                SkillStatus.UNREACHABLE, f"tilt {name} over {dest}: no pouring pose is reachable"
+            )
         options.sort(key=lambda o: o[0])
         T = self._go_to([o[1] for o in options], self._checker(attached=held), f"carry {name} beside {dest}")
         delta = next(o[2] for o in options if o[1] is T)
@@ -398,15 +483,24 @@ class Skills:
         first = delta * PRE_TILT / TILT_ANGLE
         self._wrist_turn(q0, first, f"tip {name} over {dest}", pour, speed=0.3)
         wait(self.world, 0.4, self.hook)
-        self._wrist_turn(get_arm_config(self.arm), delta - first, f"pour {name} into {dest}", pour, speed=0.06)
+        self._wrist_turn(
+            get_arm_config(self.arm), delta - first, f"pour {name} into {dest}", pour, speed=0.06
+        )
         wait(self.world, POUR_WAIT, self.hook)
-        self._wrist_turn(get_arm_config(self.arm), q0[5] - get_arm_config(self.arm)[5], f"turn {name} upright",
-                         pour, speed=0.4)
+        self._wrist_turn(
+            get_arm_config(self.arm),
+            q0[5] - get_arm_config(self.arm)[5],
+            f"turn {name} upright",
+            pour,
+            speed=0.4,
+        )
         self._check_in_hand(held, f"pouring {name}")
 
     def _rotate(self, name: str) -> None:
         if self.held is not None:
-            raise SkillFailed(SkillStatus.BAD_REQUEST, f"the hand holds {self.held.name}; place it before turning a cap")
+            raise SkillFailed(
+                SkillStatus.BAD_REQUEST, f"the hand holds {self.held.name}; place it before turning a cap"
+            )
         obj = self._object(name)
         if obj.cap_joint is None:
             raise SkillFailed(SkillStatus.BAD_REQUEST, f"{name} has no cap to turn")
@@ -416,43 +510,55 @@ class Skills:
         opening = min(GRIPPER_STROKE, 2 * g.neck_radius + 0.03)
         actuate_gripper(self.world, opening, hook=self.hook)
         yaws = self._yaw_choices(obj, pose)
-        yaw = self._go_above(pose.x, pose.y, z + APPROACH, yaws, self._checker(), f"approach the cap of {name}")
+        yaw = self._go_above(
+            pose.x, pose.y, z + APPROACH, yaws, self._checker(), f"approach the cap of {name}"
+        )
         near = self._checker(allowed={(self.arm.body, obj.body)}, margin=0.002)
         self._line(top_grasp_tcp(pose.x, pose.y, z, yaw), near, f"descend onto the cap of {name}", speed=0.3)
         for k in range(CAP_STROKES):
             closed = actuate_gripper(self.world, 0.0, hook=self.hook)
             if closed < 2 * g.neck_radius - 0.01:
-                raise SkillFailed(SkillStatus.GRASP_FAILED, f"stroke {k + 1}: the fingers missed the cap of {name}")
+                raise SkillFailed(
+                    SkillStatus.GRASP_FAILED, f"stroke {k + 1}: the fingers missed the cap of {name}"
+                )
             q = get_arm_config(self.arm)
             # Tool z points down, so turning wrist_3 negatively turns the cap anticlockwise seen from above.
             self._wrist_turn(q, -CAP_STROKE, f"unscrew stroke {k + 1}")
             actuate_gripper(self.world, opening, hook=self.hook)
             self._wrist_turn(get_arm_config(self.arm), CAP_STROKE, f"regrasp {k + 1}")
         T = tcp_pose(self.arm)
-        self._line(top_grasp_tcp(T[0, 3], T[1, 3], z + APPROACH, yaw), self._checker(
-            allowed={(self.arm.body, obj.body)}, margin=0.0), f"retreat from {name}", speed=0.5)
+        self._line(
+            top_grasp_tcp(T[0, 3], T[1, 3], z + APPROACH, yaw),
+            self._checker(allowed={(self.arm.body, obj.body)}, margin=0.0),
+            f"retreat from {name}",
+            speed=0.5,
+        )
 
     # -- motions --------------------------------------------------------------------------------------
     def _planner(self, checker: CollisionChecker) -> MotionPlanner:
         return MotionPlanner(self.arm, checker, self.planner_name, self.time_limit, self.seed)
 
     def _checker(
-        self, attached: Held | None = None, allowed: set[tuple[int, int]] | None = None, margin: float | None = None,
+        self,
+        attached: Held | None = None,
+        allowed: set[tuple[int, int]] | None = None,
+        margin: float | None = None,
     ) -> CollisionChecker:
         held = attached.body if attached else (self.held.body if self.held else None)
         att = Attached(attached.body, attached.tcp_to_object) if attached else None
         obstacles = [b for b in self.world.obstacles() if b != held]
         names = {obj.body: name for name, obj in self.world.objects.items()}
         names[self.world.table] = "table"
-        return CollisionChecker(self.arm, obstacles, self.margin if margin is None else margin, att,
-                                allowed or set(), names=names)
+        return CollisionChecker(
+            self.arm, obstacles, self.margin if margin is None else margin, att, allowed or set(), names=names
+        )
 
     def _record(self, result: MotionResult, what: str) -> None:
         self._tally.planning_ms += result.planning_ms
         if not result.ok:
             raise SkillFailed(_FROM_MOTION.get(result.status, SkillStatus.NO_PATH), f"{what}: {result.cause}")
 
-    def _execute(self, traj: object, what: str) -> None:
+    def _execute(self, traj: Trajectory, what: str) -> None:
         self._tally.motions += 1
         res = play(self.world, traj, hook=self.hook)
         if res.status is ExecStatus.BLOCKED:
@@ -469,8 +575,11 @@ class Skills:
                 ranked.append((float(np.linalg.norm(sol - q0)), i))
         if not ranked:
             x, y, z = poses[0][:3, 3]
-            raise SkillFailed(SkillStatus.UNREACHABLE, f"{what}: no IK solution puts the TCP at "
-                              f"({x:.3f}, {y:.3f}, {z:.3f}) m in any of {len(poses)} orientations")
+            raise SkillFailed(
+                SkillStatus.UNREACHABLE,
+                f"{what}: no IK solution puts the TCP at "
+                f"({x:.3f}, {y:.3f}, {z:.3f}) m in any of {len(poses)} orientations",
+            )
         last: MotionResult | None = None
         for _, i in sorted(ranked)[:4]:
             result = planner.plan_to_pose(q0, poses[i])
@@ -485,7 +594,13 @@ class Skills:
         return poses[0]
 
     def _go_above(
-        self, x: float, y: float, z: float, yaws: Sequence[float], checker: CollisionChecker, what: str,
+        self,
+        x: float,
+        y: float,
+        z: float,
+        yaws: Sequence[float],
+        checker: CollisionChecker,
+        what: str,
     ) -> float:
         """A free motion to the top-down TCP pose at (x, y, z); returns the yaw that reached it."""
         poses = [top_grasp_tcp(x, y, z, yaw) for yaw in yaws]
@@ -506,29 +621,12 @@ class Skills:
         assert result.trajectory is not None
         self._execute(result.trajectory, what)
 
-    def _ik_path(self, poses: Sequence[np.ndarray], checker: CollisionChecker, what: str) -> np.ndarray:
-        """Joint path through TCP poses, each solution the nearest to the last, every one checked."""
-        planner = self._planner(checker)
-        q = get_arm_config(self.arm)
-        path = [q]
-        with checker.preserved():
-            for i, T in enumerate(poses[1:], start=1):
-                sol = ik_closest(planner.flange_goal(T), q)
-                if sol is None or not within_limits(sol):
-                    raise SkillFailed(SkillStatus.UNREACHABLE, f"{what}: pose {i}/{len(poses) - 1} out of reach")
-                if np.max(np.abs(sol - q)) > 0.5:
-                    raise SkillFailed(SkillStatus.UNREACHABLE, f"{what}: the wrist would flip at pose {i}")
-                contact = checker.first_contact(sol)
-                if contact is not None:
-                    raise SkillFailed(SkillStatus.NO_PATH, f"{what}: blocked at pose {i}: {contact}")
-                path.append(sol)
-                q = sol
-        return np.array(path)
-
     def _play_path(self, path: np.ndarray, what: str, speed: float = 1.0) -> None:
         from robot.kinematics import MAX_JOINT_ACCEL, MAX_JOINT_SPEED
 
-        traj = time_parameterize(path, MAX_JOINT_SPEED * speed, MAX_JOINT_ACCEL * speed, self.world.dt, smooth=True)
+        traj = time_parameterize(
+            path, MAX_JOINT_SPEED * speed, MAX_JOINT_ACCEL * speed, self.world.dt, smooth=True
+        )
         self._execute(traj, what)
 
     def _turn_free(self, q: np.ndarray, delta: float, checker: CollisionChecker, steps: int = 12) -> bool:
@@ -542,7 +640,12 @@ class Skills:
         return True
 
     def _wrist_turn(
-        self, q: np.ndarray, delta: float, what: str, checker: CollisionChecker | None = None, speed: float = 0.5,
+        self,
+        q: np.ndarray,
+        delta: float,
+        what: str,
+        checker: CollisionChecker | None = None,
+        speed: float = 0.5,
     ) -> None:
         """Turn wrist_3 alone by `delta` (rad): what the fingers hold turns with it (a cap, a bottle)."""
         goal = q.copy()
@@ -555,7 +658,9 @@ class Skills:
                 for k, qk in enumerate(path[1:], start=1):
                     contact = checker.first_contact(qk)
                     if contact is not None:
-                        raise SkillFailed(SkillStatus.NO_PATH, f"{what}: blocked at {k}/12 of the turn: {contact}")
+                        raise SkillFailed(
+                            SkillStatus.NO_PATH, f"{what}: blocked at {k}/12 of the turn: {contact}"
+                        )
         self._play_path(np.array([q, goal]), what, speed=speed)
 
     # -- helpers --------------------------------------------------------------------------------------
@@ -568,7 +673,9 @@ class Skills:
     def _holding(self, name: str) -> Held:
         if self.held is None or self.held.name != name:
             now = self.held.name if self.held else "nothing"
-            raise SkillFailed(SkillStatus.BAD_REQUEST, f"the hand must hold {name}, it holds {now}; pick it first")
+            raise SkillFailed(
+                SkillStatus.BAD_REQUEST, f"the hand must hold {name}, it holds {now}; pick it first"
+            )
         return self.held
 
     def _object_matrix(self, obj: SimObject) -> np.ndarray:
@@ -628,13 +735,3 @@ def _around(direction: np.ndarray) -> list[np.ndarray]:
     """The direction, then turned by +-30 and +-60 deg: approach directions to try, best first."""
     base = math.atan2(direction[1], direction[0])
     return [np.array([math.cos(base + d), math.sin(base + d)]) for d in (0.0, 0.5, -0.5, 1.0, -1.0)]
-
-
-def _rotated_about(T: np.ndarray, axis: np.ndarray, angle: float) -> np.ndarray:
-    """T turned by `angle` about a world axis through T's own origin."""
-    k = axis / np.linalg.norm(axis)
-    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    R = np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * (K @ K)
-    out = T.copy()
-    out[:3, :3] = R @ T[:3, :3]
-    return out

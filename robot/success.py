@@ -29,7 +29,7 @@ REST_SPEED = 0.05  # m/s: slower than this counts as resting
 
 @dataclass(frozen=True)
 class Check:
-    """A predicate by name with its parameters, e.g. Check("inside", {"object": "banana", "container": "box"})."""
+    """A predicate by name with its parameters: Check("inside", {"object": "banana", "container": "box"})."""
 
     predicate: str
     params: Mapping[str, Any] = field(default_factory=dict)
@@ -63,7 +63,9 @@ def snapshot(world: World) -> Snapshot:
 def evaluate(world: World, check: Check, start: Snapshot) -> CheckResult:
     fn = PREDICATES.get(check.predicate)
     if fn is None:
-        raise CheckError(f"unknown success predicate {check.predicate!r}; use one of: {', '.join(PREDICATES)}")
+        raise CheckError(
+            f"unknown success predicate {check.predicate!r}; use one of: {', '.join(PREDICATES)}"
+        )
     ok, reason = fn(world, check.params, start)
     return CheckResult(check, ok, reason)
 
@@ -142,7 +144,10 @@ def poured(world: World, params: Mapping[str, Any], start: Snapshot) -> tuple[bo
         landed += int(_in_footprint(world, pos, box)[0])
     share = landed / len(bottle.content)
     verdict = share >= need
-    return verdict, f"{landed} of {len(bottle.content)} content pieces in {box.name} ({share:.0%}, needed {need:.0%})"
+    return (
+        verdict,
+        f"{landed} of {len(bottle.content)} content pieces in {box.name} ({share:.0%}, needed {need:.0%})",
+    )
 
 
 def cap_turned(world: World, params: Mapping[str, Any], start: Snapshot) -> tuple[bool, str]:

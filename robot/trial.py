@@ -19,7 +19,7 @@ from robot.skills import SkillResult, Skills
 from robot.success import Check, CheckError, CheckResult, evaluate, snapshot
 from robot.world import SIDE_CAMERA, TOP_CAMERA, make_world
 
-CONTENT_PIECES = 10
+CONTENT_PIECES = 6
 SETTLE = 1.0  # s of physics after the last step, before judging
 
 
@@ -55,14 +55,24 @@ class TrialResult:
 
 def spawn_options(specs: Sequence[ObjectSpec], checks: Sequence[Check]) -> dict[str, dict[str, object]]:
     poured = {str(c.params.get("object")) for c in checks if c.predicate == "poured"}
-    return {s.name: {"open_bottle": True, "content": CONTENT_PIECES}
-            for s in specs if s.shape == "bottle" and s.name in poured}
+    return {
+        s.name: {"open_bottle": True, "content": CONTENT_PIECES}
+        for s in specs
+        if s.shape == "bottle" and s.name in poured
+    }
 
 
 def run_trial(
-    specs: Sequence[ObjectSpec], scene: Scene, steps: Sequence[StepRequest], checks: Sequence[Check],
-    *, planner: str = "RRTConnect", time_limit: float = 2.0, gui: bool = False,
-    record: Path | None = None, camera: str = "side",
+    specs: Sequence[ObjectSpec],
+    scene: Scene,
+    steps: Sequence[StepRequest],
+    checks: Sequence[Check],
+    *,
+    planner: str = "RRTConnect",
+    time_limit: float = 2.0,
+    gui: bool = False,
+    record: Path | None = None,
+    camera: str = "side",
 ) -> TrialResult:
     """Run one trial in a fresh world; the seed of the scene seeds the planner too."""
     t0 = time.perf_counter()
@@ -83,8 +93,13 @@ def run_trial(
             recorder = Recorder(TOP_CAMERA if camera == "top" else SIDE_CAMERA)
             recorder.capture(world)
         start = snapshot(world)
-        skills = Skills(world, planner=planner, time_limit=time_limit, seed=scene.seed,
-                        hook=recorder.hook if recorder else None)
+        skills = Skills(
+            world,
+            planner=planner,
+            time_limit=time_limit,
+            seed=scene.seed,
+            hook=recorder.hook if recorder else None,
+        )
         done: list[SkillResult] = []
         failed: SkillResult | None = None
         for step in steps:
@@ -100,13 +115,22 @@ def run_trial(
             recorder.save(record)  # type: ignore[arg-type]
         planning = sum(r.planning_ms for r in done)
         if failed is not None:
-            return TrialResult(scene.seed, TrialStatus.SKILL_FAILED, str(failed), planning, world.sim_seconds,
-                               time.perf_counter() - t0, done, [])
+            return TrialResult(
+                scene.seed,
+                TrialStatus.SKILL_FAILED,
+                str(failed),
+                planning,
+                world.sim_seconds,
+                time.perf_counter() - t0,
+                done,
+                [],
+            )
         results = [evaluate(world, c, start) for c in checks]
         bad = [r for r in results if not r.ok]
         status = TrialStatus.CHECK_FAILED if bad else TrialStatus.SUCCESS
         reason = "; ".join(r.reason for r in (bad or results))
-        return TrialResult(scene.seed, status, reason, planning, world.sim_seconds, time.perf_counter() - t0,
-                           done, results)
+        return TrialResult(
+            scene.seed, status, reason, planning, world.sim_seconds, time.perf_counter() - t0, done, results
+        )
     finally:
         world.close()

@@ -12,6 +12,8 @@ iterations than the default so that a friction grasp holds.
 from __future__ import annotations
 
 import math
+import os
+import sys
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -28,6 +30,10 @@ CAMERA_HEIGHT = 1.0  # m above the table
 IMAGE_SIZE = 600
 
 
+class WorldError(RuntimeError):
+    """The cell cannot be built here (no display for a window, no physics client)."""
+
+
 @dataclass(frozen=True)
 class Camera:
     """A pinhole camera: eye, target, up vector, vertical field of view (deg), image size."""
@@ -39,15 +45,29 @@ class Camera:
     width: int = IMAGE_SIZE
     height: int = IMAGE_SIZE
 
+    def intrinsics(self) -> tuple[float, float, float, float]:
+        """Pinhole fx, fy, cx, cy in pixels (square pixels, principal point at the centre)."""
+        f = (self.height / 2) / math.tan(math.radians(self.fov) / 2)
+        return f, f, self.width / 2, self.height / 2
+
+    def project(self, xyz: tuple[float, float, float] | np.ndarray) -> tuple[float, float]:
+        """Pixel (u right, v down) where a world point appears in this camera's image."""
+        view = np.array(p.computeViewMatrix(self.eye, self.target, self.up)).reshape(4, 4).T  # column-major
+        x, y, z, _ = view @ np.array([*map(float, xyz), 1.0])
+        fx, fy, cx, cy = self.intrinsics()
+        return cx + fx * x / -z, cy - fy * y / -z
+
     def matrices(self) -> tuple[list[float], list[float]]:
         view = p.computeViewMatrix(self.eye, self.target, self.up)
         proj = p.computeProjectionMatrixFOV(self.fov, self.width / self.height, 0.05, 5.0)
         return list(view), list(proj)
 
 
-TOP_CAMERA = Camera(eye=(0.5, 0.0, CAMERA_HEIGHT), target=(0.5, 0.0, 0.0), up=(1.0, 0.0, 0.0))
-SIDE_CAMERA = Camera(eye=(1.45, -0.95, 0.75), target=(0.42, -0.08, 0.05), up=(0.0, 0.0, 1.0), fov=45.0,
-                     width=640, height=480)
+# Image top = +x (away from the robot); the 56 deg view takes in the work area and the hand zone.
+TOP_CAMERA = Camera(eye=(0.5, 0.0, CAMERA_HEIGHT), target=(0.5, 0.0, 0.0), up=(1.0, 0.0, 0.0), fov=56.0)
+SIDE_CAMERA = Camera(
+    eye=(1.45, -0.95, 0.75), target=(0.42, -0.08, 0.05), up=(0.0, 0.0, 1.0), fov=45.0, width=640, height=480
+)
 CAMERAS = {"top": TOP_CAMERA, "side": SIDE_CAMERA}
 
 
@@ -99,8 +119,9 @@ class World:
     def render(self, camera: Camera = TOP_CAMERA) -> np.ndarray:
         """An RGB image (H, W, 3, uint8) from `camera` (the CPU renderer: works headless)."""
         view, proj = camera.matrices()
-        _, _, rgba, _, _ = p.getCameraImage(camera.width, camera.height, view, proj,
-                                            renderer=p.ER_TINY_RENDERER, physicsClientId=self.client)
+        _, _, rgba, _, _ = p.getCameraImage(
+            camera.width, camera.height, view, proj, renderer=p.ER_TINY_RENDERER, physicsClientId=self.client
+        )
         return np.asarray(rgba, dtype=np.uint8).reshape(camera.height, camera.width, 4)[:, :, :3]
 
     def close(self) -> None:
@@ -110,11 +131,17 @@ class World:
 
 def make_world(gui: bool = False) -> World:
     """A fresh cell: its own physics client, the table, the arm at home with the gripper open."""
+    if gui and sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
+        # pybullet's GUI would print "cannot connect to X server" and end the process.
+        raise WorldError("a pybullet window needs a display, and DISPLAY is not set; run without --gui")
     client = p.connect(p.GUI if gui else p.DIRECT)
+    if client < 0:
+        raise WorldError("pybullet could not open a physics client")
     p.resetSimulation(physicsClientId=client)
     p.setGravity(0, 0, -9.81, physicsClientId=client)
-    p.setPhysicsEngineParameter(fixedTimeStep=1.0 / PHYSICS_HZ, numSolverIterations=60,
-                                numSubSteps=0, physicsClientId=client)
+    p.setPhysicsEngineParameter(
+        fixedTimeStep=1.0 / PHYSICS_HZ, numSolverIterations=60, numSubSteps=0, physicsClientId=client
+    )
     if gui:
         p.configureDebugVisualizer(p.COV_ENABLE_GUI, 0, physicsClientId=client)
         p.resetDebugVisualizerCamera(1.4, 50, -35, (0.45, -0.1, 0.0), physicsClientId=client)
@@ -129,17 +156,24 @@ def make_world(gui: bool = False) -> World:
 def _table(client: int) -> int:
     half = [TABLE_SIZE[0] / 2, TABLE_SIZE[1] / 2, TABLE_SIZE[2] / 2]
     col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=client)
-    vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=[0.55, 0.40, 0.30, 1.0],
-                              physicsClientId=client)
-    body = p.createMultiBody(0.0, col, vis, basePosition=(TABLE_CENTRE[0], TABLE_CENTRE[1], -half[2]),
-                             physicsClientId=client)
+    vis = p.createVisualShape(
+        p.GEOM_BOX, halfExtents=half, rgbaColor=[0.55, 0.40, 0.30, 1.0], physicsClientId=client
+    )
+    body = p.createMultiBody(
+        0.0, col, vis, basePosition=(TABLE_CENTRE[0], TABLE_CENTRE[1], -half[2]), physicsClientId=client
+    )
     p.changeDynamics(body, -1, lateralFriction=0.6, physicsClientId=client)
     # A thin light patch marks the work area in the camera image.
     (x0, x1), (y0, y1) = WORK_AREA
-    mark = p.createVisualShape(p.GEOM_BOX, halfExtents=[(x1 - x0) / 2, (y1 - y0) / 2, 0.0002],
-                               rgbaColor=[0.62, 0.47, 0.36, 1.0], physicsClientId=client)
-    p.createMultiBody(0.0, -1, mark, basePosition=((x0 + x1) / 2, (y0 + y1) / 2, 0.0002),
-                      physicsClientId=client)
+    mark = p.createVisualShape(
+        p.GEOM_BOX,
+        halfExtents=[(x1 - x0) / 2, (y1 - y0) / 2, 0.0002],
+        rgbaColor=[0.62, 0.47, 0.36, 1.0],
+        physicsClientId=client,
+    )
+    p.createMultiBody(
+        0.0, -1, mark, basePosition=((x0 + x1) / 2, (y0 + y1) / 2, 0.0002), physicsClientId=client
+    )
     return body
 
 
@@ -147,10 +181,15 @@ def _hand_zone_marker(client: int, centre: tuple[float, float]) -> None:
     """An outline on the table where the person's hand waits (the `human-hand` zone is inside it)."""
     w, h, t = 0.22, 0.17, 0.006
     for dx, dy, sx, sy in ((0, h / 2, w, t), (0, -h / 2, w, t), (w / 2, 0, t, h), (-w / 2, 0, t, h)):
-        vis = p.createVisualShape(p.GEOM_BOX, halfExtents=[sx / 2, sy / 2, 0.0003],
-                                  rgbaColor=[0.95, 0.95, 0.2, 1.0], physicsClientId=client)
-        p.createMultiBody(0.0, -1, vis, basePosition=(centre[0] + dx, centre[1] + dy, 0.0004),
-                          physicsClientId=client)
+        vis = p.createVisualShape(
+            p.GEOM_BOX,
+            halfExtents=[sx / 2, sy / 2, 0.0003],
+            rgbaColor=[0.95, 0.95, 0.2, 1.0],
+            physicsClientId=client,
+        )
+        p.createMultiBody(
+            0.0, -1, vis, basePosition=(centre[0] + dx, centre[1] + dy, 0.0004), physicsClientId=client
+        )
 
 
 def yaw_quat(theta: float) -> tuple[float, float, float, float]:

@@ -16,6 +16,9 @@ app = typer.Typer(help="The simulated cell: run a task's trials, draw and save s
 
 DOMAINS = typer.Option(Path("domains"), "--domains", help="Folder with objects.yaml and tasks/.")
 JSON = typer.Option(False, "--json", help="Print one JSON document on stdout.")
+SCENE = typer.Option(None, "--scene", help="Use this scene file for every trial instead of random ones.")
+RECORD = typer.Option(None, "--record", help="Save the first trial as a video (.mp4 or .gif).")
+OUTPUT = typer.Option(..., "-o", "--output", help="Scene file to write (YAML).")
 
 
 @app.command()
@@ -23,13 +26,14 @@ def run(
     task: str = typer.Option(..., "--task", help="A task name (domains/tasks/NAME.yaml) or a task file."),
     trials: int = typer.Option(1, "--trials", help="How many trials, each with its own random scene."),
     seed: int = typer.Option(0, "--seed", help="Trial i uses seed SEED + i for its scene and planner."),
-    scene: Path = typer.Option(None, "--scene", help="Use this scene file for every trial instead of random ones."),
-    record: Path = typer.Option(None, "--record", help="Save the first trial as a video (.mp4 or .gif)."),
+    scene: Path = SCENE,
+    record: Path = RECORD,
     camera: str = typer.Option("side", "--camera", help="Camera for --record: side or top."),
     gui: bool = typer.Option(False, "--gui", help="Show the pybullet window."),
     planner: str = typer.Option("RRTConnect", "--planner", help="OMPL geometric planner by name."),
     time_limit: float = typer.Option(2.0, "--time-limit", help="Seconds each planner call may take."),
-    domains: Path = DOMAINS, as_json: bool = JSON,
+    domains: Path = DOMAINS,
+    as_json: bool = JSON,
 ) -> None:
     """Run a task's trials; exit 1 when any trial fails."""
     from mimic.simulate import simulate
@@ -38,13 +42,26 @@ def run(
         ok = "ok" if result.success else "FAILED"  # type: ignore[attr-defined]
         message(f"trial {i + 1}/{trials} (seed {result.seed}): {ok}: {result.reason}")  # type: ignore[attr-defined]
 
-    report = simulate(task, trials, seed, scene_file=scene, record=record, camera=camera, gui=gui,
-                      planner=planner, time_limit=time_limit, domains=domains, progress=progress)
+    report = simulate(
+        task,
+        trials,
+        seed,
+        scene_file=scene,
+        record=record,
+        camera=camera,
+        gui=gui,
+        planner=planner,
+        time_limit=time_limit,
+        domains=domains,
+        progress=progress,
+    )
     if as_json:
         emit_json(report.to_json())
     else:
-        message(f"{report.task}: {sum(t.success for t in report.trials)}/{len(report.trials)} trials succeeded "
-                f"({report.success_rate:.0%})")
+        message(
+            f"{report.task}: {sum(t.success for t in report.trials)}/{len(report.trials)} trials succeeded "
+            f"({report.success_rate:.0%})"
+        )
     if record is not None:
         message(f"recorded the first trial to {record}")
     if report.success_rate < 1.0:
@@ -53,24 +70,32 @@ def run(
 
 @app.command("scene")
 def scene_cmd(
-    output: Path = typer.Option(..., "-o", "--output", help="Scene file to write (YAML)."),
+    output: Path = OUTPUT,
     seed: int = typer.Option(0, "--seed", help="Seed of the random placement."),
     task: str = typer.Option("pick-place", "--task", help="Whose workspace objects to place."),
-    domains: Path = DOMAINS, as_json: bool = JSON,
+    domains: Path = DOMAINS,
+    as_json: bool = JSON,
 ) -> None:
     """Draw a random collision-free, reachable scene for a task's workspace and write it."""
     from kb.errors import InputError
     from mimic.scenes import write_scene
-    from mimic.simulate import draw_scene
+    from mimic.simulate import draw_scene, quiet_imports
     from mimic.tasks import load_task
 
+    quiet_imports()
     spec = load_task(task, domains)
     if not output.parent.is_dir() and str(output.parent):
         raise InputError(f"cannot write {output}: folder {output.parent} does not exist", None, "M107")
     scene = draw_scene(spec, seed, domains)
     write_scene(output, scene, spec.name)
     if as_json:
-        emit_json({"scene": str(output), "task": spec.name, "seed": seed,
-                   "objects": [{"class": o.cls, "x": o.x, "y": o.y, "theta": o.theta} for o in scene.objects]})
+        emit_json(
+            {
+                "scene": str(output),
+                "task": spec.name,
+                "seed": seed,
+                "objects": [{"class": o.cls, "x": o.x, "y": o.y, "theta": o.theta} for o in scene.objects],
+            }
+        )
     else:
         message(f"wrote {output}: {', '.join(o.cls for o in scene.objects)}")

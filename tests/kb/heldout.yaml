@@ -376,3 +376,116 @@ sentences:
     facts: []
   - text: Wash the cup.
     facts: []
+  # --- batch 2: written after the extractor was tuned on the sentences above; scored as is ----
+  - text: Scoop up the grapes from the plate.
+    facts: [{primitive: pick, verb: scoop up, object: grape, target: plate, preposition: from}]
+  - text: Kindly pass me the lemon.
+    facts: [{primitive: place, verb: pass, object: lemon, target: human-hand}]
+  - text: Grip the handle of the cup.
+    facts: [{primitive: pick, verb: grip, object: cup}]
+  - text: Slide the tray over to the basket.
+    facts: [{primitive: push, verb: slide over, object: tray, target: basket, preposition: to}]
+  - text: Tip out the cup over the bowl.
+    facts: [{primitive: tilt, verb: tip out, object: cup, target: bowl, preposition: over}]
+  - text: Twist open the blue bottle.
+    facts: [{primitive: rotate, verb: twist open, object: blue-bottle}]
+  - text: Pick corn.
+    facts: [{primitive: pick, verb: pick, object: corn}]
+  - text: Set the carambola beside the plate.
+    facts: [{primitive: place, verb: set, object: carambola, target: plate, preposition: beside}]
+  - text: Put the potatoes back in the basket.
+    facts: [{primitive: place, verb: put back, object: potato, target: basket, preposition: in}]
+  - text: The toy train was pushed along the table.
+    facts: [{primitive: push, verb: push, object: toy-train, target: table, preposition: along}]
+  - text: The orange is being picked up.
+    facts: [{primitive: pick, verb: pick up, object: orange}]
+  - text: Grab the black bottle and unscrew its cap.
+    facts:
+      - {primitive: pick, verb: grab, object: black-bottle}
+      - {primitive: rotate, verb: unscrew, object: black-bottle}
+  - text: Take the pear out of the bowl and hand it to me.
+    facts:
+      - {primitive: pick, verb: take, object: pear, target: bowl, preposition: out of}
+      - {primitive: place, verb: hand, object: pear, target: human-hand, preposition: to}
+  - text: Pour the blue bottle into the bowl and then set it on the table.
+    facts:
+      - {primitive: tilt, verb: pour, object: blue-bottle, target: bowl, preposition: into}
+      - {primitive: place, verb: set, object: blue-bottle, target: table, preposition: "on"}
+  - text: Lift the lid off the plastic box.
+    facts: [{primitive: pick, verb: lift, target: plastic-box, preposition: "off"}]
+  - text: Push the bowl toward me.
+    facts: [{primitive: push, verb: push, object: bowl, target: human-hand, preposition: toward}]
+  - text: Grab the tiny green cube.
+    facts: [{primitive: pick, verb: grab, object: green-block, attributes: [tiny]}]
+  - text: Put both bananas on the tray.
+    facts: [{primitive: place, verb: put, object: banana, target: tray, preposition: "on"}]
+  - text: Hand the person a croissant.
+    facts: [{primitive: place, verb: hand, object: croissant, target: human-hand}]
+  - text: Please, empty the cup into the plastic box.
+    facts: [{primitive: tilt, verb: empty, object: cup, target: plastic-box, preposition: into}]
+  - text: Carry the basket to the table.
+    facts: [{primitive: place, verb: carry, object: basket, target: table, preposition: to}]
+  - text: Nudge the red block towards the green block.
+    facts: [{primitive: push, verb: nudge, object: red-block, target: green-block, preposition: towards}]
+  - text: Unscrew the lid.
+    facts: []
+  - text: Rotate the blue bottle's cap.
+    facts: [{primitive: rotate, verb: rotate, object: blue-bottle}]
+  - text: Grasp the mug by its handle.
+    facts: [{primitive: pick, verb: grasp, object: cup}]
+  - text: Place the lemons and the oranges in the bowl.
+    facts:
+      - {primitive: place, verb: place, object: lemon, target: bowl, preposition: in}
+      - {primitive: place, verb: place, object: orange, target: bowl, preposition: in}
+  - text: Deliver the tomato.
+    facts: [{primitive: place, verb: deliver, object: tomato}]
+  - text: Move the cup next to the plate.
+    facts: [{primitive: place, verb: move, object: cup, target: plate, preposition: next to}]
+  - text: She tipped the black bottle over the cup.
+    facts: [{primitive: tilt, verb: tip, object: black-bottle, target: cup, preposition: over}]
+  - text: We loaded the apples into the basket.
+    facts: [{primitive: place, verb: load, object: apple, target: basket, preposition: into}]
+  - text: Push away the paper box.
+    facts: [{primitive: push, verb: push away, object: paper-box}]
+  - text: Fetch the sponge and put it on the tray.
+    facts:
+      - {primitive: pick, verb: fetch, object: sponge}
+      - {primitive: place, verb: put, object: sponge, target: tray, preposition: "on"}
+  - text: Pick up the cucumber, please.
+    facts: [{primitive: pick, verb: pick up, object: cucumber}]
+  - text: Could you pour the black bottle into the paper box?
+    facts: [{primitive: tilt, verb: pour, object: black-bottle, target: paper-box, preposition: into}]
+  - text: Put the spoon into the mug.
+    facts: [{primitive: place, verb: put, object: spoon, target: cup, preposition: into}]
+  - text: Grab the muffin off the tray.
+    facts: [{primitive: pick, verb: grab, object: cake, target: tray, preposition: "off"}]
+  - text: Shove the can to the side of the table.
+    facts: [{primitive: push, verb: shove, object: can, target: table, preposition: to}]
+  - text: The bread roll goes into the basket.
+    facts: []
+  - text: Drop the corn cob on the plate.
+    facts: [{primitive: place, verb: drop, object: corn, target: plate, preposition: "on"}]
+  - text: Stow the spoon in the basket.
+    facts: [{primitive: place, verb: stow, object: spoon, target: basket, preposition: in}]
+  - text: Unscrew the black bottle and pour it into the cup.
+    facts:
+      - {primitive: rotate, verb: unscrew, object: black-bottle}
+      - {primitive: tilt, verb: pour, object: black-bottle, target: cup, preposition: into}
+  - text: Spin the plate around.
+    facts: [{primitive: rotate, verb: spin, object: plate}]
+  - text: Remove the apple from the basket.
+    facts: [{primitive: pick, verb: remove, object: apple, target: basket, preposition: from}]
+  - text: Gather the grapes.
+    facts: [{primitive: pick, verb: gather, object: grape}]
+  - text: Give the bowl to me, please.
+    facts: [{primitive: place, verb: give, object: bowl, target: human-hand, preposition: to}]
+  - text: Lay down the cucumber.
+    facts: [{primitive: place, verb: lay down, object: cucumber}]
+  - text: Tilt the can.
+    facts: [{primitive: tilt, verb: tilt, object: can}]
+  - text: Put the ginger into the cup.
+    facts: [{primitive: place, verb: put, object: ginger, target: cup, preposition: into}]
+  - text: The cake was given to the person.
+    facts: [{primitive: place, verb: give, object: cake, target: human-hand, preposition: to}]
+  - text: Don't grab the plate.
+    facts: []

@@ -257,3 +257,23 @@ def test_kb_query_never_imports_torch_or_pybullet(tiny: Path, cache_dir: Path) -
         [sys.executable, "-c", probe, *args], capture_output=True, text=True, env=env, cwd=ROOT
     )
     assert "HEAVY []" in warm.stderr and json.loads(warm.stdout)["ranking"][0]["object"] == "banana"
+
+
+def test_missing_corpus_file_is_bad_input(capsys: pytest.CaptureFixture[str], tiny: Path) -> None:
+    missing = tiny / "corpus" / "nope.txt"
+    code, out, err = run(capsys, "kb", "check", str(missing), "--domains", str(tiny))
+    assert code == 2 and out == "" and f"{missing}: error[E001]: file not found" in err
+    code, _, err = run(capsys, "kb", "build", "--corpus", str(missing), "--domains", str(tiny))
+    assert code == 2 and "E001" in err
+    code, _, err = run(capsys, "kb", "stats", "--domains", str(tiny / "nowhere"))
+    assert code == 2 and "E406" in err
+
+
+def test_build_with_explicit_corpus_files(capsys: pytest.CaptureFixture[str], tiny: Path) -> None:
+    code, out, _ = run(capsys, "kb", "build", "--corpus", str(tiny / "corpus" / "b.txt"), "--json",
+                       "--domains", str(tiny))
+    assert code == 0
+    doc = json.loads(out)
+    assert [f["path"] for f in doc["files"]] == [str(tiny / "corpus" / "b.txt")] and doc["facts"] == 4
+    code, out, _ = run(capsys, "kb", "build", "--domains", str(tiny))
+    assert code == 0 and "a.txt" in out and "b.txt" in out

@@ -3,25 +3,32 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 
 import numpy as np
 import pytest
 
 from robot.objects import ObjectSpec, cap_angle
-from robot.skills import SkillStatus, Skills
+from robot.skills import Skills, SkillStatus
 from robot.world import World, make_world
 
 BOX = ObjectSpec("plastic-box", "open-box", (0.22, 0.10, 0.06), (0.6, 0.85, 0.95), 0.2, {"wall": 0.006})
 BANANA = ObjectSpec("banana", "capsule", (0.16, 0.035, 0.035), (0.95, 0.85, 0.2), 0.12)
 CROISSANT = ObjectSpec("croissant", "ellipsoid", (0.12, 0.06, 0.04), (0.85, 0.6, 0.25), 0.06)
-BOTTLE = ObjectSpec("blue-bottle", "bottle", (0.06, 0.06, 0.20), (0.1, 0.2, 0.8), 0.35,
-                    {"cap_diameter": 0.035, "cap_height": 0.025})
+BOTTLE = ObjectSpec(
+    "blue-bottle",
+    "bottle",
+    (0.06, 0.06, 0.20),
+    (0.1, 0.2, 0.8),
+    0.35,
+    {"cap_diameter": 0.035, "cap_height": 0.025},
+)
 PAPER_BOX = ObjectSpec("paper-box", "open-box", (0.18, 0.10, 0.08), (0.75, 0.6, 0.4), 0.15, {"wall": 0.006})
 HAND = ObjectSpec("human-hand", "zone", (0.20, 0.15, 0.01), (0.9, 0.7, 0.6), 0.0)
 
 
 @pytest.fixture
-def world() -> World:
+def world() -> Iterator[World]:
     w = make_world()
     yield w
     w.close()
@@ -69,15 +76,24 @@ def test_rotate_unscrews_the_cap_by_more_than_half_a_turn(world: World) -> None:
 
 
 def test_pick_tilt_place_pours_the_content_into_the_box(world: World) -> None:
-    skills = _skills(world, (BOTTLE, 0.40, 0.15, 0.0), (PAPER_BOX, 0.55, -0.12, 0.3),
-                     **{"blue-bottle": {"open_bottle": True, "content": 10}})
-    for action, args in (("pick", ["blue-bottle"]), ("tilt", ["blue-bottle", "paper-box"]),
-                         ("place", ["blue-bottle", "table"])):
+    skills = _skills(
+        world,
+        (BOTTLE, 0.40, 0.15, 0.0),
+        (PAPER_BOX, 0.55, -0.12, 0.3),
+        **{"blue-bottle": {"open_bottle": True, "content": 6}},
+    )
+    for action, args in (
+        ("pick", ["blue-bottle"]),
+        ("tilt", ["blue-bottle", "paper-box"]),
+        ("place", ["blue-bottle", "table"]),
+    ):
         result = skills.run(action, args)
         assert result.ok, str(result)
     from robot.success import Check, evaluate, snapshot
 
-    check = evaluate(world, Check("poured", {"object": "blue-bottle", "container": "paper-box"}), snapshot(world))
+    check = evaluate(
+        world, Check("poured", {"object": "blue-bottle", "container": "paper-box"}), snapshot(world)
+    )
     assert check.ok, check.reason
 
 
@@ -116,8 +132,9 @@ def test_idle_and_move_above_an_object_and_home(world: World) -> None:
         ("pick", ["plastic-box"], SkillStatus.BAD_REQUEST, "short side"),
     ],
 )
-def test_bad_requests_name_the_problem(world: World, action: str, args: list[str], status: SkillStatus,
-                                       words: str) -> None:
+def test_bad_requests_name_the_problem(
+    world: World, action: str, args: list[str], status: SkillStatus, words: str
+) -> None:
     wide = ObjectSpec("plastic-box", "open-box", (0.22, 0.14, 0.06), (1, 1, 1), 0.2, {"wall": 0.006})
     skills = _skills(world, (wide, 0.55, 0.12, 0.0), (BANANA, 0.42, -0.12, 0.0))
     result = skills.run(action, args)

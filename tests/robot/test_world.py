@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 
 import numpy as np
 import pybullet as p
@@ -15,12 +16,20 @@ from robot.objects import ObjectSpec, cap_angle, spawn_object
 from robot.scenes import WORK_AREA, ObjectPose, PlacementError, random_scene, reachable
 from robot.world import CAMERA_HEIGHT, IMAGE_SIZE, TOP_CAMERA, World, make_world
 
-BOTTLE = ObjectSpec("blue-bottle", "bottle", (0.06, 0.06, 0.20), (0.1, 0.2, 0.8), 0.35,
-                    {"cap_diameter": 0.035, "cap_height": 0.025})
+BOTTLE = ObjectSpec(
+    "blue-bottle",
+    "bottle",
+    (0.06, 0.06, 0.20),
+    (0.1, 0.2, 0.8),
+    0.35,
+    {"cap_diameter": 0.035, "cap_height": 0.025},
+)
 BOX = ObjectSpec("plastic-box", "open-box", (0.22, 0.10, 0.06), (0.6, 0.85, 0.95), 0.2, {"wall": 0.006})
 BANANA = ObjectSpec("banana", "capsule", (0.16, 0.035, 0.035), (0.95, 0.85, 0.2), 0.12)
 SHAPES = [
-    BOX, BANANA, BOTTLE,
+    BOX,
+    BANANA,
+    BOTTLE,
     ObjectSpec("apple", "sphere", (0.07, 0.07, 0.07), (0.8, 0.1, 0.1), 0.15),
     ObjectSpec("croissant", "ellipsoid", (0.12, 0.06, 0.04), (0.85, 0.6, 0.25), 0.06),
     ObjectSpec("cake", "cylinder", (0.06, 0.06, 0.05), (0.9, 0.8, 0.7), 0.1),
@@ -32,7 +41,7 @@ HAND = ObjectSpec("human-hand", "zone", (0.20, 0.15, 0.01), (0.9, 0.7, 0.6), 0.0
 
 
 @pytest.fixture
-def world() -> World:
+def world() -> Iterator[World]:
     w = make_world()
     yield w
     w.close()
@@ -71,8 +80,10 @@ def test_objects_rest_on_the_table_with_their_size(world: World, spec: ObjectSpe
     pos, yaw = world.pose(spec.name)
     assert abs(pos[2]) < 0.005, "the object's bottom stays on the table top"
     assert math.hypot(pos[0] - 0.5, pos[1] - 0.1) < 0.01
-    boxes = [p.getAABB(obj.body, link, physicsClientId=world.client)
-             for link in range(-1, p.getNumJoints(obj.body, physicsClientId=world.client))]
+    boxes = [
+        p.getAABB(obj.body, link, physicsClientId=world.client)
+        for link in range(-1, p.getNumJoints(obj.body, physicsClientId=world.client))
+    ]
     lo = np.min([b[0] for b in boxes], axis=0)
     hi = np.max([b[1] for b in boxes], axis=0)
     assert hi[2] - lo[2] == pytest.approx(spec.size[2], abs=0.006)
@@ -82,7 +93,7 @@ def test_objects_rest_on_the_table_with_their_size(world: World, spec: ObjectSpe
 def test_pybullet_shape_limit_is_guarded(world: World) -> None:
     many = ObjectSpec("bowl", "bowl", (0.16, 0.16, 0.06), (1, 1, 1), 0.2)
     spawn_object(world.client, many, 0.5, 0.0, 0.0)  # 15 shapes: fine
-    from robot.objects import _collision_array, _box
+    from robot.objects import _box, _collision_array
 
     with pytest.raises(ValueError, match="only 16"):
         _collision_array(world.client, [_box(0, 0, i * 0.01, 0.01, 0.01, 0.01) for i in range(17)])
@@ -102,12 +113,19 @@ def test_bottle_cap_turns_on_its_joint_against_thread_friction(world: World) -> 
     assert bottle.cap_joint is not None
     # Less torque than the thread's friction: the cap stays; more: it turns.
     for torque, turns in ((0.005, False), (0.05, True)):
-        p.setJointMotorControl2(bottle.body, bottle.cap_joint, p.VELOCITY_CONTROL, targetVelocity=0.0,
-                                force=0.02, physicsClientId=world.client)
+        p.setJointMotorControl2(
+            bottle.body,
+            bottle.cap_joint,
+            p.VELOCITY_CONTROL,
+            targetVelocity=0.0,
+            force=0.02,
+            physicsClientId=world.client,
+        )
         start = cap_angle(world.client, bottle)
         for _ in range(120):
-            p.applyExternalTorque(bottle.body, bottle.cap_joint, (0, 0, torque), p.WORLD_FRAME,
-                                  physicsClientId=world.client)
+            p.applyExternalTorque(
+                bottle.body, bottle.cap_joint, (0, 0, torque), p.WORLD_FRAME, physicsClientId=world.client
+            )
             world.step()
         assert (cap_angle(world.client, bottle) - start > 0.3) is turns
 
@@ -116,8 +134,17 @@ def _turn_over(world: World, open_bottle: bool) -> int:
     """Spawn a bottle with content in the air, turn it upside down slowly; how many spheres fell out?"""
     bottle = world.spawn(BOTTLE, 0.5, 0.0, 0.0, open_bottle=open_bottle, content=10, z=0.3)
     # A test rig (never used by the robot): a constraint carries the bottle through the air.
-    rig = p.createConstraint(bottle.body, -1, -1, -1, p.JOINT_FIXED, (0, 0, 0), (0, 0, 0.1), (0.5, 0.0, 0.4),
-                             physicsClientId=world.client)
+    rig = p.createConstraint(
+        bottle.body,
+        -1,
+        -1,
+        -1,
+        p.JOINT_FIXED,
+        (0, 0, 0),
+        (0, 0, 0.1),
+        (0.5, 0.0, 0.4),
+        physicsClientId=world.client,
+    )
     p.changeConstraint(rig, (0.5, 0.0, 0.4), maxForce=500, physicsClientId=world.client)
     wait(world, 0.5)
     heights = [p.getBasePositionAndOrientation(b, physicsClientId=world.client)[0][2] for b in bottle.content]
@@ -127,7 +154,9 @@ def _turn_over(world: World, open_bottle: bool) -> int:
         p.changeConstraint(rig, (0.5, 0.0, 0.4), quat, maxForce=500, physicsClientId=world.client)
         world.step()
     wait(world, 1.5)
-    return sum(p.getBasePositionAndOrientation(b, physicsClientId=world.client)[0][2] < 0.1 for b in bottle.content)
+    return sum(
+        p.getBasePositionAndOrientation(b, physicsClientId=world.client)[0][2] < 0.1 for b in bottle.content
+    )
 
 
 def test_content_pours_out_of_an_open_bottle_turned_over(world: World) -> None:
@@ -146,6 +175,23 @@ def test_top_camera_sees_a_600_px_image_from_a_metre_up(world: World) -> None:
     assert image.std() > 10  # not a blank frame
 
 
+def test_camera_projection_matches_the_rendered_image(world: World) -> None:
+    red = ObjectSpec("red-block", "box", (0.05, 0.05, 0.05), (1.0, 0.0, 0.0), 0.1)
+    world.spawn(red, 0.62, 0.18, 0.0)
+    from robot.arm import CAMERA_CLEAR_Q
+
+    set_arm_config(world.arm, CAMERA_CLEAR_Q)  # out of the camera's way
+    image = world.render(TOP_CAMERA).astype(int)
+    mask = (image[:, :, 0] > 150) & (image[:, :, 1] < 60) & (image[:, :, 2] < 60)
+    vs, us = np.nonzero(mask)
+    u, v = TOP_CAMERA.project((0.62, 0.18, 0.05))
+    assert abs(us.mean() - u) < 3 and abs(vs.mean() - v) < 3
+    # The whole hand zone is in view.
+    for corner in ((0.32, -0.525), (0.52, -0.525)):
+        cu, cv = TOP_CAMERA.project((*corner, 0.0))
+        assert 0 <= cu < IMAGE_SIZE and 0 <= cv < IMAGE_SIZE
+
+
 def test_scenes_are_seeded_apart_inside_the_area_and_reachable() -> None:
     specs = [BOX, BANANA, HAND]
     first = random_scene(specs, 3)
@@ -156,7 +202,9 @@ def test_scenes_are_seeded_apart_inside_the_area_and_reachable() -> None:
         box, banana, hand = (scene.get(n) for n in ("plastic-box", "banana", "human-hand"))
         assert (hand.x, hand.y) == (0.42, -0.45)
         for pose, spec in ((box, BOX), (banana, BANANA)):
-            assert WORK_AREA[0][0] <= pose.x <= WORK_AREA[0][1] and WORK_AREA[1][0] <= pose.y <= WORK_AREA[1][1]
+            assert (
+                WORK_AREA[0][0] <= pose.x <= WORK_AREA[0][1] and WORK_AREA[1][0] <= pose.y <= WORK_AREA[1][1]
+            )
             assert reachable(spec, pose)
         assert math.hypot(box.x - banana.x, box.y - banana.y) > BOX.footprint_radius + BANANA.footprint_radius
 

@@ -1,0 +1,47 @@
+"""Whole trials: the paper's five simple tasks, random scenes, success read from the physics state.
+
+The 20-trial runs are slow (CI runs them: `make test-slow`); one fast trial checks the wiring.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from mimic.simulate import simulate
+from robot.objects import ObjectSpec
+from robot.scenes import random_scene
+from robot.skills import SkillStatus
+from robot.success import Check
+from robot.trial import StepRequest, TrialStatus, run_trial
+
+REPO = Path(__file__).resolve().parents[2]
+BOX = ObjectSpec("plastic-box", "open-box", (0.22, 0.10, 0.06), (0.6, 0.85, 0.95), 0.2, {"wall": 0.006})
+BANANA = ObjectSpec("banana", "capsule", (0.16, 0.035, 0.035), (0.95, 0.85, 0.2), 0.12)
+STEPS = [StepRequest("pick", ("banana",)), StepRequest("place", ("banana", "plastic-box"))]
+CHECKS = [Check("inside", {"object": "banana", "container": "plastic-box"})]
+
+
+def test_one_trial_reports_steps_checks_and_times() -> None:
+    result = run_trial([BOX, BANANA], random_scene([BOX, BANANA], 7), STEPS, CHECKS)
+    assert result.status is TrialStatus.SUCCESS, result.reason
+    assert [s.action for s in result.skills] == ["pick", "place"]
+    assert all(c.ok for c in result.checks)
+    assert result.planning_ms > 0 and result.sim_seconds > 3 and result.wall_seconds > 0
+
+
+def test_a_failing_step_stops_the_trial_with_its_cause() -> None:
+    steps = [StepRequest("place", ("banana", "plastic-box"))]  # nothing picked
+    result = run_trial([BOX, BANANA], random_scene([BOX, BANANA], 7), steps, CHECKS)
+    assert result.status is TrialStatus.SKILL_FAILED
+    assert result.skills[0].status is SkillStatus.BAD_REQUEST
+    assert "place(banana, plastic-box)" in result.reason and "pick it first" in result.reason
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("task", ["pick-place", "push-away", "open-bottle", "pour-water", "deliver-object"])
+def test_twenty_random_trials_succeed_at_least_95_percent(task: str) -> None:
+    report = simulate(task, trials=20, seed=1000, domains=REPO / "domains")
+    failures = [f"seed {t.seed}: {t.reason}" for t in report.trials if not t.success]
+    assert report.success_rate >= 0.95, failures
