@@ -34,7 +34,8 @@ def _corpus_lines() -> list:
     return lines
 
 
-def throughput(repeat: int) -> dict[str, float]:
+def throughput(repeat: int, lines: list | None = None) -> dict[str, float]:
+    """Paired build-vs-bare timing on `lines` (default: the bundled corpus)."""
     from kb.build import parse_lines
     from kb.catalog import load_catalog
     from kb.counts import count_facts
@@ -46,7 +47,7 @@ def throughput(repeat: int) -> dict[str, float]:
     nlp = load_nlp()
     catalog = load_catalog(DOMAINS / "objects.yaml")
     extractor = Extractor(catalog, load_lexicon(DOMAINS / "lexicon.yaml"))
-    lines = _corpus_lines()
+    lines = lines if lines is not None else _corpus_lines()
     texts = [ln.text for ln in lines]
     list(nlp.pipe(texts[:200], batch_size=BATCH_SIZE))  # warm up both paths
     bare, ours = [], []
@@ -159,7 +160,10 @@ def big(n: int) -> dict[str, float]:
             check=True,
         )
         sentences, facts, seconds, rss_kb = run.stdout.split()
-        bare_sps = _bare_rate((corpus / "big-00.txt").read_text(encoding="utf-8").splitlines())
+        from kb.build import corpus_lines
+
+        sample = corpus / "big-00.txt"  # 10,000 of the big corpus's sentences, paired as above
+        paired = throughput(2, corpus_lines(sample.read_bytes(), str(sample)))
         baseline = subprocess.run(
             [
                 sys.executable,
@@ -186,19 +190,9 @@ def big(n: int) -> dict[str, float]:
         "peak_rss_mb": int(rss_kb) / 1024,
         "model_only_rss_mb": int(baseline.stdout) / 1024,
         "warm_seconds": float(warm.stdout.split()[2]),
-        "bare_seconds": int(sentences) / bare_sps,
+        "bare_seconds": int(sentences) / paired["bare_sps"],
+        "sample_ratio": paired["ratio"],
     }
-
-
-def _bare_rate(texts: list[str]) -> float:
-    """Sentences per second of bare nlp.pipe on a sample of the big corpus (its sentences are longer)."""
-    from kb.nlp import BATCH_SIZE, load_nlp
-
-    nlp = load_nlp()
-    t = time.perf_counter()
-    for _doc in nlp.pipe(texts, batch_size=BATCH_SIZE):
-        pass
-    return len(texts) / (time.perf_counter() - t)
 
 
 def heldout_accuracy() -> dict[str, float]:
@@ -252,7 +246,7 @@ def main(argv: list[str] | None = None) -> int:
         b = big(BIG)
         print(f"{'100k corpus: sentences / facts':38s} {b['sentences']:>9d} / {b['facts']}")
         print(f"{'100k corpus: cold build (s)':38s} {b['seconds']:14.1f} {b['bare_seconds']:12.1f} bare")
-        print(f"{'  ratio to bare nlp.pipe (10k sample)':38s} {b['bare_seconds'] / b['seconds']:14.3f}")
+        print(f"{'  ratio to bare nlp.pipe (10k, paired)':38s} {b['sample_ratio']:14.3f}")
         print(
             f"{'100k corpus: peak RSS (MB)':38s} {b['peak_rss_mb']:14.0f}"
             f" {b['model_only_rss_mb']:11.0f} model"

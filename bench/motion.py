@@ -170,7 +170,9 @@ def bench_planning(n_queries: int) -> None:
         queries = _queries(scene, rng, n_queries // scenes)
         # Plus queries that OMPL must really solve: those whose straight joint line is blocked.
         with checker.preserved():
-            hard = [qq for qq in _queries(scene, rng, 6 * n_queries // scenes) if not planner._segment_free(*qq)]
+            hard = [
+                qq for qq in _queries(scene, rng, 6 * n_queries // scenes) if not planner._segment_free(*qq)
+            ]
         for i, (qs, qg) in enumerate(queries + hard[: n_queries // scenes // 2]):
             result = planner.plan(qs, qg)
             ms_raw, ok_raw = _raw_ompl(checker, qs, qg, 2.0, SEED + 100 * k + i + 1)
@@ -187,8 +189,10 @@ def bench_planning(n_queries: int) -> None:
         import pybullet as p
 
         p.disconnect(scene.cid)
-    print(f"\nPlanning per query ({len(raw)} tabletop pick/place queries in {scenes} random scenes, seed {SEED};"
-          " time limit 2 s)")
+    print(
+        f"\nPlanning per query ({len(raw)} tabletop pick/place queries, {scenes} random scenes, seed {SEED};"
+        " time limit 2 s)"
+    )
     print(f"{'':44} {'median':>8} {'p95':>8}   ms")
     print(f"{'MotionPlanner.plan, total (incl. TOPP-RA)':44} {_stats(ours_total)}")
     print(f"{'MotionPlanner.plan, planning only':44} {_stats(ours_plan)}")
@@ -196,8 +200,10 @@ def bench_planning(n_queries: int) -> None:
     print(f"{'  only queries whose straight line is blocked':44}   n = {len(blocked_ours)}")
     print(f"{'  MotionPlanner.plan, planning only':44} {_stats(blocked_ours)}")
     print(f"{'  plain OMPL RRTConnect':44} {_stats(blocked_raw)}")
-    print(f"failures: ours {fails['ours']}, plain OMPL {fails['raw']};"
-          f" median trajectory {np.median(durations):.2f} s")
+    print(
+        f"failures: ours {fails['ours']}, plain OMPL {fails['raw']};"
+        f" median trajectory {np.median(durations):.2f} s"
+    )
 
 
 def bench_collision(n: int = 3000) -> None:
@@ -238,10 +244,15 @@ def bench_collision(n: int = 3000) -> None:
 
     with checker.preserved():
         agree = all(plain(q) == checker.is_valid(q) for q in Q[:500])
-    print(f"\nCollision checks per second ({len(obstacles)} obstacles, {len(topo.self_pairs)} self pairs;"
-          f" {len(valid)}/{n} random configurations free; verdicts agree: {agree})")
+    print(
+        f"\nCollision checks per second ({len(obstacles)} obstacles, {len(topo.self_pairs)} self pairs;"
+        f" {len(valid)}/{n} random configurations free; verdicts agree: {agree})"
+    )
     print(f"{'':44} {'random q':>10} {'free q':>10}")
-    print(f"{'CollisionChecker.is_valid':44} {rate(checker.is_valid, Q):10.0f} {rate(checker.is_valid, valid):10.0f}")
+    print(
+        f"{'CollisionChecker.is_valid':44} {rate(checker.is_valid, Q):10.0f}"
+        f" {rate(checker.is_valid, valid):10.0f}"
+    )
     print(f"{'plain pybullet (no broad phase)':44} {rate(plain, Q):10.0f} {rate(plain, valid):10.0f}")
     p.disconnect(scene.cid)
 
@@ -278,7 +289,13 @@ def bench_ik(n: int = 2000) -> None:
 
         pos, orn = _matrix_to_pose(T)
         sol = p.calculateInverseKinematics(
-            arm.body, arm.flange_link, pos, orn, maxNumIterations=100, residualThreshold=1e-6, physicsClientId=cid
+            arm.body,
+            arm.flange_link,
+            pos,
+            orn,
+            maxNumIterations=100,
+            residualThreshold=1e-6,
+            physicsClientId=cid,
         )
         errors.append((i, np.array(sol[:6])))
 
@@ -293,8 +310,10 @@ def bench_ik(n: int = 2000) -> None:
     print(f"{'ur-analytic-ik (raw C++ call)':44} {raw_us:10.1f}  up to 8")
     print(f"{'robot.kinematics.ik (wrap, limits, check)':44} {ik_us:10.1f}  up to 8")
     print(f"{'robot.kinematics.ik_closest':44} {closest_us:10.1f}  1")
-    print(f"{'pybullet.calculateInverseKinematics':44} {pb_us:10.1f}  1, median position error"
-          f" {np.median(err) * 1000:.1f} mm")
+    print(
+        f"{'pybullet.calculateInverseKinematics':44} {pb_us:10.1f}  1, median position error"
+        f" {np.median(err) * 1000:.1f} mm"
+    )
     print(f"{'robot.kinematics.fk (numpy DH)':44} {fk_us:10.1f}")
 
 

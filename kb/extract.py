@@ -228,6 +228,8 @@ class Extractor:
             facts.append(Fact(primitive, entry, p.name, tname, tprep, p.attributes))
             if p.name is not None:
                 state.last_object = p.name
+            if tname is not None and primitive != "pick":
+                state.last_target = tname
         return facts
 
     def _particle(self, verb: Token, base: str) -> Token | None:
@@ -249,7 +251,7 @@ class Extractor:
         glued: list[Token] = []
         for d in sorted(direct, key=lambda t: t.i):
             # "pushed the toy train": two objects side by side are one compound noun.
-            if glued and glued[-1].i == d.i - 1 and d.pos_ in ("NOUN", "PROPN"):
+            if glued and glued[-1].i == d.i - 1 and d.pos_ != "PRON":  # "tin can" with can as AUX
                 state.glued[d.i] = glued.pop()
             glued.append(d)
         direct = glued
@@ -293,6 +295,12 @@ class Extractor:
                     source = source or (name, prep)
                 elif prep in self.lexicon.destination_prepositions and dest is None:
                     dest, on_verb = (name, prep), head.i == verb.i
+        if dest is None and state.last_target is not None:
+            # "... then put the apple in there too": there is the last destination of the sentence.
+            for child in verb.children:
+                if child.dep_ == "advmod" and child.lower_ == "there":
+                    preps = [c.lower_ for c in child.children if c.dep_ in ("advmod", "prep")]
+                    dest, on_verb = (state.last_target, preps[0] if preps else "there"), True
         return dest, source, on_verb
 
     def _prep_phrases(self, head: Token, particle: Token | None) -> Iterator[tuple[str, Token]]:
@@ -396,14 +404,25 @@ class Extractor:
         for start in range(len(words) + 1):
             for h in heads:
                 name = self.catalog.resolve_name(" ".join([*words[start:], h]))
-                if name is not None:
-                    attrs = tuple(
-                        w
-                        for w, m in zip(words[:start], mods[:start], strict=True)
-                        if m.dep_ == "amod" or m.pos_ in ("ADJ", "NOUN", "PROPN")
-                    )
-                    return _Phrase(name, attrs, written)
+                if name is None:
+                    continue
+                if start and not self.catalog.resolve(" ".join([*words[start:], h])):
+                    # Only a category ("blue plastic bottle" → bottle): one modifier may still name a
+                    # class with the head if the words between are skipped ("blue bottle").
+                    for k in range(start - 1, -1, -1):
+                        cls = self.catalog.resolve(f"{words[k]} {h}")
+                        if cls is not None:
+                            return _Phrase(cls.name, self._attributes(words, mods, skip=k), written)
+                return _Phrase(name, self._attributes(words[:start], mods[:start]), written)
         return _Phrase(None, (), written)
+
+    @staticmethod
+    def _attributes(words: list[str], mods: list[Token], skip: int = -1) -> tuple[str, ...]:
+        return tuple(
+            w
+            for i, (w, m) in enumerate(zip(words, mods, strict=True))
+            if i != skip and (m.dep_ == "amod" or m.pos_ in ("ADJ", "NOUN", "PROPN"))
+        )
 
 
 @dataclass
@@ -414,6 +433,7 @@ class _State:
     last_object: str | None = None
     glued: dict[int, Token] = field(default_factory=dict)  # noun index -> the noun glued before it
     consumed: set[int] = field(default_factory=set)  # verb tokens read as another verb's particle
+    last_target: str | None = None  # for "in there"
 
 
 def _pobj(prep: Token) -> Token | None:

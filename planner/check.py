@@ -24,7 +24,8 @@ class CheckReport:
     def text(self) -> str:
         if self.kind == "domain":
             return (
-                f"{self.path}: ok: domain {self.name}: {len(self.actions)} actions ({', '.join(self.actions)}), "
+                f"{self.path}: ok: domain {self.name}: "
+                f"{len(self.actions)} actions ({', '.join(self.actions)}), "
                 f"{len(self.predicates)} predicates, {len(self.types) - 1} types"
             )
         return f"{self.path}: ok: problem {self.name}: {len(self.objects)} objects"

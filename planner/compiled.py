@@ -64,31 +64,71 @@ class CompiledSchema:
         order = {var: k for k, (var, _) in enumerate(schema.params)}
         self.stages: list[list[Check]] = [[] for _ in schema.params] or [[]]
         self.candidates = [list(c) for c in candidates]
+        self.ground_checks: list[Check] = []
+        self._joined_cache: list[Check] | None = None
+        self._effects = [
+            (
+                [compile_cond(c, order) for c in e.when],
+                [(lit.pred, [(order.get(x, -1), x) for x in lit.args]) for lit in e.add],
+                [(lit.pred, [(order.get(x, -1), x) for x in lit.args]) for lit in e.delete],
+            )
+            for e in schema.effects
+        ]
         for cond in schema.pre:
             used = _uses(cond, order)
             check = compile_cond(cond, order)
-            if len(used) == 1 and _is_static(cond, static):
+            if not used:  # no parameter: checked once per state, before any candidate
+                self.ground_checks.append(check)
+            elif len(used) == 1 and _is_static(cond, static):
                 k = used[0]
                 # Evaluate the one-parameter static condition with that parameter alone bound.
                 self.candidates[k] = [o for o in self.candidates[k] if check(_probe(k, o), init)]
             else:
                 self.stages[max(used, default=0)].append(check)
 
+    @property
+    def _joined(self) -> list[Check]:
+        """Each stage's checks as one function (no generator per candidate)."""
+        if self._joined_cache is None:
+            self._joined_cache = [_join(c) if c else (lambda args, state: True) for c in self.stages]
+        return self._joined_cache
+
+    def successor(self, args: tuple[str, ...], state: State) -> State:
+        """The state after the action (as planner.state.apply, without the text of the effects)."""
+        adds: list[tuple[str, ...]] = []
+        dels: list[tuple[str, ...]] = []
+        for when, add, delete in self._effects:
+            if all(f(args, state) for f in when):
+                adds += [(p, *[args[k] if k >= 0 else c for k, c in spec]) for p, spec in add]
+                dels += [(p, *[args[k] if k >= 0 else c for k, c in spec]) for p, spec in delete]
+        return (state - frozenset(dels)) | frozenset(adds)
+
     def applicable(self, state: State) -> list[tuple[str, ...]]:
-        if not self.schema.params:
-            return [()] if all(f((), state) for f in self.stages[0]) else []
+        if not all(f((), state) for f in self.ground_checks):
+            return []
         partial: list[tuple[str, ...]] = [()]
         for k, cands in enumerate(self.candidates):
             checks = self.stages[k]
-            partial = [
-                args
-                for prefix in partial
-                for o in cands
-                if all(f(args := (*prefix, o), state) for f in checks)
-            ]
+            if not checks:
+                partial = [(*prefix, o) for prefix in partial for o in cands]
+            else:
+                f = self._joined[k]
+                partial = [args for prefix in partial for o in cands if f(args := (*prefix, o), state)]
             if not partial:
                 break
         return partial
+
+
+def _join(checks: list[Check]) -> Check:
+    if len(checks) == 1:
+        return checks[0]
+    if len(checks) == 2:
+        f, g = checks
+        return lambda args, state: f(args, state) and g(args, state)
+    if len(checks) == 3:
+        f, g, h = checks
+        return lambda args, state: f(args, state) and g(args, state) and h(args, state)
+    return lambda args, state: all(c(args, state) for c in checks)
 
 
 def _probe(k: int, obj: str) -> tuple[str, ...]:

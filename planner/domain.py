@@ -112,7 +112,7 @@ _LOADED: dict[tuple[str, int, int], Domain] = {}
 def parse_domain_text(text: str, path: Path | str = "<string>") -> Domain:
     signatures = pddl_check.check_domain(sexpr.read(text, path), path)
     model = _pddl_parse(text, path, "domain")
-    schemas = {a.name: _schema(a, path) for a in sorted(model.actions, key=lambda a: a.name)}
+    schemas = {str(a.name): _schema(a, path) for a in sorted(model.actions, key=lambda a: a.name)}
     return Domain(
         signatures.name, path, dict(signatures.types), dict(signatures.predicates), schemas, signatures
     )
@@ -162,11 +162,10 @@ def _conds(formula: Any, path: Path | str, action: str) -> tuple[Cond, ...]:
         return (Eq(_term(formula.left), _term(formula.right)),)
     if isinstance(formula, Not) and isinstance(formula.argument, (Predicate, EqualTo)):
         (inner,) = _conds(formula.argument, path, action)
-        return (
-            (Lit(inner.pred, inner.args, False),)
-            if isinstance(inner, Lit)
-            else (Eq(inner.left, inner.right, False),)
-        )
+        if isinstance(inner, Lit):
+            return (Lit(inner.pred, inner.args, False),)
+        assert isinstance(inner, Eq)  # a Predicate or an EqualTo compiles to one of the two
+        return (Eq(inner.left, inner.right, False),)
     if isinstance(formula, Or):
         return (AnyOf(tuple(_conds(op, path, action) for op in formula.operands)),)
     raise SourceError(
@@ -201,7 +200,7 @@ def _effects(formula: Any, path: Path | str, action: str, when: tuple[Cond, ...]
 
 def _schema(action: Any, path: Path | str) -> Schema:
     params = tuple(
-        (f"?{v.name}", sorted(v.type_tags)[0] if v.type_tags else "object") for v in action.parameters
+        (f"?{v.name}", str(sorted(v.type_tags)[0]) if v.type_tags else "object") for v in action.parameters
     )
     pre = _conds(action.precondition, path, action.name) if action.precondition is not None else ()
     return Schema(str(action.name), params, pre, tuple(_effects(action.effect, path, str(action.name))))

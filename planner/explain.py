@@ -35,6 +35,7 @@ def plan_json(plan: Plan) -> dict[str, Any]:
         "failed": list(plan.failed),
         "joint_p": plan.joint_p if plan.valid else 0.0,
         "primitives": list(plan.primitives),
+        "search": plan.search,
         "objects": [
             {"name": i.name, "class": i.cls, "type": i.type, "known": i.known} for i in plan.scene.instances
         ],
@@ -83,7 +84,7 @@ def render_text(plan: Plan, explain: bool = False) -> str:
         if plan.failed:
             lines.append(f"  failed precondition(s): {' and '.join(plan.failed)}")
         return "\n".join(lines)
-    lines.append(f"plan ({plan.status.value}, joint P = {plan.joint_p:.3g}):")
+    lines.append(f"plan ({plan.status.value}, joint P = {plan.joint_p:.3g}, {plan.search} search):")
     for k, step in enumerate(plan.steps, start=1):
         src = f"primitive #{step.primitive_index}" if step.primitive_index else step.origin.value
         lines.append(f"  {k}. {step.call}    [{src}, P = {step.p:.3f}]")

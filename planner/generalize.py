@@ -16,6 +16,8 @@ from dataclasses import dataclass
 
 from planner.ground import Fixed, Grounded, Grounder, GroundingResult, GroundStatus, Key
 
+KeyItem = tuple[int | None, str]
+
 ITEM_TYPE = "graspable"  # what a repeated pattern moves: plain items, not containers or bottles
 
 
@@ -115,20 +117,13 @@ def grow_run(
             if i.type == ITEM_TYPE and i.name not in inside and i.name != container
         ]
 
-        def attempt(extra: int) -> tuple[Key, GroundingResult]:
-            body: Key = [k for a, b in into for k in (a, b)]
-            body += [(None, a) for _ in range(extra) for a in ("pick", "place")]
-            body += [k for a, b in rest for k in (a, b)]
-            resized = key[: run.start] + body + key[run.start + 2 * run.count :]
-            pins: Fixed = {run.start + 2 * i + 1: {1: container} for i in range(len(into) + extra)}
-            return resized, ground(resized, pins)
-
         # The most extra items that fit: all of them usually; else a binary search (fewer fit more easily).
         found: tuple[int, Key, GroundingResult] | None = None
-        lo, hi = 1, len(left)
+        lo, hi, first = 1, len(left), True
         while lo <= hi:
-            mid = hi if found is None and lo == 1 else (lo + hi + 1) // 2
-            resized, grown = attempt(mid)
+            mid, first = (hi if first else (lo + hi + 1) // 2), False
+            resized, pins = _grown_key(key, run, into, rest, container, mid)
+            grown = ground(resized, pins)
             if grown.status is GroundStatus.OK:
                 found, lo = (mid, resized, grown), mid + 1
             else:
@@ -141,6 +136,24 @@ def grow_run(
             )
             return resized, grown, note
     return None
+
+
+def _grown_key(
+    key: Key,
+    run: Run,
+    into: list[tuple[KeyItem, KeyItem]],
+    rest: list[tuple[KeyItem, KeyItem]],
+    container: str,
+    extra: int,
+) -> tuple[Key, Fixed]:
+    """The run rebuilt: the pairs that went into `container`, `extra` more, then the others; the places
+    of the first two groups pinned to `container`."""
+    body: Key = [k for a, b in into for k in (a, b)]
+    body += [(None, a) for _ in range(extra) for a in ("pick", "place")]
+    body += [k for a, b in rest for k in (a, b)]
+    resized = key[: run.start] + body + key[run.start + 2 * run.count :]
+    pins: Fixed = {run.start + 2 * i + 1: {1: container} for i in range(len(into) + extra)}
+    return resized, pins
 
 
 def fit_run(

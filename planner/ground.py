@@ -43,6 +43,7 @@ MAX_EDITS = 3
 # Exact A* gives way to a beam search after this many expansions (a long sequence over many objects:
 # orders of independent steps that cost the same multiply). The result says which one answered.
 EXACT_BUDGET = 300
+EXACT_MAX_STEPS = 24  # longer sequences go to the beam search at once
 BEAM_WIDTH = 16
 # Cost of dropping a demonstrated primitive, as if it had P = 0.001: at equal edits, inserting a
 # plausible missing step beats losing one the person showed.
@@ -212,7 +213,10 @@ class Grounder:
     def ground(self, key: Key, repair: bool = True, fixed: Fixed | None = None) -> GroundingResult:
         """The likeliest valid grounding of `key`; `fixed` pins arguments: {position: {param: object}}."""
         self._fixed = fixed or {}
-        strict = self._search(key, self.scene.init, max_edits=0)
+        if len(key) > EXACT_MAX_STEPS:
+            strict = self._beam(key, self.scene.init)
+        else:
+            strict = self._search(key, self.scene.init, max_edits=0)
         if strict.status is not GroundStatus.FAILED or not repair:
             return strict
         repaired = self._search(key, self.scene.init, max_edits=MAX_EDITS)
@@ -242,7 +246,7 @@ class Grounder:
             elif move.kind == "drop":
                 state = nodes[parent][1]
             else:
-                state = apply(self.domain.schemas[move.action], move.args, nodes[parent][1])[0]
+                state = self._compiled[move.action].successor(move.args, nodes[parent][1])
             if (i, state) in closed:
                 continue
             if move is not None and move.kind != "drop" and _revisits(nodes, parent, state):
@@ -293,7 +297,7 @@ class Grounder:
             fresh: list[int] = []
             dead: tuple[float, int, _Move, State] | None = None
             for g, _, nid, move in moves:
-                nxt = apply(self.domain.schemas[move.action], move.args, nodes[nid][1])[0]
+                nxt = self._compiled[move.action].successor(move.args, nodes[nid][1])
                 if nxt in seen or _revisits(nodes, nid, nxt):
                     continue
                 if move.action == "place" and self._out_of_order(nodes, nid, move):

@@ -170,13 +170,14 @@ class _Checker:
             )
         for arg, want in zip(args, wanted, strict=True):
             got = self.term_type(arg, sig, scope)
+            text = arg.text if isinstance(arg, Atom) else "(...)"
             if not sig.is_subtype(got, want):
                 raise self.fail(
                     arg,
-                    f"{arg.text} is a {got}, but {name!r} wants a {want} here",  # type: ignore[union-attr]
-                    f"give a {want}, or change the type of {arg.text}",
+                    f"{text} is a {got}, but {name!r} wants a {want} here",
+                    f"give a {want}, or change the type of {text}",
                     "P109",
-                )  # type: ignore[union-attr]
+                )
 
     def term_type(self, node: Node, sig: Signatures, scope: dict[str, str]) -> str:
         if not isinstance(node, Atom):

@@ -76,6 +76,7 @@ class Plan:
     goal_atoms: list[GroundAtom] = field(default_factory=list)
     final_state: list[str] = field(default_factory=list)
     expansions: int = 0
+    search: str = "exact"  # "beam" when the sequence was too long for the exact search (planner.ground)
 
     @property
     def valid(self) -> bool:
@@ -133,14 +134,17 @@ def make_plan(
     generalize: bool = True,
     repair: bool = True,
 ) -> Plan:
-    """Ground, repeat, simulate. `kb` has `catalog` (resolve, ancestors) and `rank(action, objects, given=)`."""
+    """Ground, repeat, simulate.
+
+    `kb` has `catalog` (resolve, ancestors) and `rank(action, objects, given=None)`: kb.api.KnowledgeBase.
+    """
     prims = check_primitives(primitives)
     domain = domain or load_domain(DEFAULT_DOMAIN)
     scene = build_scene(objects, kb.catalog)
     grounder = Grounder(domain, scene, Scorer(kb, scene))
     key = key_primitives(prims)
     result, notes = _ground(key, grounder, generalize, repair)
-    plan = Plan(PlanStatus.FAILED, prims, scene, expansions=result.expansions)
+    plan = Plan(PlanStatus.FAILED, prims, scene, expansions=result.expansions, search=result.search.value)
     if result.status is GroundStatus.FAILED:
         assert result.failure is not None
         plan.errors.append(result.failure.message)

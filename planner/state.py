@@ -65,7 +65,8 @@ class Check:
 
 def check(schema: Schema, args: tuple[str, ...], state: State) -> Check:
     binding = binding_of(schema, args)
-    held, failed = [], []
+    held: list[str] = []
+    failed: list[str] = []
     for cond in schema.pre:
         (held if holds(cond, binding, state) else failed).append(ground(cond, binding))
     return Check(tuple(held), tuple(failed))

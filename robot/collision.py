@@ -9,18 +9,23 @@ positions and velocities and the held object's pose and velocity and restores th
 will meet: objects moved by earlier skills need no syncing.
 
 What is checked, with the clearance `margin` (m) unless noted:
-- every moving arm/gripper link against every obstacle body (the table included);
-- pairs of arm links that no joint keeps together (parent/child, rigidly joined links, the arm's
-  `excluded_pairs` and the gripper's own links are skipped), at `self_margin` (touching = collision);
+- every arm/gripper link that the arm joints move against every obstacle body (the table included;
+  the fixed base link is not, it stands on the table);
+- pairs of arm links that can meet, at `self_margin` (touching = collision): parent/child pairs,
+  rigidly joined links, the arm's `excluded_pairs` and pairs within the gripper are skipped;
 - the held object (`Attached`) against every obstacle, and against the arm's links except the
   gripper's (the fingers hold it), at `self_margin`;
 - joint limits.
-`allowed` holds pairs of body ids whose contacts are ignored (e.g. (held object, table) while placing,
-or (arm.body, object) while the fingers close in on it).
+A broad phase on the links' axis-aligned boxes leaves the exact distance query to the pairs whose
+boxes, grown by the margin, meet.
+
+`allowed` holds pairs of body ids whose contacts are ignored (e.g. (held object, table) while
+placing, or (arm.body, object) while the fingers close in on it).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -35,6 +40,8 @@ if TYPE_CHECKING:
     from robot.arm import Arm
 
 _JOINT_FIXED = p.JOINT_FIXED
+_LO = [float(v) - 1e-9 for v in JOINT_LIMITS[:, 0]]
+_HI = [float(v) + 1e-9 for v in JOINT_LIMITS[:, 1]]
 _HIT = "hit"  # is_valid() only needs to know that something touched, not what
 
 
@@ -46,11 +53,11 @@ class Attached:
     tcp_to_object: np.ndarray
 
 
-Box = tuple[Sequence[float], Sequence[float]]  # axis-aligned (min xyz, max xyz)
+Box = tuple[Sequence[float], Sequence[float]]  # axis-aligned: (min xyz, max xyz)
 
 
 def _apart(a: Box, b: Box, gap: float) -> bool:
-    """True when two boxes are more than `gap` apart along some axis (plain floats: numpy is slower here)."""
+    """True when two boxes are more than `gap` apart along some axis."""
     (alo, ahi), (blo, bhi) = a, b
     return (
         alo[0] > bhi[0] + gap
@@ -157,7 +164,13 @@ def _topology(arm: Arm) -> _ArmTopology:
         p.getJointInfo(arm.body, j, physicsClientId=arm.client)[12]
         for j in range(p.getNumJoints(arm.body, physicsClientId=arm.client))
     )
-    key = (arm.client, arm.body, names, tuple(arm.arm_joints), tuple(sorted(getattr(arm, "excluded_pairs", ()))))
+    key = (
+        arm.client,
+        arm.body,
+        names,
+        tuple(arm.arm_joints),
+        tuple(sorted(getattr(arm, "excluded_pairs", ()))),
+    )
     if key not in _TOPOLOGY:
         _TOPOLOGY[key] = _ArmTopology(arm)
     return _TOPOLOGY[key]
@@ -252,7 +265,7 @@ class CollisionChecker:
         if self.attached is None:
             return None
         with self.preserved():
-            self._place_arm(q)
+            self._place_arm([float(v) for v in q])
             return self._tcp_pose() @ self.attached.tcp_to_object
 
     def _name(self, body: int) -> str:
@@ -270,7 +283,7 @@ class CollisionChecker:
     def _place_arm(self, q: Sequence[float] | np.ndarray) -> None:
         # One call for all six joints: a tenth of the cost of six resetJointState calls.
         p.resetJointStatesMultiDof(
-            self.arm.body, self._joints, targetValues=[[float(v)] for v in q], physicsClientId=self.cid
+            self.arm.body, self._joints, targetValues=[[v] for v in q], physicsClientId=self.cid
         )
 
     def _tcp_pose(self) -> np.ndarray:
@@ -281,36 +294,31 @@ class CollisionChecker:
 
     def _refresh_obstacle_boxes(self) -> None:
         # Obstacles hold still while we check (no physics step runs inside preserved()).
-        def box(b: int) -> Box:
-            lo, hi = p.getAABB(b, -1, physicsClientId=self.cid)
-            n = p.getNumJoints(b, physicsClientId=self.cid)
-            for link in range(n):
-                llo, lhi = p.getAABB(b, link, physicsClientId=self.cid)
-                lo, hi = np.minimum(lo, llo), np.maximum(hi, lhi)
-            return tuple(float(v) for v in lo), tuple(float(v) for v in hi)
-
-        self._obs_box = {b: box(b) for b in self.obstacles}
-
-    def _link_boxes(self) -> dict[int, Box]:
-        cid, body = self.cid, self.arm.body
-        return {link: p.getAABB(body, link, physicsClientId=cid) for link in self.topology.box_links}
+        cid = self.cid
+        self._obs_box: dict[int, Box] = {}
+        for b in self.arm_obstacles:
+            links = range(-1, p.getNumJoints(b, physicsClientId=cid))
+            parts = [p.getAABB(b, link, physicsClientId=cid) for link in links]
+            lo = tuple(float(min(part[0][i] for part in parts)) for i in range(3))
+            hi = tuple(float(max(part[1][i] for part in parts)) for i in range(3))
+            self._obs_box[b] = (lo, hi)
 
     def _contact(self, q: Sequence[float] | np.ndarray, explain: bool) -> str | None:
         self.checks += 1
-        qa = np.asarray(q, dtype=float)
-        if qa.shape != (6,) or not np.all(np.isfinite(qa)):
-            return f"configuration {list(qa.ravel())} is not 6 finite joint angles"
-        out = (qa < JOINT_LIMITS[:, 0] - 1e-9) | (qa > JOINT_LIMITS[:, 1] + 1e-9)
-        if out.any():
-            if not explain:
-                return _HIT
-            i = int(np.argmax(out))
-            lo, hi = JOINT_LIMITS[i]
-            return f"joint {i + 1} at {qa[i]:.3f} rad is outside its range [{lo:.3f}, {hi:.3f}] rad"
+        qa = [float(v) for v in q]  # plain floats: this runs thousands of times per plan
+        if len(qa) != 6 or not all(math.isfinite(v) for v in qa):
+            return f"configuration {qa} is not 6 finite joint angles"
+        for i, v in enumerate(qa):
+            if not _LO[i] <= v <= _HI[i]:
+                if not explain:
+                    return _HIT
+                lo, hi = JOINT_LIMITS[i]
+                return f"joint {i + 1} at {v:.3f} rad is outside its range [{lo:.3f}, {hi:.3f}] rad"
         self._place_arm(qa)
         cid, body, topo = self.cid, self.arm.body, self.topology
-        # Broad phase on axis-aligned boxes (cheap queries), narrow phase only where boxes meet.
-        boxes = self._link_boxes()
+        # Broad phase on axis-aligned boxes, the exact distance query only where boxes (grown by the
+        # margin) meet. Plain floats: for a few dozen tiny boxes numpy's call overhead costs more.
+        boxes = {link: p.getAABB(body, link, physicsClientId=cid) for link in topo.box_links}
         m = self.margin
         for obs in self.arm_obstacles:
             obox = self._obs_box[obs]

@@ -2,9 +2,13 @@
 
 `MotionPlanner.plan(q_start, q_goal)` checks both ends, tries the straight joint-space line, else
 asks an OMPL geometric planner (RRTConnect by default, any of PLANNERS by name) with a hard time
-limit, shortcuts the path with OMPL's simplifier, and times it with TOPP-RA (`robot.timing`).
-Collisions come from a `CollisionChecker` (same pybullet client as the physics; see collision.py).
-Every outcome is a `MotionResult` whose status says what happened and whose cause says why.
+limit, shortcuts the path (OMPL's rope shortcut + vertex reduction), and times it with TOPP-RA
+(`robot.timing`): joint-space paths are followed exactly, at rest at each waypoint; Cartesian
+strokes are dense and get one smooth profile. `plan_to_pose` tries the IK solution nearest the
+start first, then the others; `cartesian` walks the TCP along a straight line, IK step by step.
+Collisions come from a `CollisionChecker` (same pybullet client as the physics; see collision.py),
+checked every `resolution` rad along each motion. Every outcome is a `MotionResult` whose status
+says what happened and whose cause says why; only programming errors (bad shapes) raise.
 
 OMPL's random numbers come from one process-wide generator; with `seed` set, it is reseeded before
 every query, so the same query on the same scene gives the same path.
@@ -153,7 +157,7 @@ class MotionPlanner:
         velocity_scale: float = 1.0,
         acceleration_scale: float = 1.0,
         dt: float = PHYSICS_DT,
-        planner_range: float = 1.0,
+        planner_range: float = 0.7,
     ) -> None:
         if planner not in PLANNERS:
             raise ValueError(f"unknown OMPL planner {planner!r}; choose one of: {', '.join(PLANNER_NAMES)}")
@@ -174,7 +178,7 @@ class MotionPlanner:
         self.resolution = float(resolution)  # rad between collision checks along a motion
         self.simplify = simplify
         # Longest tree edge (rad). OMPL's default, a fifth of the space's extent, is 6 rad for the
-        # UR5's +-2 pi joints: edges that long mostly fail and wander; 1 rad halves planning time.
+        # UR5's +-2 pi joints: edges that long mostly fail and wander. 0.7 rad: fewest checks in bench.
         self.planner_range = float(planner_range)
         self.vmax = MAX_JOINT_SPEED * velocity_scale
         self.amax = MAX_JOINT_ACCEL * acceleration_scale
@@ -238,6 +242,8 @@ class MotionPlanner:
 
         Each `step` (m; or 0.05 rad of turn) gets the IK solution nearest the previous one; a jump
         larger than 0.5 rad on any joint means the line crosses a singularity or leaves the reach.
+        `velocity_scale` (0, 1] scales the joint speed and acceleration limits for this stroke
+        (a gentle push or descent).
         """
         budget = _Budget(self.time_limit)
         if not step > 0:
@@ -430,12 +436,13 @@ class MotionPlanner:
                 )
             return MotionResult(
                 MotionStatus.TIMEOUT,
-                cause=f"no collision-free path found within {limit:.2f} s by {self.planner}{why}",
+                cause=f"no collision-free path found by {self.planner}"
+                f" within the {self.time_limit:.2f} s time limit{why}",
             )
         path = ss.getSolutionPath()
         if self.simplify:
-            # Rope shortcutting then vertex reduction: on tabletop queries this gives paths as short
-            # as OMPL's full simplify() at a third of its collision checks (bench/motion.py).
+            # Rope shortcutting then vertex reduction. On the tests' over-the-wall query this gave a
+            # 2.2 rad path with ~740 checks, where OMPL's full simplify() gave 5.7 rad with ~1780.
             simplifier = ss.getPathSimplifier()
             simplifier.ropeShortcutPath(path)
             simplifier.reduceVertices(path)
@@ -458,7 +465,11 @@ class MotionPlanner:
                     result.trajectory = hold(result.path[0], self.dt)
                 else:
                     result.trajectory = time_parameterize(
-                        result.path, self.vmax * velocity_scale, self.amax, self.dt, smooth=smooth
+                        result.path,
+                        self.vmax * velocity_scale,
+                        self.amax * velocity_scale,
+                        self.dt,
+                        smooth=smooth,
                     )
             except TimingError as exc:
                 result = MotionResult(

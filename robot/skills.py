@@ -318,7 +318,8 @@ class Skills:
             if box.spec.shape == "zone":
                 floor, yaw_goal = 0.0, None
             elif box.spec.shape in CONTAINER_SHAPES:
-                floor = float(box.spec.extra.get("wall", 0.006))
+                # Drop it on whatever the container already holds (a pile is still inside).
+                floor = max(float(box.spec.extra.get("wall", 0.006)), self._contents_top(box, held.name))
                 yaw_goal = target.theta
             else:  # on top of another object
                 floor, yaw_goal = box.spec.height, None
@@ -335,6 +336,7 @@ class Skills:
         allowed = {(held.body, self.world.table)}
         if dest != "table":
             allowed.add((held.body, self._object(dest).body))
+            allowed |= {(held.body, b) for b in self._contents(self._object(dest), held.name)}
         lower = self._checker(attached=held, allowed=allowed, margin=0.004)
         self._line(
             top_grasp_tcp(target.x, target.y, release_z, yaw), lower, f"lower {name} into {dest}", speed=0.4
@@ -694,6 +696,34 @@ class Skills:
             self.held = None
             raise SkillFailed(SkillStatus.GRASP_LOST, f"{held.name} was lost from the hand while {what}")
 
+    def _contents(self, box: SimObject, held: str) -> list[int]:
+        """Bodies of the objects lying in a container now (their centres over its footprint)."""
+        pos, yaw = self.world.pose(box.name)
+        c, s = math.cos(yaw), math.sin(yaw)
+        out = []
+        for name, obj in self.world.objects.items():
+            if name in (box.name, held) or obj.spec.shape == "zone":
+                continue
+            p_obj, _ = self.world.pose(name)
+            d = p_obj[:2] - pos[:2]
+            lx, ly = c * d[0] + s * d[1], -s * d[0] + c * d[1]
+            over = abs(lx) <= box.spec.size[0] / 2 and abs(ly) <= box.spec.size[1] / 2
+            if over and p_obj[2] < pos[2] + 0.15:
+                out.append(obj.body)
+        return out
+
+    def _contents_top(self, box: SimObject, held: str) -> float:
+        """Height above the container's base of the highest thing lying in it (0 when empty)."""
+        import pybullet as p
+
+        base = float(self.world.pose(box.name)[0][2])
+        top = 0.0
+        for body in self._contents(box, held):
+            for link in range(-1, p.getNumJoints(body, physicsClientId=self.world.client)):
+                hi = p.getAABB(body, link, physicsClientId=self.world.client)[1]
+                top = max(top, float(hi[2]) - base)
+        return top
+
     def _grip_width(self, obj: SimObject) -> float:
         if obj.spec.shape in ROUND_SHAPES:
             return float(min(obj.spec.size[0], obj.spec.size[1]))
@@ -716,6 +746,10 @@ class Skills:
             T = tcp_pose(self.arm)
             now = math.atan2(T[1, 0], T[0, 0])
             return [now, now + math.pi]
+        if self.world.objects[held.name].spec.shape in ROUND_SHAPES:
+            # A round thing has no long axis to align; the fingers go along the container's length,
+            # where there is room for them.
+            return [yaw_goal + math.pi / 2, yaw_goal - math.pi / 2]
         base = yaw_goal - held.yaw_offset
         return [base, base + math.pi]
 

@@ -42,7 +42,7 @@ def _table(title: str, columns: list[str], rows: list[list[Any]]) -> None:
 
     table = Table(title=title, title_justify="left")
     for col in columns:
-        table.add_column(col)
+        table.add_column(col, overflow="fold")  # a long path wraps instead of losing its end
     for row in rows:
         table.add_row(*[str(x) for x in row])
     Console(soft_wrap=True).print(table)

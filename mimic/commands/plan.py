@@ -17,38 +17,37 @@ def _split(text: str | None) -> list[str] | None:
     return None if text is None else [t.strip() for t in text.split(",")]
 
 
+PRIMITIVES = typer.Option(None, "--primitives", help="Key primitives, e.g. idle,move,pick,move,place.")
+OBJECTS = typer.Option(None, "--objects", help="Detected objects, e.g. plastic-box,banana.")
+TASK = typer.Option(None, "--task", help="A task NAME (domains/tasks/NAME.yaml) or a task file.")
+DOMAINS = typer.Option(Path("domains"), "--domains", help="Folder with objects.yaml, corpus/, tasks/.")
+DOMAIN_FILE = typer.Option(None, "--domain", help="PDDL domain (default DOMAINS/manipulation.pddl).")
+CACHE = typer.Option(
+    None, "--cache-dir", help="Knowledge base cache (default $MIMIC_CACHE_DIR or ~/.cache/mimic)."
+)
+EXPLAIN = typer.Option(False, "--explain", help="Print each step's evidence, preconditions and effects.")
+JSON = typer.Option(False, "--json", help="Print one JSON document on stdout.")
+PDDL_OUT = typer.Option(
+    None, "--pddl-out", help="Write domain.pddl, problem.pddl and plan.pddl into this folder."
+)
+NO_GENERALIZE = typer.Option(False, "--no-generalize", help="Do not repeat demonstrated patterns.")
+NO_REPAIR = typer.Option(False, "--no-repair", help="Refuse an invalid sequence instead of repairing it.")
+
+
 def register(app: typer.Typer) -> None:
     @app.command("plan")
     def plan(
-        primitives: str = typer.Option(
-            None, "--primitives", help="Key primitives, e.g. idle,move,pick,move,place."
-        ),
-        objects: str = typer.Option(None, "--objects", help="Detected objects, e.g. plastic-box,banana."),
-        task: str = typer.Option(
-            None, "--task", help="A task NAME (domains/tasks/NAME.yaml) or a task file."
-        ),
-        domains: Path = typer.Option(
-            Path("domains"), "--domains", help="Folder with objects.yaml, corpus/, tasks/."
-        ),
-        domain_file: Path = typer.Option(
-            None, "--domain", help="PDDL domain (default DOMAINS/manipulation.pddl)."
-        ),
-        cache_dir: Path = typer.Option(
-            None, "--cache-dir", help="Knowledge base cache (default $MIMIC_CACHE_DIR)."
-        ),
-        explain: bool = typer.Option(
-            False, "--explain", help="Print each step's evidence, preconditions, effects."
-        ),
-        as_json: bool = typer.Option(False, "--json", help="Print one JSON document on stdout."),
-        pddl_out: Path = typer.Option(
-            None, "--pddl-out", help="Write domain.pddl, problem.pddl, plan.pddl here."
-        ),
-        no_generalize: bool = typer.Option(
-            False, "--no-generalize", help="Do not repeat demonstrated patterns."
-        ),
-        no_repair: bool = typer.Option(
-            False, "--no-repair", help="Refuse an invalid sequence instead of repairing."
-        ),
+        primitives: str = PRIMITIVES,
+        objects: str = OBJECTS,
+        task: str = TASK,
+        domains: Path = DOMAINS,
+        domain_file: Path = DOMAIN_FILE,
+        cache_dir: Path = CACHE,
+        explain: bool = EXPLAIN,
+        as_json: bool = JSON,
+        pddl_out: Path = PDDL_OUT,
+        no_generalize: bool = NO_GENERALIZE,
+        no_repair: bool = NO_REPAIR,
     ) -> None:
         """Plan a task: key primitives + workspace objects + knowledge base → a valid, explained plan."""
         from kb.api import KnowledgeBase
@@ -78,7 +77,7 @@ def register(app: typer.Typer) -> None:
         if as_json:
             emit_json(plan_json(result))
         else:
-            message(render_text(result, explain=explain))
+            typer.echo(render_text(result, explain=explain))
         if not result.valid:
             raise NoPlanError(
                 "no valid plan: " + "; ".join(result.errors),

@@ -270,10 +270,11 @@ def test_missing_corpus_file_is_bad_input(capsys: pytest.CaptureFixture[str], ti
 
 
 def test_build_with_explicit_corpus_files(capsys: pytest.CaptureFixture[str], tiny: Path) -> None:
-    code, out, _ = run(capsys, "kb", "build", "--corpus", str(tiny / "corpus" / "b.txt"), "--json",
-                       "--domains", str(tiny))
+    code, out, _ = run(
+        capsys, "kb", "build", "--corpus", str(tiny / "corpus" / "b.txt"), "--json", "--domains", str(tiny)
+    )
     assert code == 0
     doc = json.loads(out)
     assert [f["path"] for f in doc["files"]] == [str(tiny / "corpus" / "b.txt")] and doc["facts"] == 4
     code, out, _ = run(capsys, "kb", "build", "--domains", str(tiny))
-    assert code == 0 and "a.txt" in out and "b.txt" in out
+    assert code == 0 and "knowledge base built" in out and out.count("cached") == 1  # b.txt was parsed before

@@ -30,14 +30,23 @@ def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
 
 
 def test_plan_json_has_the_design_shape(capsys) -> None:  # type: ignore[no-untyped-def]
-    code, out, _ = run(capsys, "plan", "--primitives", "idle,move,pick,move,place", "--objects",
-                       "plastic-box,banana", "--json")
+    code, out, _ = run(
+        capsys,
+        "plan",
+        "--primitives",
+        "idle,move,pick,move,place",
+        "--objects",
+        "plastic-box,banana",
+        "--json",
+    )
     assert code == 0
     doc = json.loads(out)
     assert {"valid", "errors", "steps"} <= set(doc)
     assert doc["valid"] is True and doc["errors"] == []
-    assert [(s["action"], s["args"]) for s in doc["steps"]] == [("pick", ["banana"]),
-                                                                ("place", ["banana", "plastic-box"])]
+    assert [(s["action"], s["args"]) for s in doc["steps"]] == [
+        ("pick", ["banana"]),
+        ("place", ["banana", "plastic-box"]),
+    ]
     for step in doc["steps"]:
         assert {"action", "args", "preconditions", "effects", "why"} <= set(step)
         assert all(isinstance(x, str) for x in step["preconditions"] + step["effects"])
@@ -47,14 +56,21 @@ def test_plan_json_has_the_design_shape(capsys) -> None:  # type: ignore[no-unty
 
 def test_plan_task_by_name_explains(capsys) -> None:  # type: ignore[no-untyped-def]
     code, out, err = run(capsys, "plan", "--task", "pick-place", "--explain")
-    assert code == 0 and out == ""
-    assert "pick(banana)" in err and "why:" in err and "holds:" in err and "goal:" in err
+    assert code == 0 and err == ""
+    assert "pick(banana)" in out and "why:" in out and "holds:" in out and "goal:" in out
 
 
 def test_plan_task_by_path(capsys) -> None:  # type: ignore[no-untyped-def]
     code, out, _ = run(capsys, "plan", "--task", "domains/tasks/complex-2.yaml", "--json")
     assert code == 0
-    assert [s["action"] for s in json.loads(out)["steps"]] == ["rotate", "pick", "tilt", "place", "pick", "place"]
+    assert [s["action"] for s in json.loads(out)["steps"]] == [
+        "rotate",
+        "pick",
+        "tilt",
+        "place",
+        "pick",
+        "place",
+    ]
 
 
 def test_plan_writes_pddl(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
@@ -68,7 +84,9 @@ def test_plan_writes_pddl(capsys, tmp_path: Path) -> None:  # type: ignore[no-un
 
 
 def test_no_valid_plan_is_exit_1_with_json(capsys) -> None:  # type: ignore[no-untyped-def]
-    code, out, err = run(capsys, "plan", "--primitives", "rotate", "--objects", "banana,plastic-box", "--json")
+    code, out, err = run(
+        capsys, "plan", "--primitives", "rotate", "--objects", "banana,plastic-box", "--json"
+    )
     assert code == 1
     doc = json.loads(out)
     assert doc["valid"] is False and doc["steps"] == [] and "pourable" in doc["errors"][0]
@@ -76,9 +94,10 @@ def test_no_valid_plan_is_exit_1_with_json(capsys) -> None:  # type: ignore[no-u
 
 
 def test_no_repair_flag_refuses(capsys) -> None:  # type: ignore[no-untyped-def]
-    code, out, err = run(capsys, "plan", "--primitives", "idle,move,place", "--objects", "plastic-box,banana",
-                         "--no-repair")
-    assert code == 1 and "(holding" in err
+    code, out, err = run(
+        capsys, "plan", "--primitives", "idle,move,place", "--objects", "plastic-box,banana", "--no-repair"
+    )
+    assert code == 1 and "(holding" in out and "no valid plan" in err
 
 
 def test_no_generalize_flag(capsys) -> None:  # type: ignore[no-untyped-def]
@@ -118,19 +137,26 @@ def test_domain_check_ok_and_json(capsys) -> None:  # type: ignore[no-untyped-de
 
 def test_domain_check_bad_file_is_located(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
     bad = tmp_path / "bad.pddl"
-    bad.write_text((DOMAINS / "manipulation.pddl").read_text().replace("(ontable ?o) (reachable ?o))\n",
-                                                                    "(on-table ?o) (reachable ?o))\n", 1))
+    bad.write_text(
+        (DOMAINS / "manipulation.pddl")
+        .read_text()
+        .replace("(ontable ?o) (reachable ?o))\n", "(on-table ?o) (reachable ?o))\n", 1)
+    )
     code, out, err = run(capsys, "domain", "check", str(bad))
     assert code == 2 and out == ""
     assert f"{bad}:" in err and "undeclared predicate 'on-table'" in err and "hint:" in err
 
 
 def test_plan_imports_neither_torch_nor_pybullet(kb_cache: Path) -> None:
-    code = ("import sys\nfrom mimic.cli import main\ntry:\n    main(['plan', '--task', 'pick-place', '--json'])\n"
-            "except SystemExit:\n    pass\nprint('heavy:', sorted(m for m in ('torch', 'pybullet', 'ompl', 'spacy', 'cv2')"
-            " if m in sys.modules), file=sys.stderr)\n")
+    code = (
+        "import sys\nfrom mimic.cli import main\ntry:\n    main(['plan', '--task', 'pick-place', '--json'])\n"
+        "except SystemExit:\n    pass\n"
+        "heavy = [m for m in ('torch', 'pybullet', 'ompl', 'spacy', 'cv2') if m in sys.modules]\n"
+        "print('heavy:', heavy, file=sys.stderr)\n"
+    )
     env = {**os.environ, "MIMIC_CACHE_DIR": str(kb_cache)}
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, env=env,
-                            timeout=120)
+    result = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, env=env, timeout=120
+    )
     assert json.loads(result.stdout)["valid"] is True
     assert "heavy: []" in result.stderr, result.stderr

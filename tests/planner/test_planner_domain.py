@@ -20,7 +20,17 @@ def test_shipped_domain_has_one_action_per_primitive(domain: Domain) -> None:
     assert [p for p, _ in domain.schemas["place"].params] == ["?o", "?dest"]
     assert domain.is_subtype("pourable", "graspable") and domain.is_subtype("hand", "thing")
     assert not domain.is_subtype("receptacle", "graspable")
-    for needed in ("handempty", "holding", "ontable", "in", "reachable", "opened", "closed", "poured", "at-hand"):
+    for needed in (
+        "handempty",
+        "holding",
+        "ontable",
+        "in",
+        "reachable",
+        "opened",
+        "closed",
+        "poured",
+        "at-hand",
+    ):
         assert needed in domain.predicates
 
 
@@ -47,23 +57,73 @@ def _line_of(text: str, needle: str) -> int:
 
 BAD_DOMAINS = [
     # (old, new, needle on the line the error must name, message fragment)
-    ("(ontable ?o) (reachable ?o))\n    :effect (and (holding ?o)", "(on-table ?o) (reachable ?o))\n    :effect (and (holding ?o)",
-     "(on-table ?o)", "undeclared predicate 'on-table'"),
-    ("(holding ?o) (not (handempty)) (not (ontable ?o))))", "(holding ?o ?o) (not (handempty)) (not (ontable ?o))))",
-     "(holding ?o ?o)", "takes 1 argument(s), got 2"),
-    (":parameters (?o - graspable)\n    :precondition (and (handempty) (ontable ?o)",
-     ":parameters (?o - grabbable)\n    :precondition (and (handempty) (ontable ?o)", "?o - grabbable", "unknown type 'grabbable'"),
-    ("(opened ?o) (not (closed ?o))", "(opened ?x) (not (closed ?o))", "(opened ?x)", "variable ?x is not a parameter"),
-    (":conditional-effects", ":conditional-effects :fluents", ":fluents", "requirement :fluents is not supported"),
+    (
+        "(ontable ?o) (reachable ?o))\n    :effect (and (holding ?o)",
+        "(on-table ?o) (reachable ?o))\n    :effect (and (holding ?o)",
+        "(on-table ?o)",
+        "undeclared predicate 'on-table'",
+    ),
+    (
+        "(holding ?o) (not (handempty)) (not (ontable ?o))))",
+        "(holding ?o ?o) (not (handempty)) (not (ontable ?o))))",
+        "(holding ?o ?o)",
+        "takes 1 argument(s), got 2",
+    ),
+    (
+        ":parameters (?o - graspable)\n    :precondition (and (handempty) (ontable ?o)",
+        ":parameters (?o - grabbable)\n    :precondition (and (handempty) (ontable ?o)",
+        "?o - grabbable",
+        "unknown type 'grabbable'",
+    ),
+    (
+        "(opened ?o) (not (closed ?o))",
+        "(opened ?x) (not (closed ?o))",
+        "(opened ?x)",
+        "variable ?x is not a parameter",
+    ),
+    (
+        ":conditional-effects",
+        ":conditional-effects :fluents",
+        ":fluents",
+        "requirement :fluents is not supported",
+    ),
     ("(poured ?o ?dest))", "(poured ?dest ?o))", "(poured ?dest ?o)", "but 'poured' wants a pourable"),
-    ("(define (domain manipulation)", "(define (domain manipulation", "(define (domain manipulation", "never closed"),
-    ("(handempty)                              ; the gripper holds nothing",
-     "(handempty)                              ; the gripper holds nothing\n    (handempty) ; dup",
-     "(handempty) ; dup", "declared twice"),
-    (":effect (poured ?o ?dest))", ":effect (forall (?x - thing) (poured ?o ?x)))", "forall", "`forall` is not supported"),
-    (":negative-preconditions :disjunctive", ":disjunctive", "(not (= ?o ?dest))", "needs the requirement :negative-pre"),
-    ("\n                 :conditional-effects)", ")", "(when (is-surface", "needs the requirement :conditional-effects"),
-    (":disjunctive-preconditions :equality", ":equality", "(or (is-surface", "needs the requirement :disjunctive"),
+    (
+        "(define (domain manipulation)",
+        "(define (domain manipulation",
+        "(define (domain manipulation",
+        "never closed",
+    ),
+    (
+        "(handempty)                              ; the gripper holds nothing",
+        "(handempty)                              ; the gripper holds nothing\n    (handempty) ; dup",
+        "(handempty) ; dup",
+        "declared twice",
+    ),
+    (
+        ":effect (poured ?o ?dest))",
+        ":effect (forall (?x - thing) (poured ?o ?x)))",
+        "forall",
+        "`forall` is not supported",
+    ),
+    (
+        ":negative-preconditions :disjunctive",
+        ":disjunctive",
+        "(not (= ?o ?dest))",
+        "needs the requirement :negative-pre",
+    ),
+    (
+        "\n                 :conditional-effects)",
+        ")",
+        "(when (is-surface",
+        "needs the requirement :conditional-effects",
+    ),
+    (
+        ":disjunctive-preconditions :equality",
+        ":equality",
+        "(or (is-surface",
+        "needs the requirement :disjunctive",
+    ),
     (":equality", "", "(= ?o ?dest)", "needs the requirement :equality"),
 ]
 
@@ -135,3 +195,85 @@ def test_missing_and_binary_files_are_refused(tmp_path: Path) -> None:
     binary.write_bytes(b"\x00\x01")
     with pytest.raises(SourceError, match="binary"):
         check_file(binary, DOMAIN_FILE)
+
+
+MORE_BAD_DOMAINS = [
+    # (whole text, the text the error must point at, message fragment)
+    ("", "", "empty file"),
+    ("(define (domain d)) (extra)", "(extra)", "text after the end"),
+    ("(define (problem d))", "(problem d)", "looks like a problem file"),
+    ("(define (domain d) (:functions (f)))", "(:functions", "section ':functions' is not supported"),
+    ("(define (domain d) (:predicates (p)) (:types a))", "(:types", "must come before"),
+    ("(define (domain d) (:requirements :typing) (:types a - b b - a))", "a - b", "its own ancestor"),
+    ("(define (domain d) (:predicates (p)) (:action a :precondition (p)))", "(:action", "has no :effect"),
+    (
+        "(define (domain d) (:predicates (p)) (:action a :effect (p)) (:action a :effect (p)))",
+        "a :effect (p)))",
+        "defined twice",
+    ),
+    ("(define (domain d) (:predicates (p)) (:action a :effect (not (not (p)))))", "(not (not", "negate only"),
+    ("(define (domain d) (:predicates (p ?x)) (:action a :parameters (?x) :effect (p)))", "(p)))", "takes 1"),
+    (
+        "(define (domain d) (:requirements :equality) (:predicates (p)) (:action a :effect (= a b)))",
+        "(= a b)",
+        "cannot assert equality",
+    ),
+    (
+        "(define (domain d) (:predicates (p)) (:action a :parameters (?x ?x) :effect (p)))",
+        "?x)",
+        "declared twice",
+    ),
+]
+
+
+@pytest.mark.parametrize(("text", "needle", "fragment"), MORE_BAD_DOMAINS)
+def test_more_bad_domains_are_located(text: str, needle: str, fragment: str) -> None:
+    with pytest.raises(SourceError) as info:
+        parse_domain_text(text, "d.pddl")
+    assert fragment in info.value.render(), info.value.render()
+    col = text.rindex(needle) + 1 if needle in ("a :effect (p)))", "?x)") else text.index(needle) + 1
+    assert (info.value.location.line, info.value.location.col) == (1, col), info.value.render()
+
+
+MORE_BAD_PROBLEMS = [
+    (
+        "(:objects banana - graspable plastic-box - carrier table - surface)",
+        "(:objects banana - graspable banana - carrier table - surface)",
+        2,
+        "declared twice",
+    ),
+    ("(:init (handempty)", "(:init (and (handempty))", 3, "ground predicate"),
+    (
+        "(:goal (and (in banana plastic-box))))",
+        "(:goal (in banana plastic-box) (handempty)))",
+        4,
+        "one formula",
+    ),
+    (
+        "(:goal (and (in banana plastic-box))))",
+        "(:goal (and (in banana plastic-box))) (:goal (handempty)))",
+        4,
+        "appears twice",
+    ),
+    (
+        "(:goal (and (in banana plastic-box))))",
+        "(:metric minimize (total-cost)))",
+        4,
+        "not supported in a problem",
+    ),
+    (
+        "  (:init (handempty) (ontable banana) (reachable banana) (container plastic-box))\n",
+        "",
+        1,
+        "no :init",
+    ),
+]
+
+
+@pytest.mark.parametrize(("old", "new", "line", "fragment"), MORE_BAD_PROBLEMS)
+def test_more_bad_problems_are_located(domain: Domain, old: str, new: str, line: int, fragment: str) -> None:
+    assert old in GOOD_PROBLEM
+    with pytest.raises(SourceError) as info:
+        check_problem_text(GOOD_PROBLEM.replace(old, new, 1), "p.pddl", domain)
+    assert fragment in info.value.render(), info.value.render()
+    assert info.value.location.line == line, info.value.render()

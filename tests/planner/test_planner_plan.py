@@ -63,24 +63,36 @@ def test_unknown_class_is_kept_with_backoff(kb, domain: Domain) -> None:  # type
 def test_two_of_a_class_are_two_instances(kb, domain: Domain) -> None:  # type: ignore[no-untyped-def]
     plan = make_plan(["pick", "place", "pick", "place"], ["apple", "apple", "plastic-box"], kb, domain)
     assert plan.scene.names[:2] == ["apple", "apple#2"]
-    assert sorted(calls(plan)) == sorted(["pick(apple)", "place(apple, plastic-box)",
-                                          "pick(apple#2)", "place(apple#2, plastic-box)"])
+    assert sorted(calls(plan)) == sorted(
+        ["pick(apple)", "place(apple, plastic-box)", "pick(apple#2)", "place(apple#2, plastic-box)"]
+    )
 
 
 # --- repairs and refusals -------------------------------------------------------------------------
 
 REPAIRS = [
     # (primitives, objects, expected calls, fragment of the repair note)
-    ("idle move place", "plastic-box banana", ["pick(banana)", "place(banana, plastic-box)"], "inserted pick(banana)"),
-    ("idle move tilt", "paper-box blue-bottle", ["pick(blue-bottle)", "tilt(blue-bottle, paper-box)"],
-     "needs (holding blue-bottle)"),
+    (
+        "idle move place",
+        "plastic-box banana",
+        ["pick(banana)", "place(banana, plastic-box)"],
+        "inserted pick(banana)",
+    ),
+    (
+        "idle move tilt",
+        "paper-box blue-bottle",
+        ["pick(blue-bottle)", "tilt(blue-bottle, paper-box)"],
+        "needs (holding blue-bottle)",
+    ),
     ("rotate rotate", "blue-bottle", ["rotate(blue-bottle)"], "fails (closed blue-bottle)"),
     ("pick pick place", "plastic-box banana apple", None, "(handempty)"),
 ]
 
 
 @pytest.mark.parametrize(("prims", "objs", "expected", "fragment"), REPAIRS)
-def test_invalid_sequence_is_repaired(kb, domain: Domain, prims: str, objs: str, expected, fragment: str) -> None:  # type: ignore[no-untyped-def]
+def test_invalid_sequence_is_repaired(
+    kb, domain: Domain, prims: str, objs: str, expected, fragment: str
+) -> None:  # type: ignore[no-untyped-def]
     plan = make_plan(prims.split(), objs.split(), kb, domain)
     assert plan.status is PlanStatus.REPAIRED
     if expected is not None:
@@ -115,8 +127,14 @@ def test_no_repair_refuses_with_failed_precondition(kb, domain: Domain) -> None:
 
 
 def test_delivered_box_is_not_used_again(kb, domain: Domain) -> None:  # type: ignore[no-untyped-def]
-    plan = make_plan(["pick", "place", "pick", "place"], ["plastic-box", "human-hand"], kb, domain,
-                     repair=False, generalize=False)
+    plan = make_plan(
+        ["pick", "place", "pick", "place"],
+        ["plastic-box", "human-hand"],
+        kb,
+        domain,
+        repair=False,
+        generalize=False,
+    )
     assert not plan.valid  # after the hand-over nothing is left on the table to pick
     assert "(ontable" in " ".join(plan.failed)
 
@@ -147,6 +165,7 @@ def test_close_primitive_name_is_suggested(kb, domain: Domain) -> None:  # type:
 
 # --- repeats ------------------------------------------------------------------------------------
 
+
 def test_complex_1_with_four_items_puts_four_in_the_box(kb, domain: Domain) -> None:  # type: ignore[no-untyped-def]
     objs = ["plastic-box", "apple", "toy-train", "corn", "pear", "human-hand"]
     plan = make_plan(C1, objs, kb, domain)
@@ -161,9 +180,16 @@ def test_complex_1_with_four_items_puts_four_in_the_box(kb, domain: Domain) -> N
 def test_complex_1_with_two_items_puts_two_in_the_box(kb, domain: Domain) -> None:  # type: ignore[no-untyped-def]
     plan = make_plan(C1, ["plastic-box", "apple", "toy-train", "human-hand"], kb, domain)
     assert plan.status is PlanStatus.VALID
-    assert Counter(calls(plan)) == Counter(["pick(apple)", "place(apple, plastic-box)", "pick(toy-train)",
-                                            "place(toy-train, plastic-box)", "pick(plastic-box)",
-                                            "place(plastic-box, human-hand)"])
+    assert Counter(calls(plan)) == Counter(
+        [
+            "pick(apple)",
+            "place(apple, plastic-box)",
+            "pick(toy-train)",
+            "place(toy-train, plastic-box)",
+            "pick(plastic-box)",
+            "place(plastic-box, human-hand)",
+        ]
+    )
     assert plan.generalized
 
 
@@ -178,3 +204,27 @@ def test_pick_place_is_not_generalised(kb, domain: Domain) -> None:  # type: ign
     # One pick → place is no repeated pattern: the second fruit stays where it is.
     plan = make_plan(["pick", "place"], ["plastic-box", "banana", "apple"], kb, domain)
     assert len(plan.steps) == 2 and not plan.generalized
+
+
+def test_long_sequence_falls_back_to_the_beam_and_stays_valid(kb, domain: Domain) -> None:  # type: ignore[no-untyped-def]
+    from bench.planner import LONG_OBJECTS, LONG_PRIMITIVES
+
+    plan = make_plan(LONG_PRIMITIVES, LONG_OBJECTS, kb, domain, generalize=False)
+    assert plan.valid and plan.search == "beam" and len(plan.steps) == 40
+    assert [s.action for s in plan.steps] == LONG_PRIMITIVES  # every recognised primitive kept, in order
+    small = make_plan(["pick", "place"], ["plastic-box", "banana"], kb, domain)
+    assert small.search == "exact"
+
+
+def test_export_refuses_what_it_cannot_write(kb, domain: Domain, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    from planner.export import problem_text, write_pddl
+
+    good = make_plan(["pick", "place"], ["apple", "apple", "plastic-box"], kb, domain)
+    assert "apple_2" in problem_text(good) and "apple#2" not in problem_text(good)
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    with pytest.raises(InputError, match="cannot create"):
+        write_pddl(good, blocker / "out", DOMAINS / "manipulation.pddl")
+    failed = make_plan(["rotate"], ["banana"], kb, domain)
+    with pytest.raises(InputError, match="no valid plan to export"):
+        write_pddl(failed, tmp_path / "out", DOMAINS / "manipulation.pddl")

@@ -78,6 +78,15 @@ BAD = [
     ("objects: [banana, plastic-box]", "objects: [banana, banana]", 6, "listed twice"),
     ("objects: [banana, plastic-box]", "objects: [Banana!, plastic-box]", 6, "bad object name"),
     ("objects: [apple]", "objects: apple", 3, "must be a list"),
+    ("container: plastic-box}", "container: bowl}", 11, "'bowl' is not a workspace object"),
+    ("{predicate: inside,", "{predicate: [inside],", 11, "non-empty string"),
+    (
+        "  - {predicate: inside, object: banana, container: plastic-box}",
+        "  - inside",
+        11,
+        "must be a mapping",
+    ),
+    ("expected:\n  - pick banana\n  - place banana plastic-box\n", "expected: {}\n", 7, "must be a list"),
     ("name: t", "name: [t]", 1, "non-empty string"),
     ("workspace:\n  objects: [banana, plastic-box]\n", "workspace: 5\n", 5, "must be a mapping"),
 ]

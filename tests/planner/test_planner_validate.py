@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+from bench.planner import LONG_OBJECTS, LONG_PRIMITIVES
 from mimic.tasks import list_tasks, load_task
 from planner.domain import Domain
 from planner.export import write_pddl
@@ -22,6 +23,7 @@ CASES = [(n, None, None) for n in list_tasks(DOMAINS)] + [
     ("four-items", C1, ["plastic-box", "apple", "toy-train", "corn", "pear", "human-hand"]),
     ("repaired", ["idle", "move", "place"], ["plastic-box", "banana"]),
     ("twins", ["pick", "place", "pick", "place"], ["apple", "apple", "plastic-box"]),
+    ("long-40x30", LONG_PRIMITIVES, LONG_OBJECTS),
 ]
 
 
@@ -81,7 +83,10 @@ def test_fast_downward_reaches_the_same_goal(name, prims, objs, kb, domain, tmp_
     _, problem = _up_problem(folder)
     with up.OneshotPlanner(name="fast-downward") as planner:
         result = planner.solve(problem)
-    assert result.status in (PlanGenerationResultStatus.SOLVED_SATISFICING, PlanGenerationResultStatus.SOLVED_OPTIMALLY)
+    assert result.status in (
+        PlanGenerationResultStatus.SOLVED_SATISFICING,
+        PlanGenerationResultStatus.SOLVED_OPTIMALLY,
+    )
     # Valid on the problem means: every precondition held and the (same) goal holds at the end.
     assert _validate(problem, result.plan).status == ValidationResultStatus.VALID
     assert len(result.plan.actions) <= len(plan.steps)

@@ -121,3 +121,28 @@ def test_negative_margin_is_refused(cell) -> None:
     _, arm, table, _ = cell
     with pytest.raises(ValueError, match="margin"):
         CollisionChecker(arm, [table], margin=-0.01)
+
+
+def test_every_link_of_an_obstacle_counts(cell) -> None:
+    # A bottle-like body: a short cylinder as base, a wide cap as a link on a revolute joint 20 cm up.
+    # A gripper at the cap's height must see the cap, not only the base's box.
+    cid, arm, table, _ = cell
+    base = p.createCollisionShape(p.GEOM_CYLINDER, radius=0.03, height=0.05, physicsClientId=cid)
+    cap = p.createCollisionShape(p.GEOM_CYLINDER, radius=0.08, height=0.03, physicsClientId=cid)
+    bottle = p.createMultiBody(
+        0.0, base, basePosition=(0.35, -0.2, 0.025),
+        linkMasses=[0.0], linkCollisionShapeIndices=[cap], linkVisualShapeIndices=[-1],
+        linkPositions=[(0.0, 0.0, 0.2)], linkOrientations=[(0, 0, 0, 1)],
+        linkInertialFramePositions=[(0, 0, 0)], linkInertialFrameOrientations=[(0, 0, 0, 1)],
+        linkParentIndices=[0], linkJointTypes=[p.JOINT_REVOLUTE], linkJointAxis=[(0, 0, 1)],
+        physicsClientId=cid,
+    )  # fmt: skip
+    try:
+        # Fingertips 5 mm above the (wide) cap's top at z = 0.24, far above the base's box.
+        q = ik_closest(_tcp_down(0.35, -0.2, 0.24 + 0.005 + 0.015), HOME_Q)
+        assert q is not None
+        cause = CollisionChecker(arm, [table, bottle], names={bottle: "bottle"}).first_contact(q)
+        assert cause is not None and "'bottle'" in cause
+        assert CollisionChecker(arm, [table, bottle], margin=0.002).is_valid(q)
+    finally:
+        p.removeBody(bottle, physicsClientId=cid)

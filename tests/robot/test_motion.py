@@ -188,7 +188,10 @@ def test_blocked_path_times_out_with_the_cause_never_hangs() -> None:
         result = MotionPlanner(arm, checker, time_limit=0.3, seed=0).plan(HOME_Q, goal)
         assert time.perf_counter() - started < 1.5
         assert result.status is MotionStatus.TIMEOUT
-        assert "within 0.30 s by RRTConnect" in result.cause and "straight way is blocked" in result.cause
+        assert (
+            "by RRTConnect within the 0.30 s time limit" in result.cause
+            and "straight way is blocked" in result.cause
+        )
         np.testing.assert_allclose(get_arm_config(arm), HOME_Q)  # the physics state is back
     finally:
         p.disconnect(cid)
@@ -273,10 +276,12 @@ def test_an_error_inside_the_validity_checker_surfaces_cleanly(cell) -> None:
     _, arm, checker, table, post = cell
     q_a, T_b = _around_the_post(MotionPlanner(arm, checker, seed=1))
     q_b = MotionPlanner(arm, checker).plan_to_pose(HOME_Q, T_b).path[-1]
-    failing = _Failing(arm, [table, post], after=checker.checks + 10_000)
-    failing.after = 60  # past the end checks and the straight-line try: inside OMPL's search
+    failing = _Failing(arm, [table, post], after=60)  # past the end checks and the straight-line try
+    started = time.perf_counter()
     with pytest.raises(RuntimeError, match="went away"):
-        MotionPlanner(arm, failing, seed=1).plan(q_a, q_b)
+        MotionPlanner(arm, failing, seed=1, time_limit=0.3).plan(q_a, q_b)
+    assert time.perf_counter() - started < 1.5
+    assert failing.checks >= 60  # it did reach OMPL's search
     np.testing.assert_allclose(get_arm_config(arm), HOME_Q)
 
 
@@ -313,3 +318,10 @@ def test_cartesian_velocity_scale_slows_the_stroke(cell) -> None:
     assert fast.ok and slow.ok
     assert slow.trajectory.duration > 1.5 * fast.trajectory.duration
     assert np.abs(slow.trajectory.qd).max() <= 0.25 * MAX_JOINT_SPEED[0] * (1 + 1e-6)
+
+
+def test_start_equal_to_goal_is_a_hold(cell) -> None:
+    _, arm, checker, _, _ = cell
+    result = MotionPlanner(arm, checker).plan(HOME_Q, HOME_Q.copy())
+    assert result.ok and len(result.trajectory) == 1
+    np.testing.assert_allclose(result.trajectory.q[0], HOME_Q)

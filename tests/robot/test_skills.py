@@ -167,3 +167,24 @@ def test_closing_on_nothing_is_a_failed_grasp(world: World) -> None:
     assert result.status is SkillStatus.GRASP_FAILED
     assert "closed on nothing" in result.cause
     assert skills.held is None
+
+
+def test_a_second_object_is_set_down_on_what_the_box_already_holds(world: World) -> None:
+    apple = ObjectSpec("apple", "sphere", (0.07, 0.07, 0.07), (0.8, 0.1, 0.1), 0.15)
+    skills = _skills(world, (BOX, 0.55, 0.12, 0.4), (apple, 0.40, -0.15, 0.0), (BANANA, 0.45, -0.0, 1.2))
+    for action, args in (
+        ("pick", ["apple"]),
+        ("place", ["apple", "plastic-box"]),
+        ("pick", ["banana"]),
+        ("place", ["banana", "plastic-box"]),
+    ):
+        result = skills.run(action, args)
+        assert result.ok, str(result)
+    world.settle(1.0)
+    from robot.success import Check, evaluate, snapshot
+
+    for name in ("apple", "banana"):
+        check = evaluate(
+            world, Check("inside", {"object": name, "container": "plastic-box"}), snapshot(world)
+        )
+        assert check.ok, check.reason
