@@ -160,6 +160,11 @@ def bench_planning(n_queries: int) -> None:
     blocked_ours: list[float] = []
     blocked_raw: list[float] = []
     fails = {"ours": 0, "raw": 0}
+    # Collision checks per query: a figure that does not depend on the machine's load.
+    n_ours: list[float] = []
+    n_raw: list[float] = []
+    nb_ours: list[float] = []
+    nb_raw: list[float] = []
     durations: list[float] = []
     scenes = 4
     for k in range(scenes):
@@ -175,17 +180,23 @@ def bench_planning(n_queries: int) -> None:
             ]
         for i, (qs, qg) in enumerate(queries + hard[: n_queries // scenes // 2]):
             result = planner.plan(qs, qg)
+            checks0 = checker.checks
             ms_raw, ok_raw = _raw_ompl(checker, qs, qg, 2.0, SEED + 100 * k + i + 1)
+            checks_raw = checker.checks - checks0
             fails["ours"] += not result.ok
             fails["raw"] += not ok_raw
             ours_total.append(result.planning_ms)
             ours_plan.append(result.planning_ms - result.timing_ms)
             raw.append(ms_raw)
+            n_ours.append(result.checks)
+            n_raw.append(checks_raw)
             if result.trajectory is not None:
                 durations.append(result.trajectory.duration)
             if result.path is not None and len(result.path) > 2:  # the straight line was blocked
                 blocked_ours.append(result.planning_ms - result.timing_ms)
                 blocked_raw.append(ms_raw)
+                nb_ours.append(result.checks)
+                nb_raw.append(checks_raw)
         import pybullet as p
 
         p.disconnect(scene.cid)
@@ -193,13 +204,13 @@ def bench_planning(n_queries: int) -> None:
         f"\nPlanning per query ({len(raw)} tabletop pick/place queries, {scenes} random scenes, seed {SEED};"
         " time limit 2 s)"
     )
-    print(f"{'':44} {'median':>8} {'p95':>8}   ms")
+    print(f"{'':44} {'median':>8} {'p95':>8}   ms  {'checks (median)':>15}")
     print(f"{'MotionPlanner.plan, total (incl. TOPP-RA)':44} {_stats(ours_total)}")
-    print(f"{'MotionPlanner.plan, planning only':44} {_stats(ours_plan)}")
-    print(f"{'plain OMPL RRTConnect (no simplification)':44} {_stats(raw)}")
+    print(f"{'MotionPlanner.plan, planning only':44} {_stats(ours_plan)}  {np.median(n_ours):15.0f}")
+    print(f"{'plain OMPL RRTConnect (no simplification)':44} {_stats(raw)}  {np.median(n_raw):15.0f}")
     print(f"{'  only queries whose straight line is blocked':44}   n = {len(blocked_ours)}")
-    print(f"{'  MotionPlanner.plan, planning only':44} {_stats(blocked_ours)}")
-    print(f"{'  plain OMPL RRTConnect':44} {_stats(blocked_raw)}")
+    print(f"{'  MotionPlanner.plan, planning only':44} {_stats(blocked_ours)}  {np.median(nb_ours):15.0f}")
+    print(f"{'  plain OMPL RRTConnect':44} {_stats(blocked_raw)}  {np.median(nb_raw):15.0f}")
     print(
         f"failures: ours {fails['ours']}, plain OMPL {fails['raw']};"
         f" median trajectory {np.median(durations):.2f} s"

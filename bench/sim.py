@@ -1,6 +1,6 @@
 """Simulation speed: simulated seconds per wall second while executing, and wall time per trial.
 
-`python -m bench sim [--trials N]` runs N trials (default 3) of each of the five simple tasks and
+`python -m bench sim [--trials=N]` runs N trials (default 3) of each of the five simple tasks and
 times, separately, the trajectory execution (`robot.execute.play`: position control + physics
 steps) inside them. Baselines measured in the same run: the bare cell (arm only, nothing to touch)
 stepped at 240 Hz, and real time (1x). Target: >= 10x real time while executing.
@@ -56,9 +56,10 @@ def bare_cell_rate(seconds: float = 4.0) -> float:
 
 
 def main(argv: list[str]) -> int:
-    trials = 3
-    if "--trials" in argv:
-        trials = int(argv[argv.index("--trials") + 1])
+    trials = 3  # per task; `python -m bench sim --trials=N` for more
+    for arg in argv:
+        if arg.startswith("--trials="):
+            trials = int(arg.split("=", 1)[1])
     import ompl.geometric  # noqa: F401 - import outside the timings
 
     from mimic.simulate import simulate

@@ -31,6 +31,7 @@ from kb.facts import Fact
 from kb.lexicon import Lexicon
 
 Token = Any  # a spaCy Token; typed loosely so that this module never imports spaCy
+Kids = list[list[Token]]  # children of each token, by index
 
 VERB_DEPS = {"ROOT", "conj", "xcomp", "advcl", "pcomp", "ccomp", "acl", "relcl", "dep", "parataxis"}
 NOT_VERB_DEPS = {"aux", "auxpass", "compound", "amod", "det", "poss", "pobj", "nsubj", "dobj", "attr"}
@@ -70,16 +71,25 @@ class Extractor:
         self.lexicon = lexicon
         self.base_verbs = lexicon.base_verbs
         self._bases: dict[tuple[int, int], str | None] = {}
+        self._kids: Kids = []  # children of each token of the sentence being read
         self.particles: dict[str, set[str]] = {}
         for entry in lexicon.verbs:
             base, _, particle = entry.partition(" ")
             if particle:
                 self.particles.setdefault(base, set()).add(particle)
 
+    def _lefts(self, tok: Token) -> list[Token]:
+        return [c for c in self._kids[tok.i] if c.i < tok.i]
+
     # --- the sentence ---------------------------------------------------------------------------
 
     def extract(self, doc: Iterable[Token]) -> Extraction:
         tokens = list(doc)
+        # Children lists built once: spaCy makes a new Token object on every `.children` step.
+        self._kids = [[] for _ in tokens]
+        for tok in tokens:
+            if tok.head.i != tok.i:
+                self._kids[tok.head.i].append(tok)
         facts: list[Fact] = []
         state = _State(tokens=tokens)
         reasons: list[str] = []
@@ -145,7 +155,7 @@ class Extractor:
             return True
         if tok.dep_ == "acomp" and tok.head.lemma_ in ("be", "get"):  # "the cap was unscrewed"
             return True
-        return tok.dep_ in VERB_DEPS and any(c.dep_ == "dobj" for c in tok.children)
+        return tok.dep_ in VERB_DEPS and any(c.dep_ == "dobj" for c in self._kids[tok.i])
 
     def _lemma(self, tok: Token) -> str:
         return self._base(tok) or tok.lower_
@@ -159,16 +169,16 @@ class Extractor:
         if found is None:
             return []
         primitive, entry = found
-        if any(c.dep_ == "neg" for c in verb.children):
+        if any(c.dep_ == "neg" for c in self._kids[verb.i]):
             reasons.append(f"negated verb {verb.text!r}")
             return []
         objects = self._object_tokens(verb, state)
         if particle is None and not objects:
             # "hand over the croissant", "tip over the bottle": the particle was read as a preposition.
-            for child in verb.children:
-                noun = _pobj(child) if child.dep_ == "prep" else None
+            for child in self._kids[verb.i]:
+                noun = _pobj(self._kids, child) if child.dep_ == "prep" else None
                 if noun is not None and f"{base} {child.lower_}" in self.lexicon.verbs:
-                    particle, objects = child, _with_conjuncts(noun)
+                    particle, objects = child, _with_conjuncts(self._kids, noun)
                     primitive, entry = self.lexicon.primitive(base, child.lower_) or found
                     break
                 # "twist open the bottle": the particle was read as a verb of its own, with the object.
@@ -177,19 +187,19 @@ class Extractor:
                     and child.i == verb.i + 1
                     and (f"{base} {child.lower_}" in self.lexicon.verbs)
                 ):
-                    objs = [c for c in child.children if c.dep_ == "dobj"]
+                    objs = [c for c in self._kids[child.i] if c.dep_ == "dobj"]
                     if objs:
-                        particle, objects = child, _with_conjuncts(objs[0])
+                        particle, objects = child, _with_conjuncts(self._kids, objs[0])
                         primitive, entry = self.lexicon.primitive(base, child.lower_) or found
                         state.consumed.add(child.i)
                         break
         dative = self._dative(verb, state)
-        second = [c for c in verb.children if c.dep_ == "oprd" and c.pos_ in ("NOUN", "PROPN")]
+        second = [c for c in self._kids[verb.i] if c.dep_ == "oprd" and c.pos_ in ("NOUN", "PROPN")]
         if primitive == "place" and dative is None and len(objects) == 1 and second:
             # "hand the person a croissant": read as object + predicate, it is recipient + object.
             recipient = self.phrase(objects[0], state).name
             if recipient is not None:
-                dative, objects = (recipient, None), _with_conjuncts(second[0])
+                dative, objects = (recipient, None), _with_conjuncts(self._kids, second[0])
         phrases = [self.phrase(t, state) for t in objects]
         dest, source, on_verb = self._prepositional(verb, objects, particle, state)
         if primitive in ("place", "push", "tilt") or entry in self.lexicon.with_destination:
@@ -234,10 +244,10 @@ class Extractor:
 
     def _particle(self, verb: Token, base: str) -> Token | None:
         allowed = self.particles.get(base, set())
-        for child in verb.children:
+        for child in self._kids[verb.i]:
             if child.lower_ not in allowed:
                 continue
-            kids = list(child.children)
+            kids = list(self._kids[child.i])
             if child.dep_ == "prt" or (child.dep_ in ("advmod", "prep") and not kids):
                 return child
             if child.dep_ == "advmod" and all(k.dep_ == "prep" for k in kids):
@@ -245,9 +255,9 @@ class Extractor:
         return None
 
     def _object_tokens(self, verb: Token, state: _State) -> list[Token]:
-        direct = [c for c in verb.children if c.dep_ in ("dobj", "nsubjpass", "obj")]
+        direct = [c for c in self._kids[verb.i] if c.dep_ in ("dobj", "nsubjpass", "obj")]
         if not direct and verb.dep_ == "acomp":
-            direct = [c for c in verb.head.children if c.dep_ in ("nsubj", "nsubjpass")]
+            direct = [c for c in self._kids[verb.head.i] if c.dep_ in ("nsubj", "nsubjpass")]
         glued: list[Token] = []
         for d in sorted(direct, key=lambda t: t.i):
             # "pushed the toy train": two objects side by side are one compound noun.
@@ -261,22 +271,22 @@ class Extractor:
             # "screw it shut", "push it away": the object is the subject of a small clause.
             direct = [
                 s
-                for c in verb.children
+                for c in self._kids[verb.i]
                 if c.dep_ in ("ccomp", "xcomp", "oprd")
-                for s in c.children
+                for s in self._kids[c.i]
                 if s.dep_ == "nsubj" and s.i > verb.i
             ][:1]
         if not direct:
             # "pick up and place the banana": share the conjunct verb's object.
             for other in [
-                *[c for c in verb.children if c.dep_ == "conj"],
+                *[c for c in self._kids[verb.i] if c.dep_ == "conj"],
                 verb.head if verb.dep_ == "conj" else None,
             ]:
                 if other is not None and other.i != verb.i and self._opens_verb(other):
-                    direct = [c for c in other.children if c.dep_ in ("dobj", "nsubjpass")]
+                    direct = [c for c in self._kids[other.i] if c.dep_ in ("dobj", "nsubjpass")]
                     if direct:
                         break
-        return [t for d in direct for t in _with_conjuncts(d)]
+        return [t for d in direct for t in _with_conjuncts(self._kids, d)]
 
     def _prepositional(
         self, verb: Token, objects: list[Token], particle: Token | None, state: _State
@@ -297,44 +307,44 @@ class Extractor:
                     dest, on_verb = (name, prep), head.i == verb.i
         if dest is None and state.last_target is not None:
             # "... then put the apple in there too": there is the last destination of the sentence.
-            for child in verb.children:
+            for child in self._kids[verb.i]:
                 if child.dep_ == "advmod" and child.lower_ == "there":
-                    preps = [c.lower_ for c in child.children if c.dep_ in ("advmod", "prep")]
+                    preps = [c.lower_ for c in self._kids[child.i] if c.dep_ in ("advmod", "prep")]
                     dest, on_verb = (state.last_target, preps[0] if preps else "there"), True
         return dest, source, on_verb
 
     def _prep_phrases(self, head: Token, particle: Token | None) -> Iterator[tuple[str, Token]]:
-        for child in head.children:
+        for child in self._kids[head.i]:
             if particle is not None and child.i == particle.i:
                 continue
             if child.dep_ in ("prep", "dative") and child.pos_ == "ADP":
-                yield from _phrase_of(child)
+                yield from _phrase_of(self._kids, child)
             elif child.dep_ == "advmod" and child.lower_ in ("next", "close", "onto", "inside"):
-                for sub in child.children:
+                for sub in self._kids[child.i]:
                     if sub.dep_ == "prep":
-                        for prep, noun in _phrase_of(sub):
+                        for prep, noun in _phrase_of(self._kids, sub):
                             yield f"{child.lower_} {prep}", noun
             elif child.dep_ == "advmod" and child.lower_ in ADVERB_CARRIERS:
                 # "screw the lid back onto the bottle": the phrase hangs on the adverb.
-                for sub in child.children:
+                for sub in self._kids[child.i]:
                     if sub.dep_ == "prep":
-                        yield from _phrase_of(sub)
+                        yield from _phrase_of(self._kids, sub)
             elif child.dep_ == "prt" and child.lower_ in ("out", "off") and particle is not None:
                 # "take the apple out of the bowl" with "take out" a phrasal verb
-                for sub in child.children:
+                for sub in self._kids[child.i]:
                     if sub.dep_ == "prep" and sub.lower_ == "of":
-                        for _, noun in _phrase_of(sub):
+                        for _, noun in _phrase_of(self._kids, sub):
                             yield f"{child.lower_} of", noun
         if particle is not None:
             # "pick up the cup off the table": the particle may carry the phrase ("out of the bowl").
-            for sub in particle.children:
+            for sub in self._kids[particle.i]:
                 if sub.dep_ == "prep":
-                    for prep, noun in _phrase_of(sub):
+                    for prep, noun in _phrase_of(self._kids, sub):
                         joined = particle.lower_ in ("out", "off") and prep == "of"
                         yield (f"{particle.lower_} {prep}" if joined else prep), noun
 
     def _dative(self, verb: Token, state: _State) -> tuple[str, str | None] | None:
-        for child in verb.children:
+        for child in self._kids[verb.i]:
             if child.dep_ == "dative" and child.pos_ != "ADP":
                 name = self.phrase(child, state).name
                 if name is not None:
@@ -349,11 +359,11 @@ class Extractor:
         if low in self.lexicon.pronouns and noun.pos_ in ("PRON", "DET", "NUM", "NOUN"):
             return _Phrase(state.last_object or self._last_mention(state, noun), (), low)
         is_part = low in self.lexicon.part_nouns or noun.lemma_.lower() in self.lexicon.part_nouns
-        for child in noun.children:
+        for child in self._kids[noun.i]:
             if child.dep_ == "prep" and (
                 child.lower_ == "of" or (is_part and child.lower_ in PART_PREPOSITIONS)
             ):
-                inner = _pobj(child)
+                inner = _pobj(self._kids, child)
                 if inner is not None:
                     whole = self.catalog.resolve_name(f"{low} of {inner.lower_}")
                     if whole is not None and child.lower_ == "of":
@@ -361,7 +371,7 @@ class Extractor:
                     if is_part or low in self.lexicon.quantity_nouns:
                         return self.phrase(inner, state)
         if is_part:
-            for child in noun.children:
+            for child in self._kids[noun.i]:
                 if child.dep_ == "poss":
                     return self.phrase(child, state)
             mods = self._modifiers(noun, state)
@@ -388,9 +398,9 @@ class Extractor:
             first = state.glued[noun.i]
             out.extend(self._modifiers(first))
             out.append(first)
-        for child in noun.lefts:
+        for child in self._lefts(noun):
             if child.dep_ in MODIFIER_DEPS:
-                out.extend(m for m in child.lefts if m.dep_ == "compound")
+                out.extend(m for m in self._lefts(child) if m.dep_ == "compound")
                 out.append(child)
         return out
 
@@ -436,30 +446,30 @@ class _State:
     last_target: str | None = None  # for "in there"
 
 
-def _pobj(prep: Token) -> Token | None:
-    for child in prep.children:
+def _pobj(kids: Kids, prep: Token) -> Token | None:
+    for child in kids[prep.i]:
         if child.dep_ in ("pobj", "obj"):
             return child
     return None
 
 
-def _phrase_of(prep: Token) -> Iterator[tuple[str, Token]]:
+def _phrase_of(kids: Kids, prep: Token) -> Iterator[tuple[str, Token]]:
     """(preposition, noun) for `prep`, joining multi-word prepositions ("on top of", "out of")."""
     word = prep.lower_
-    noun = _pobj(prep)
+    noun = _pobj(kids, prep)
     if noun is not None:
         if noun.lower_ in ("top", "front", "middle", "inside"):
-            for sub in noun.children:
+            for sub in kids[noun.i]:
                 if sub.dep_ == "prep" and sub.lower_ == "of":
-                    inner = _pobj(sub)
+                    inner = _pobj(kids, sub)
                     if inner is not None:
                         yield f"{word} {noun.lower_} of", inner
                         return
         yield word, noun
         return
-    for sub in prep.children:
+    for sub in kids[prep.i]:
         if sub.dep_ == "prep":
-            inner = _pobj(sub)
+            inner = _pobj(kids, sub)
             if inner is not None:
                 yield f"{word} {sub.lower_}", inner
                 return
@@ -479,9 +489,9 @@ def _deinflect(word: str) -> list[str]:
     return out
 
 
-def _with_conjuncts(tok: Token) -> list[Token]:
+def _with_conjuncts(kids: Kids, tok: Token) -> list[Token]:
     out = [tok]
-    for child in tok.children:
+    for child in kids[tok.i]:
         if child.dep_ == "conj" and child.pos_ in ("NOUN", "PROPN", "PRON", "ADJ"):
-            out.extend(_with_conjuncts(child))
+            out.extend(_with_conjuncts(kids, child))
     return out

@@ -48,7 +48,7 @@ BEAM_WIDTH = 16
 # Cost of dropping a demonstrated primitive, as if it had P = 0.001: at equal edits, inserting a
 # plausible missing step beats losing one the person showed.
 DROP_COST = 6.9
-MAX_EXPANSIONS = 200_000
+REPAIR_BUDGET = 3_000  # expansions of the exact repair search before the repair beam takes over
 
 
 class Origin(Enum):
@@ -219,7 +219,10 @@ class Grounder:
             strict = self._search(key, self.scene.init, max_edits=0)
         if strict.status is not GroundStatus.FAILED or not repair:
             return strict
-        repaired = self._search(key, self.scene.init, max_edits=MAX_EDITS)
+        if len(key) > EXACT_MAX_STEPS:
+            repaired = self._repair_beam(key, self.scene.init)
+        else:
+            repaired = self._search(key, self.scene.init, max_edits=MAX_EDITS)
         if repaired.status is GroundStatus.FAILED:
             repaired.failure = strict.failure
         repaired.expansions += strict.expansions
@@ -261,12 +264,10 @@ class Grounder:
             if i == n:
                 return self._result(nodes, nid, max_edits, expansions)
             expansions += 1
-            if expansions > (EXACT_BUDGET if max_edits == 0 else MAX_EXPANSIONS):
-                if max_edits == 0:
-                    beam = self._beam(key, init)
-                    beam.expansions += expansions
-                    return beam
-                break
+            if expansions > (EXACT_BUDGET if max_edits == 0 else REPAIR_BUDGET):
+                beam = self._beam(key, init) if max_edits == 0 else self._repair_beam(key, init)
+                beam.expansions += expansions
+                return beam
             for nxt_move, step in self._moves(key, i, state, edits < max_edits):
                 ne = edits + (nxt_move.kind != "consume")
                 g = cost + nxt_move.cost
@@ -321,6 +322,61 @@ class Grounder:
                 )
             beam = fresh
         result = self._result(nodes, beam[0], 0, expansions)
+        result.search = SearchKind.BEAM
+        return result
+
+    def _repair_beam(self, key: Key, init: State) -> GroundingResult:
+        """Repair with a beam: every round, each node consumes, drops or inserts once; the
+        BEAM_WIDTH best distinct nodes by (edits, cost + estimate of the rest) go on. The finished
+        sequence with the fewest edits, then the lowest cost, wins."""
+        n = len(key)
+        tail = [0.0] * (n + 1)
+        for j in range(n - 1, -1, -1):
+            tail[j] = tail[j + 1] + self.best_cost(key[j][1])
+        nodes: list[tuple[int, State, int, float, int, _Move | None]] = [(0, init, 0, 0.0, -1, None)]
+        beam, done, expansions = [0], [], 0
+        seen: set[tuple[int, State]] = {(0, init)}
+        for _ in range(n + 2 * MAX_EDITS + 1):
+            moves = []
+            for nid in beam:
+                i, state, edits, cost = nodes[nid][:4]
+                expansions += 1
+                for move, step in self._moves(key, i, state, edits < MAX_EDITS):
+                    ne = edits + (move.kind != "consume")
+                    moves.append(
+                        (
+                            (ne, cost + move.cost + tail[step]),
+                            move.args,
+                            nid,
+                            move,
+                            step,
+                            ne,
+                            cost + move.cost,
+                        )
+                    )
+            moves.sort(key=lambda t: (t[0], t[1], t[2]))
+            beam = []
+            for _, _, nid, move, step, ne, g in moves:
+                state = nodes[nid][1]
+                nxt = (
+                    state if move.kind == "drop" else self._compiled[move.action].successor(move.args, state)
+                )
+                if (step, nxt) in seen or (move.kind != "drop" and _revisits(nodes, nid, nxt)):
+                    continue
+                seen.add((step, nxt))
+                nodes.append((step, nxt, ne, g, nid, move))
+                (done if step == n else beam).append(len(nodes) - 1)
+                if len(beam) == BEAM_WIDTH:
+                    break
+            import os
+            if os.environ.get("PLANNER_TRACE"):
+                print("round", len(beam), len(done), [(nodes[k][0], nodes[k][2], nodes[k][5].kind, nodes[k][5].action, nodes[k][5].args) for k in beam[:6]])
+            if not beam:
+                break
+        if not done:
+            return GroundingResult(GroundStatus.FAILED, [], expansions=expansions, search=SearchKind.BEAM)
+        best = min(done, key=lambda k: (nodes[k][2], nodes[k][3]))
+        result = self._result(nodes, best, MAX_EDITS, expansions)
         result.search = SearchKind.BEAM
         return result
 

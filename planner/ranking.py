@@ -36,7 +36,9 @@ class Evidence:
 
     def text(self) -> str:
         cond = f"{self.object} | {self.action}" + (f", {self.given}" if self.given else "")
-        text = f"P({cond}) = {self.p:.3f}: {self.why or f'{self.count} sentence(s)'}"
+        why = self.why or "no evidence"
+        count = "" if f"{self.count} sentence" in why else f" ({self.count} sentence(s) say exactly this)"
+        text = f"P({cond}) = {self.p:.3f}{count}: {why}"
         if self.backoff and self.backoff not in text:
             text += f" (back-off: {self.backoff})"
         if self.examples:

@@ -157,7 +157,8 @@ class MotionPlanner:
         velocity_scale: float = 1.0,
         acceleration_scale: float = 1.0,
         dt: float = PHYSICS_DT,
-        planner_range: float = 0.7,
+        planner_range: float | None = 0.7,
+        optimize: bool = False,
     ) -> None:
         if planner not in PLANNERS:
             raise ValueError(f"unknown OMPL planner {planner!r}; choose one of: {', '.join(PLANNER_NAMES)}")
@@ -165,8 +166,8 @@ class MotionPlanner:
             raise ValueError(f"time_limit must be > 0 s, got {time_limit}")
         if not resolution > 0:
             raise ValueError(f"resolution must be > 0 rad, got {resolution}")
-        if not planner_range > 0:
-            raise ValueError(f"planner_range must be > 0 rad, got {planner_range}")
+        if planner_range is not None and not planner_range > 0:
+            raise ValueError(f"planner_range must be > 0 rad (or None: OMPL's default), got {planner_range}")
         for name, scale in (("velocity_scale", velocity_scale), ("acceleration_scale", acceleration_scale)):
             if not 0 < scale <= 1:
                 raise ValueError(f"{name} must be in (0, 1], got {scale}")
@@ -179,7 +180,10 @@ class MotionPlanner:
         self.simplify = simplify
         # Longest tree edge (rad). OMPL's default, a fifth of the space's extent, is 6 rad for the
         # UR5's +-2 pi joints: edges that long mostly fail and wander. 0.7 rad: fewest checks in bench.
-        self.planner_range = float(planner_range)
+        self.planner_range = None if planner_range is None else float(planner_range)
+        # Asymptotically optimal planners (RRTstar, BITstar, PRMstar, ...) would use the whole time
+        # limit; unless asked to optimise, the first path ends the search (shortcutting follows).
+        self.optimize = optimize
         self.vmax = MAX_JOINT_SPEED * velocity_scale
         self.amax = MAX_JOINT_ACCEL * acceleration_scale
         self.dt = dt
@@ -416,9 +420,13 @@ class MotionPlanner:
             ss.setStartState(start)
             ss.setGoal(goal)
         planner = PLANNERS[self.planner](si)
-        if hasattr(planner, "setRange"):
+        if self.planner_range is not None and hasattr(planner, "setRange"):
             planner.setRange(self.planner_range)
         ss.setPlanner(planner)
+        if not self.optimize:
+            objective = ob.PathLengthOptimizationObjective(si)
+            objective.setCostThreshold(ob.Cost(math.inf))  # any path is good enough
+            ss.setOptimizationObjective(objective)
         limit = max(budget.left(), 1e-3)
         # A plain time limit, not a Python termination callback: planners that grow their roadmap in
         # a second thread (PRM) deadlock on a Python callback. After a failure every state reads as

@@ -197,15 +197,19 @@ def test_blocked_path_times_out_with_the_cause_never_hangs() -> None:
         p.disconnect(cid)
 
 
-@pytest.mark.parametrize("name", ["RRTConnect", "RRT", "KPIECE1", "PRM", "BITstar"])
+@pytest.mark.parametrize("name", ["RRTConnect", "RRT", "RRTstar", "KPIECE1", "PRM", "BITstar"])
 def test_planners_by_name(cell, name: str) -> None:
     _, arm, checker, _, _ = cell
     assert name in PLANNERS
-    planner = MotionPlanner(arm, checker, planner=name, time_limit=0.5, seed=4)
+    # A generous limit: it only matters on a slow machine (each planner's search is seeded).
+    planner = MotionPlanner(arm, checker, planner=name, time_limit=3.0, seed=4)
     q_a, T_b = _around_the_post(planner)
     result = planner.plan_to_pose(q_a, T_b)
     assert result.ok, f"{name}: {result.cause}"
     _assert_follows_limits_and_is_free(result, checker)
+    if name in ("RRTstar", "BITstar"):
+        # Asymptotically optimal planners stop at their first path unless asked to optimise.
+        assert result.planning_ms < 1000.0
 
 
 def test_unknown_planner_lists_the_choices(cell) -> None:
