@@ -50,38 +50,49 @@ def throughput(repeat: int, lines: list | None = None) -> dict[str, float]:
     lines = lines if lines is not None else _corpus_lines()
     texts = [ln.text for ln in lines]
     list(nlp.pipe(texts[:200], batch_size=BATCH_SIZE))  # warm up both paths
-    bare, ours = [], []
+    # The machine is shared, so its load changes from second to second. Timing both paths on the
+    # same slice of 2 x BATCH_SIZE sentences, back to back and in alternating order, exposes them to the
+    # same load; the ratio is the median over all slices and rounds. A whole pass is timed as well.
+    size = 2 * BATCH_SIZE
+    slices = [lines[i : i + size] for i in range(0, len(lines), size)]
+    ratios: list[float] = []
+    bare_total = ours_total = 0.0
     retried = 0
 
-    def run_bare() -> None:
+    def run_bare(part: list) -> float:
         t = time.perf_counter()
-        for _doc in nlp.pipe(texts, batch_size=BATCH_SIZE):
+        for _doc in nlp.pipe([ln.text for ln in part], batch_size=BATCH_SIZE):
             pass
-        bare.append(time.perf_counter() - t)
+        return time.perf_counter() - t
 
-    def run_ours() -> None:
+    def run_ours(part: list) -> float:
         nonlocal retried
         t = time.perf_counter()
-        parsed = parse_lines(extractor, lines)
+        parsed = parse_lines(extractor, part)
         count_facts(parsed)
         build_graph(catalog, parsed)
-        ours.append(time.perf_counter() - t)
-        retried = sum(1 for s in parsed if s.retried)
+        retried += sum(1 for s in parsed if s.retried)
+        return time.perf_counter() - t
 
-    # Paired rounds in alternating order (ABBA), so that the load of a shared machine hits both alike;
-    # the ratio is the median of the rounds' ratios.
-    for i in range(repeat):
-        for step in (run_bare, run_ours) if i % 2 == 0 else (run_ours, run_bare):
-            step()
+    for r in range(repeat):
+        for k, part in enumerate(slices):
+            if (r + k) % 2 == 0:
+                b, o = run_bare(part), run_ours(part)
+            else:
+                o, b = run_ours(part), run_bare(part)
+            ratios.append(b / o)
+            bare_total += b
+            ours_total += o
     n = len(texts)
     return {
         "sentences": n,
-        "bare_s": min(bare),
-        "ours_s": min(ours),
-        "bare_sps": n / min(bare),
-        "ours_sps": n / min(ours),
-        "ratio": statistics.median(b / o for b, o in zip(bare, ours, strict=True)),
-        "retried": retried,
+        "bare_s": bare_total / repeat,
+        "ours_s": ours_total / repeat,
+        "bare_sps": n * repeat / bare_total,
+        "ours_sps": n * repeat / ours_total,
+        "ratio": statistics.median(ratios),
+        "ratio_total": bare_total / ours_total,
+        "retried": retried // repeat,
     }
 
 
@@ -219,7 +230,7 @@ def heldout_accuracy() -> dict[str, float]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m bench kb")
     parser.add_argument("--big", action="store_true", help="also build a 100,000-sentence corpus (minutes)")
-    parser.add_argument("--repeat", type=int, default=6)
+    parser.add_argument("--repeat", type=int, default=8)
     args, _ = parser.parse_known_args(argv or [])  # `python -m bench` passes every flag to every area
     tp = throughput(args.repeat)
     warm = warm_rebuild(20)
@@ -229,7 +240,8 @@ def main(argv: list[str] | None = None) -> int:
     print(
         f"{'build throughput (sentences/s)':38s} {tp['ours_sps']:14.0f} {tp['bare_sps']:12.0f} bare {'':>12s}"
     )
-    print(f"{'  ratio to bare nlp.pipe':38s} {tp['ratio']:14.3f} {1.0:16.3f} {'>= 0.9':>12s}")
+    print(f"{'  ratio to bare nlp.pipe (median)':38s} {tp['ratio']:14.3f} {1.0:16.3f} {'>= 0.9':>12s}")
+    print(f"{'  ratio of the summed times':38s} {tp['ratio_total']:14.3f}")
     print(f"{'  sentences / re-parsed (misparse)':38s} {tp['sentences']:>9d} / {tp['retried']:<4d}")
     print(
         f"{'warm rebuild, unchanged corpus (ms)':38s} {warm['p50_ms']:14.1f}"

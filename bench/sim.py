@@ -8,6 +8,7 @@ stepped at 240 Hz, and real time (1x). Target: >= 10x real time while executing.
 
 from __future__ import annotations
 
+import os
 import statistics
 import sys
 import time
@@ -21,17 +22,18 @@ REPO = Path(__file__).resolve().parent.parent
 
 @contextmanager
 def timed_execution(totals: dict[str, float]) -> Iterator[None]:
-    """Accumulate wall and simulated seconds spent in robot.skills' calls to play()."""
+    """Accumulate wall, CPU and simulated seconds spent in robot.skills' calls to play()."""
     import robot.skills as skills
 
     original = skills.play
 
     def play(world, traj, **kw):  # type: ignore[no-untyped-def]
-        t0, s0 = time.perf_counter(), world.sim_seconds
+        t0, c0, s0 = time.perf_counter(), time.process_time(), world.sim_seconds
         try:
             return original(world, traj, **kw)
         finally:
             totals["wall"] += time.perf_counter() - t0
+            totals["cpu"] += time.process_time() - c0
             totals["sim"] += world.sim_seconds - s0
 
     skills.play = play  # type: ignore[assignment]
@@ -65,15 +67,15 @@ def main(argv: list[str]) -> int:
     from mimic.simulate import simulate
 
     rows = []
-    all_totals = {"wall": 0.0, "sim": 0.0}
+    all_totals = {"wall": 0.0, "cpu": 0.0, "sim": 0.0}
     for task in TASKS:
-        totals = {"wall": 0.0, "sim": 0.0}
+        totals = {"wall": 0.0, "cpu": 0.0, "sim": 0.0}
         t0 = time.perf_counter()
         with timed_execution(totals):
             report = simulate(task, trials=trials, seed=0, domains=REPO / "domains")
         wall = time.perf_counter() - t0
-        all_totals["wall"] += totals["wall"]
-        all_totals["sim"] += totals["sim"]
+        for key in all_totals:
+            all_totals[key] += totals[key]
         per = [t.wall_seconds for t in report.trials]
         rows.append(
             (
@@ -84,6 +86,7 @@ def main(argv: list[str]) -> int:
                 statistics.median(t.planning_ms for t in report.trials),
                 statistics.median(t.sim_seconds for t in report.trials),
                 totals["sim"] / totals["wall"] if totals["wall"] else float("nan"),
+                totals["sim"] / totals["cpu"] if totals["cpu"] else float("nan"),
                 wall,
             )
         )
@@ -93,12 +96,20 @@ def main(argv: list[str]) -> int:
     )
     print(
         f"{'task':16} {'success':>7} {'wall/trial med':>14} {'max':>6} {'plan ms med':>11} "
-        f"{'sim s med':>9} {'exec x real':>11}"
+        f"{'sim s med':>9} {'exec x real':>11} {'per CPU s':>9}"
     )
-    for task, rate, med, mx, plan, sim, factor, _ in rows:
-        print(f"{task:16} {rate:>7} {med:>12.2f} s {mx:>5.2f}s {plan:>11.0f} {sim:>9.1f} {factor:>10.1f}x")
+    for task, rate, med, mx, plan, sim, factor, cpu_factor, _ in rows:
+        print(
+            f"{task:16} {rate:>7} {med:>12.2f} s {mx:>5.2f}s {plan:>11.0f} {sim:>9.1f} {factor:>10.1f}x"
+            f" {cpu_factor:>8.1f}x"
+        )
     overall = all_totals["sim"] / all_totals["wall"]
-    print(f"\nexecution, all tasks: {overall:.1f}x real time (target >= 10x)")
+    per_cpu = all_totals["sim"] / all_totals["cpu"]
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    print(
+        f"\nexecution, all tasks: {overall:.1f}x real time by the wall clock (target >= 10x), "
+        f"{per_cpu:.1f}x per CPU second (what an idle machine gives); load average {load:.1f}"
+    )
     print(f"baseline: bare cell (arm only) {bare:.1f}x real time; real time 1.0x")
     return 0 if overall >= 10 else 1
 

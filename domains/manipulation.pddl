@@ -47,10 +47,12 @@
     :precondition (and (handempty) (ontable ?o) (reachable ?o))
     :effect (and (holding ?o) (not (handempty)) (not (ontable ?o))))
 
-  ; Put the held ?o down on the table, into a container, or into the person's hand.
+  ; Put the held ?o down on the table, into a container, or into the person's hand; not into a
+  ; container that is itself inside ?o.
   (:action place
     :parameters (?o - graspable ?dest - thing)
-    :precondition (and (holding ?o) (container ?dest) (reachable ?dest) (not (= ?o ?dest)))
+    :precondition (and (holding ?o) (container ?dest) (reachable ?dest) (not (= ?o ?dest))
+                       (not (in ?dest ?o)))
     :effect (and (not (holding ?o)) (handempty)
                  (when (is-surface ?dest) (ontable ?o))
                  (when (is-hand ?dest) (and (at-hand ?o ?dest) (not (reachable ?o))))

@@ -85,15 +85,22 @@ class Extractor:
 
     def extract(self, doc: Iterable[Token]) -> Extraction:
         tokens = list(doc)
+        heads, keys = _heads_and_keys(doc, tokens)
         # Children lists built once: spaCy makes a new Token object on every `.children` step.
         self._kids = [[] for _ in tokens]
-        for tok in tokens:
-            if tok.head.i != tok.i:
-                self._kids[tok.head.i].append(tok)
+        for i, head in enumerate(heads):
+            if head != i:
+                self._kids[head].append(tokens[i])
         facts: list[Fact] = []
         state = _State(tokens=tokens)
         reasons: list[str] = []
-        verbs = [t for t in tokens if self._is_verb(t)]
+        # Most tokens are no verb of the lexicon; the memo answers that from two integers.
+        bases = self._bases
+        verbs = [
+            t
+            for t, key in zip(tokens, keys, strict=True)
+            if bases.get(key, 0) is not None and self._is_verb(t)
+        ]
         used = set()
         for verb in verbs:
             if verb.i in state.consumed:
@@ -444,6 +451,18 @@ class _State:
     glued: dict[int, Token] = field(default_factory=dict)  # noun index -> the noun glued before it
     consumed: set[int] = field(default_factory=set)  # verb tokens read as another verb's particle
     last_target: str | None = None  # for "in there"
+
+
+def _heads_and_keys(doc: Any, tokens: list[Token]) -> tuple[list[int], list[tuple[int, int]]]:
+    """Head index and (lemma, lower) hashes of every token, in one call when `doc` is a spaCy Doc."""
+    if hasattr(doc, "to_array"):
+        from spacy.attrs import HEAD, LEMMA, LOWER  # spaCy is loaded: it made the Doc
+
+        rows = doc.to_array([HEAD, LEMMA, LOWER]).tolist()
+        # HEAD is the offset to the head, stored in an unsigned 64-bit array: undo the wrap-around.
+        heads = [i + (r[0] if r[0] < 1 << 63 else r[0] - (1 << 64)) for i, r in enumerate(rows)]
+        return heads, [(r[1], r[2]) for r in rows]
+    return [t.head.i for t in tokens], [(t.lemma, t.lower) for t in tokens]
 
 
 def _pobj(kids: Kids, prep: Token) -> Token | None:

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from planner.ground import Origin
 from planner.plan import Plan, Step
+from planner.results import Origin
 
 
 def step_why(step: Step) -> str:

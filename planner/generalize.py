@@ -14,7 +14,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from planner.ground import Fixed, Grounded, Grounder, GroundingResult, GroundStatus, Key
+from planner.ground import Grounder
+from planner.results import Fixed, Grounded, GroundingResult, GroundStatus, Key
 
 KeyItem = tuple[int | None, str]
 
@@ -146,11 +147,14 @@ def _grown_key(
     container: str,
     extra: int,
 ) -> tuple[Key, Fixed]:
-    """The run rebuilt: the pairs that went into `container`, `extra` more, then the others; the places
-    of the first two groups pinned to `container`."""
-    body: Key = [k for a, b in into for k in (a, b)]
+    """The run rebuilt: as many pairs as went into `container`, `extra` more, then the others; the
+    places of the first two groups pinned to `container`. The demonstrated pairs keep their order
+    (and their primitive numbers); the extra ones are marked None (repeated)."""
+    demonstrated = key[run.start : run.start + 2 * run.count]
+    body: Key = demonstrated[: 2 * len(into)]
     body += [(None, a) for _ in range(extra) for a in ("pick", "place")]
-    body += [k for a, b in rest for k in (a, b)]
+    body += demonstrated[2 * len(into) :]
+    assert len(demonstrated) == 2 * (len(into) + len(rest))
     resized = key[: run.start] + body + key[run.start + 2 * run.count :]
     pins: Fixed = {run.start + 2 * i + 1: {1: container} for i in range(len(into) + extra)}
     return resized, pins

@@ -5,31 +5,42 @@ primitives, symbolic state); a transition grounds the next primitive on objects 
 preconditions hold in that state, at cost -log P from the knowledge base. A* with an admissible
 estimate (the best primary-role cost of each remaining step) returns the valid sequence of highest
 joint probability; a state reached twice at the same position keeps its cheaper path (the future
-depends only on the state), which makes it exact dynamic programming.
+depends only on the state), which makes it exact dynamic programming. A long sequence, or one whose
+A* runs past EXACT_BUDGET expansions, goes to a beam search (`SearchKind.BEAM` says so).
 
 Repair, only when no valid grounding exists: the same search may also drop a primitive or insert a
 pick or place, each one edit; nodes are ordered by (edits, cost) so the first complete sequence has
-the fewest edits, then the highest probability.
+the fewest edits, then the highest probability. Past REPAIR_BUDGET, planner.repair's local repair.
 """
 
 from __future__ import annotations
 
 import heapq
 import itertools
-import math
 from collections.abc import Iterator
-from dataclasses import dataclass, field
-from enum import Enum
+from dataclasses import dataclass
 
 from planner.compiled import CompiledSchema, static_predicates
 from planner.domain import Domain, Schema
 from planner.ranking import Evidence, Scorer
+from planner.repair import DROP_COST, INSERTABLE, MAX_EDITS, local_repair
+from planner.results import (
+    Failure,
+    Fixed,
+    Grounded,
+    GroundingResult,
+    GroundStatus,
+    Key,
+    Origin,
+    Repair,
+    RepairKind,
+    SearchKind,
+)
 from planner.scene import Scene
-from planner.state import State, apply, binding_of, check
+from planner.state import State, apply, check
 
 ACTING = ("pick", "place", "push", "tilt", "rotate")
 PASSIVE = ("idle", "move")
-INSERTABLE = ("pick", "place")
 # Which parameter each role scores, and which parameter it is conditioned on (DESIGN.md: the primary
 # role; place, push and tilt rank the destination given what is held or pushed).
 ROLES: dict[str, tuple[tuple[int, int | None], ...]] = {
@@ -39,91 +50,12 @@ ROLES: dict[str, tuple[tuple[int, int | None], ...]] = {
     "push": ((0, None), (1, 0)),
     "tilt": ((0, None), (1, 0)),
 }
-MAX_EDITS = 3
 # Exact A* gives way to a beam search after this many expansions (a long sequence over many objects:
 # orders of independent steps that cost the same multiply). The result says which one answered.
 EXACT_BUDGET = 300
 EXACT_MAX_STEPS = 24  # longer sequences go to the beam search at once
 BEAM_WIDTH = 16
-# Cost of dropping a demonstrated primitive, as if it had P = 0.001: at equal edits, inserting a
-# plausible missing step beats losing one the person showed.
-DROP_COST = 6.9
-REPAIR_BUDGET = 3_000  # expansions of the exact repair search before the repair beam takes over
-
-
-class Origin(Enum):
-    DEMONSTRATED = "demonstrated"
-    INSERTED = "inserted"  # added by repair
-    REPEATED = "repeated"  # added by generalisation
-
-
-class GroundStatus(Enum):
-    OK = "ok"
-    REPAIRED = "repaired"
-    FAILED = "failed"
-
-
-class SearchKind(Enum):
-    EXACT = "exact"  # A*: the valid sequence of highest joint probability
-    BEAM = "beam"  # the best found keeping the BEAM_WIDTH likeliest states per step
-
-
-class RepairKind(Enum):
-    INSERT = "insert"
-    DROP = "drop"
-
-
-@dataclass(frozen=True)
-class Repair:
-    kind: RepairKind
-    primitive_index: int | None  # the primitive dropped, or the one the insert comes before
-    action: str
-    args: tuple[str, ...]
-    reason: str
-
-    def text(self) -> str:
-        call = f"{self.action}({', '.join(self.args)})" if self.args else self.action
-        verb = "inserted" if self.kind is RepairKind.INSERT else "dropped"
-        where = "before" if self.kind is RepairKind.INSERT else "at"
-        at = f"primitive #{self.primitive_index}" if self.primitive_index else "a repeated step"
-        return f"{verb} {call} {where} {at}: {self.reason}"
-
-
-@dataclass(frozen=True)
-class Grounded:
-    """One ground action of the plan, with what made it and what it did."""
-
-    action: str
-    args: tuple[str, ...]
-    primitive_index: int | None
-    origin: Origin
-    cost: float
-    evidence: tuple[Evidence, ...]
-    held: tuple[str, ...] = ()  # ground preconditions (all hold)
-    effects: tuple[str, ...] = ()  # effects that fired
-    note: str = ""  # for a repaired or repeated step: what was changed and why
-
-    @property
-    def p(self) -> float:
-        return math.exp(-self.cost)
-
-
-@dataclass(frozen=True)
-class Failure:
-    primitive_index: int | None
-    action: str
-    message: str
-    failed: tuple[str, ...]
-
-
-@dataclass
-class GroundingResult:
-    status: GroundStatus
-    steps: list[Grounded]
-    repairs: list[Repair] = field(default_factory=list)
-    failure: Failure | None = None
-    expansions: int = 0
-    search: SearchKind = SearchKind.EXACT
+REPAIR_BUDGET = 3_000  # expansions of the exact repair search before the local repair takes over
 
 
 @dataclass(frozen=True)
@@ -134,11 +66,6 @@ class _Move:
     cost: float
     evidence: tuple[Evidence, ...]
     primitive_index: int | None
-
-
-# A key primitive: its 1-based index in the recognised sequence (None: added by generalisation).
-Key = list[tuple[int | None, str]]
-Fixed = dict[int, dict[int, str]]
 
 
 class Grounder:
@@ -220,7 +147,7 @@ class Grounder:
         if strict.status is not GroundStatus.FAILED or not repair:
             return strict
         if len(key) > EXACT_MAX_STEPS:
-            repaired = self._repair_beam(key, self.scene.init)
+            repaired = local_repair(self, key)
         else:
             repaired = self._search(key, self.scene.init, max_edits=MAX_EDITS)
         if repaired.status is GroundStatus.FAILED:
@@ -265,7 +192,7 @@ class Grounder:
                 return self._result(nodes, nid, max_edits, expansions)
             expansions += 1
             if expansions > (EXACT_BUDGET if max_edits == 0 else REPAIR_BUDGET):
-                beam = self._beam(key, init) if max_edits == 0 else self._repair_beam(key, init)
+                beam = self._beam(key, init) if max_edits == 0 else local_repair(self, key)
                 beam.expansions += expansions
                 return beam
             for nxt_move, step in self._moves(key, i, state, edits < max_edits):
@@ -325,60 +252,11 @@ class Grounder:
         result.search = SearchKind.BEAM
         return result
 
-    def _repair_beam(self, key: Key, init: State) -> GroundingResult:
-        """Repair with a beam: every round, each node consumes, drops or inserts once; the
-        BEAM_WIDTH best distinct nodes by (edits, cost + estimate of the rest) go on. The finished
-        sequence with the fewest edits, then the lowest cost, wins."""
-        n = len(key)
-        tail = [0.0] * (n + 1)
-        for j in range(n - 1, -1, -1):
-            tail[j] = tail[j + 1] + self.best_cost(key[j][1])
-        nodes: list[tuple[int, State, int, float, int, _Move | None]] = [(0, init, 0, 0.0, -1, None)]
-        beam, done, expansions = [0], [], 0
-        seen: set[tuple[int, State]] = {(0, init)}
-        for _ in range(n + 2 * MAX_EDITS + 1):
-            moves = []
-            for nid in beam:
-                i, state, edits, cost = nodes[nid][:4]
-                expansions += 1
-                for move, step in self._moves(key, i, state, edits < MAX_EDITS):
-                    ne = edits + (move.kind != "consume")
-                    moves.append(
-                        (
-                            (ne, cost + move.cost + tail[step]),
-                            move.args,
-                            nid,
-                            move,
-                            step,
-                            ne,
-                            cost + move.cost,
-                        )
-                    )
-            moves.sort(key=lambda t: (t[0], t[1], t[2]))
-            beam = []
-            for _, _, nid, move, step, ne, g in moves:
-                state = nodes[nid][1]
-                nxt = (
-                    state if move.kind == "drop" else self._compiled[move.action].successor(move.args, state)
-                )
-                if (step, nxt) in seen or (move.kind != "drop" and _revisits(nodes, nid, nxt)):
-                    continue
-                seen.add((step, nxt))
-                nodes.append((step, nxt, ne, g, nid, move))
-                (done if step == n else beam).append(len(nodes) - 1)
-                if len(beam) == BEAM_WIDTH:
-                    break
-            import os
-            if os.environ.get("PLANNER_TRACE"):
-                print("round", len(beam), len(done), [(nodes[k][0], nodes[k][2], nodes[k][5].kind, nodes[k][5].action, nodes[k][5].args) for k in beam[:6]])
-            if not beam:
-                break
-        if not done:
-            return GroundingResult(GroundStatus.FAILED, [], expansions=expansions, search=SearchKind.BEAM)
-        best = min(done, key=lambda k: (nodes[k][2], nodes[k][3]))
-        result = self._result(nodes, best, MAX_EDITS, expansions)
-        result.search = SearchKind.BEAM
-        return result
+    def strict(self, key: Key) -> GroundingResult:
+        """Grounding without edits: exact A*, or the beam for a long sequence."""
+        if len(key) > EXACT_MAX_STEPS:
+            return self._beam(key, self.scene.init)
+        return self._search(key, self.scene.init, 0)
 
     def _out_of_order(
         self, nodes: list[tuple[int, State, int, float, int, _Move | None]], nid: int, move: _Move
@@ -507,7 +385,7 @@ class Grounder:
             failed = check(schema, args, state).failed
         at = f"primitive #{index}" if index else "a repeated"
         message = f"{at} `{action}` cannot be grounded after {prefix}: {detail}"
-        return Failure(index, action, message, failed)
+        return Failure(index, action, message, failed, pos)
 
 
 def _revisits(nodes: list[tuple[int, State, int, float, int, _Move | None]], nid: int, state: State) -> bool:
@@ -523,16 +401,3 @@ def _revisits(nodes: list[tuple[int, State, int, float, int, _Move | None]], nid
 def key_primitives(primitives: list[str]) -> Key:
     """The primitives that act on objects, with their index (1-based) in the recognised sequence."""
     return [(k, p) for k, p in enumerate(primitives, start=1) if p in ACTING]
-
-
-__all__ = [
-    "Grounder",
-    "GroundingResult",
-    "GroundStatus",
-    "Grounded",
-    "Origin",
-    "Repair",
-    "RepairKind",
-    "binding_of",
-    "key_primitives",
-]

@@ -19,18 +19,9 @@ from typing import Any
 from planner.domain import DEFAULT_DOMAIN, Domain, load_domain
 from planner.errors import NoPlanError, PlanInputError
 from planner.generalize import fit_run, grow_run, pair_runs
-from planner.ground import (
-    ACTING,
-    PASSIVE,
-    Grounded,
-    Grounder,
-    GroundingResult,
-    GroundStatus,
-    Key,
-    Origin,
-    key_primitives,
-)
+from planner.ground import ACTING, PASSIVE, Grounder, key_primitives
 from planner.ranking import Evidence, Scorer
+from planner.results import Grounded, GroundingResult, GroundStatus, Key, Origin
 from planner.scene import Scene, build_scene
 from planner.state import GroundAtom, State, apply, check, show
 

@@ -457,9 +457,6 @@ def _fill(client: int, bottle: int, g: BottleGeometry, n: int) -> list[int]:
             body, -1, lateralFriction=0.3, rollingFriction=0.0005, restitution=0.0, physicsClientId=client
         )
         spheres.append(body)
-    for i, a in enumerate(spheres):  # content pieces pass through each other: far fewer contacts
-        for b in spheres[i + 1 :]:
-            p.setCollisionFilterPair(a, b, -1, -1, 0, physicsClientId=client)
     return spheres
 
 

@@ -8,13 +8,18 @@ that closed on nothing, an object lost on the way).
 
 - move:   the TCP to 12 cm above an object (a pre-grasp or hand-over pose), or home.
 - pick:   approach from above with the fingers across the object's long axis theta, descend,
-          close (friction only: the fingers squeeze with the RG2's 40 N), lift.
-- place:  above the destination (a container's centre, the hand zone, or back where it was picked
-          for `table`), lower, open, retreat. The object's long axis is turned to the container's.
-- push:   fingers down behind the object, a slow straight Cartesian stroke away from the robot.
-- tilt:   the held bottle over the container, turned about a horizontal axis through the TCP until
-          its mouth points down into it; content pours; turned back upright.
-- rotate: grip the cap from above and turn wrist_3 in regrasp strokes of 90 deg (unscrewing).
+          close (friction only: the fingers squeeze with the RG2's 40 N), lift. Bottles are taken
+          from the side instead (tool axis horizontal, palm towards the robot), so that they can pour.
+- place:  above the destination (a container's centre, on top of what it already holds; the hand
+          zone; or back where it was picked for `table`), lower, open, retreat. An elongated
+          object's long axis is turned along the container's, a round one's fingers go lengthwise.
+- push:   two fingertips down behind the object, a slow straight Cartesian stroke away from the
+          robot (or towards a named target), retreat.
+- tilt:   the bottle held from the side is carried beside the container and turned with wrist_3
+          alone (about the horizontal tool axis): to 110 deg (the content slides to the shoulder),
+          slowly to 145 deg (it runs out of the mouth over the container), 165 deg (jams come
+          loose), back upright.
+- rotate: grip the cap from above and turn wrist_3 in three regrasp strokes of 90 deg (unscrewing).
 - idle:   wait.
 """
 
@@ -47,6 +52,7 @@ PRE_TILT = math.radians(110.0)  # content against the shoulder, none out yet
 POUR_LEAD = 0.03  # m: aim the mouth short of the centre; the content leaves it moving forward
 CAP_STROKE = math.radians(90.0)
 CAP_STROKES = 3
+SHAKE_TILT = math.radians(165.0)  # then steeper, to free pieces jammed in the neck
 POUR_WAIT = 1.5  # s with the bottle turned over
 ROUND_SHAPES = ("sphere", "cylinder", "bottle", "bowl", "plate")
 CONTAINER_SHAPES = ("open-box", "bowl", "plate")
@@ -274,7 +280,6 @@ class Skills:
             for up in (True, False):
                 candidates.append(side_grasp_tcp(centre - APPROACH * a3, a3, up))
         T_pre = self._go_to(candidates, self._checker(), f"approach {name} from the side")
-        a3 = T_pre[:3, 2]
         near = self._checker(allowed={(self.arm.body, obj.body)}, margin=0.003)
         T_grasp = T_pre.copy()
         T_grasp[:3, 3] = centre
@@ -299,7 +304,6 @@ class Skills:
         lift = self._checker(allowed={(obj.body, self.world.table), (self.arm.body, obj.body)}, margin=0.003)
         T_up = T_tcp.copy()
         T_up[2, 3] += APPROACH * 0.8
-        del a3
         z0 = float(T_obj[2, 3])
         self._line(T_up, lift, f"lift {name}", speed=0.4)
         if float(self._object_matrix(obj)[2, 3]) < z0 + 0.4 * APPROACH:
@@ -468,8 +472,8 @@ class Skills:
                 if sol is None:
                     continue
                 turned = sol.copy()
-                turned[5] += delta
-                if within_limits(turned) and self._turn_free(sol, delta, pour):
+                turned[5] += delta * SHAKE_TILT / TILT_ANGLE
+                if within_limits(turned) and self._turn_free(sol, delta * SHAKE_TILT / TILT_ANGLE, pour):
                     options.append((float(np.linalg.norm(sol - q0)), T, delta))
         if not options:
             raise SkillFailed(
@@ -488,7 +492,16 @@ class Skills:
         self._wrist_turn(
             get_arm_config(self.arm), delta - first, f"pour {name} into {dest}", pour, speed=0.06
         )
-        wait(self.world, POUR_WAIT, self.hook)
+        wait(self.world, POUR_WAIT / 2, self.hook)
+        # Steeper still: pieces that jammed in the neck (two abreast) come loose and run out.
+        self._wrist_turn(
+            get_arm_config(self.arm),
+            delta * (SHAKE_TILT - TILT_ANGLE) / TILT_ANGLE,
+            f"shake out {name}",
+            pour,
+            speed=0.3,
+        )
+        wait(self.world, POUR_WAIT / 2, self.hook)
         self._wrist_turn(
             get_arm_config(self.arm),
             q0[5] - get_arm_config(self.arm)[5],

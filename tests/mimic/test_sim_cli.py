@@ -164,3 +164,10 @@ def test_run_records_a_video(tmp_path: Path) -> None:
     result = mimic("sim", "run", "--task", "push-away", "--record", str(out), "--camera", "top")
     assert result.returncode == 0, result.stderr
     assert out.stat().st_size > 10_000
+
+
+def test_a_task_without_steps_to_run_exits_2(tmp_path: Path) -> None:
+    task = tmp_path / "t.yaml"
+    task.write_text("name: t\ndemonstration: {primitives: [idle]}\nworkspace: {objects: [banana]}\n")
+    result = mimic("sim", "run", "--task", str(task))
+    assert result.returncode == 2 and "has no `expected:` steps" in result.stderr

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+from kb.api import KnowledgeBase
 from mimic.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -17,19 +18,19 @@ DOMAINS = ROOT / "domains"
 
 
 @pytest.fixture(autouse=True)
-def _cache(kb_cache: Path, kb, monkeypatch: pytest.MonkeyPatch) -> None:  # type: ignore[no-untyped-def]
+def _cache(kb_cache: Path, kb: KnowledgeBase, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("MIMIC_CACHE_DIR", str(kb_cache))  # built once by the kb fixture
     monkeypatch.chdir(ROOT)
 
 
-def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
+def run(capsys, *argv: str) -> tuple[int, str, str]:
     with pytest.raises(SystemExit) as info:
         main(list(argv))
     out, err = capsys.readouterr()
     return int(info.value.code or 0), out, err
 
 
-def test_plan_json_has_the_design_shape(capsys) -> None:  # type: ignore[no-untyped-def]
+def test_plan_json_has_the_design_shape(capsys: pytest.CaptureFixture[str]) -> None:
     code, out, _ = run(
         capsys,
         "plan",
@@ -54,13 +55,13 @@ def test_plan_json_has_the_design_shape(capsys) -> None:  # type: ignore[no-unty
     assert "(in banana plastic-box)" in doc["goal"]
 
 
-def test_plan_task_by_name_explains(capsys) -> None:  # type: ignore[no-untyped-def]
+def test_plan_task_by_name_explains(capsys: pytest.CaptureFixture[str]) -> None:
     code, out, err = run(capsys, "plan", "--task", "pick-place", "--explain")
     assert code == 0 and err == ""
     assert "pick(banana)" in out and "why:" in out and "holds:" in out and "goal:" in out
 
 
-def test_plan_task_by_path(capsys) -> None:  # type: ignore[no-untyped-def]
+def test_plan_task_by_path(capsys: pytest.CaptureFixture[str]) -> None:
     code, out, _ = run(capsys, "plan", "--task", "domains/tasks/complex-2.yaml", "--json")
     assert code == 0
     assert [s["action"] for s in json.loads(out)["steps"]] == [
@@ -73,7 +74,7 @@ def test_plan_task_by_path(capsys) -> None:  # type: ignore[no-untyped-def]
     ]
 
 
-def test_plan_writes_pddl(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+def test_plan_writes_pddl(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     code, _, err = run(capsys, "plan", "--task", "pour-water", "--pddl-out", str(tmp_path / "out"))
     assert code == 0
     names = sorted(p.name for p in (tmp_path / "out").iterdir())
@@ -83,7 +84,7 @@ def test_plan_writes_pddl(capsys, tmp_path: Path) -> None:  # type: ignore[no-un
     assert code == 0 and "ok: problem" in err
 
 
-def test_no_valid_plan_is_exit_1_with_json(capsys) -> None:  # type: ignore[no-untyped-def]
+def test_no_valid_plan_is_exit_1_with_json(capsys: pytest.CaptureFixture[str]) -> None:
     code, out, err = run(
         capsys, "plan", "--primitives", "rotate", "--objects", "banana,plastic-box", "--json"
     )
@@ -93,14 +94,14 @@ def test_no_valid_plan_is_exit_1_with_json(capsys) -> None:  # type: ignore[no-u
     assert "no valid plan" in err
 
 
-def test_no_repair_flag_refuses(capsys) -> None:  # type: ignore[no-untyped-def]
+def test_no_repair_flag_refuses(capsys: pytest.CaptureFixture[str]) -> None:
     code, out, err = run(
         capsys, "plan", "--primitives", "idle,move,place", "--objects", "plastic-box,banana", "--no-repair"
     )
     assert code == 1 and "(holding" in out and "no valid plan" in err
 
 
-def test_no_generalize_flag(capsys) -> None:  # type: ignore[no-untyped-def]
+def test_no_generalize_flag(capsys: pytest.CaptureFixture[str]) -> None:
     prims = ",".join(["pick", "place"] * 4)
     objs = "plastic-box,apple,toy-train,corn,pear,human-hand"
     _, out, _ = run(capsys, "plan", "--primitives", prims, "--objects", objs, "--json")
@@ -121,13 +122,13 @@ def test_no_generalize_flag(capsys) -> None:  # type: ignore[no-untyped-def]
         (["plan", "--task", "pick-place", "--domain", "nope.pddl"], "nope.pddl: error[E001]: file not found"),
     ],
 )
-def test_bad_input_is_exit_2(capsys, argv: list[str], fragment: str) -> None:  # type: ignore[no-untyped-def]
+def test_bad_input_is_exit_2(capsys: pytest.CaptureFixture[str], argv: list[str], fragment: str) -> None:
     code, out, err = run(capsys, *argv)
     assert code == 2 and out == ""
     assert fragment in err and "Traceback" not in err
 
 
-def test_domain_check_ok_and_json(capsys) -> None:  # type: ignore[no-untyped-def]
+def test_domain_check_ok_and_json(capsys: pytest.CaptureFixture[str]) -> None:
     code, _, err = run(capsys, "domain", "check", "domains/manipulation.pddl")
     assert code == 0 and "ok: domain manipulation" in err
     code, out, _ = run(capsys, "domain", "check", "domains/manipulation.pddl", "--json")
@@ -135,7 +136,7 @@ def test_domain_check_ok_and_json(capsys) -> None:  # type: ignore[no-untyped-de
     assert code == 0 and doc["ok"] is True and doc["kind"] == "domain" and "tilt" in doc["actions"]
 
 
-def test_domain_check_bad_file_is_located(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+def test_domain_check_bad_file_is_located(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     bad = tmp_path / "bad.pddl"
     bad.write_text(
         (DOMAINS / "manipulation.pddl")

@@ -7,23 +7,24 @@ from pathlib import Path
 
 import pytest
 
+from kb.api import KnowledgeBase
 from kb.errors import InputError
 from mimic.tasks import list_tasks, load_task
 from planner.domain import Domain
 from planner.errors import NoPlanError, PlanInputError
-from planner.ground import Origin
-from planner.plan import PlanStatus, make_plan
+from planner.plan import Plan, PlanStatus, make_plan
+from planner.results import Origin
 
 DOMAINS = Path(__file__).resolve().parents[2] / "domains"
 C1 = "idle move pick move place move pick move place move pick move place move pick move place".split()
 
 
-def calls(plan) -> list[str]:  # type: ignore[no-untyped-def]
+def calls(plan: Plan) -> list[str]:
     return [s.call for s in plan.steps]
 
 
 @pytest.mark.parametrize("name", list_tasks(DOMAINS))
-def test_task_plans_as_expected(name: str, kb, domain: Domain) -> None:  # type: ignore[no-untyped-def]
+def test_task_plans_as_expected(name: str, kb: KnowledgeBase, domain: Domain) -> None:
     task = load_task(name, DOMAINS)
     plan = make_plan(task.primitives, task.workspace_objects, kb, domain)
     assert plan.status is PlanStatus.VALID, plan.errors
@@ -36,7 +37,7 @@ def test_task_plans_as_expected(name: str, kb, domain: Domain) -> None:  # type:
     assert all(s.origin is Origin.DEMONSTRATED for s in plan.steps)
 
 
-def test_pick_place_goal_final_state_and_why(kb, domain: Domain) -> None:  # type: ignore[no-untyped-def]
+def test_pick_place_goal_final_state_and_why(kb: KnowledgeBase, domain: Domain) -> None:
     plan = make_plan(["idle", "move", "pick", "move", "place"], ["plastic-box", "banana"], kb, domain)
     assert plan.goal == ["(in banana plastic-box)", "(handempty)"]
     assert "(in banana plastic-box)" in plan.final_state
@@ -48,19 +49,19 @@ def test_pick_place_goal_final_state_and_why(kb, domain: Domain) -> None:  # typ
     assert 0 < plan.joint_p <= 1
 
 
-def test_alias_names_resolve(kb, domain: Domain) -> None:  # type: ignore[no-untyped-def]
+def test_alias_names_resolve(kb: KnowledgeBase, domain: Domain) -> None:
     plan = make_plan(["pick", "place"], ["plastic box", "Bananas"], kb, domain)
     assert calls(plan) == ["pick(banana)", "place(banana, plastic-box)"]
 
 
-def test_unknown_class_is_kept_with_backoff(kb, domain: Domain) -> None:  # type: ignore[no-untyped-def]
+def test_unknown_class_is_kept_with_backoff(kb: KnowledgeBase, domain: Domain) -> None:
     plan = make_plan(["pick", "place"], ["gizmo", "plastic-box"], kb, domain)
     gizmo = plan.scene.get("gizmo")
     assert not gizmo.known and gizmo.type == "graspable"
     assert plan.valid and calls(plan)[0] == "pick(gizmo)"
 
 
-def test_two_of_a_class_are_two_instances(kb, domain: Domain) -> None:  # type: ignore[no-untyped-def]
+def test_two_of_a_class_are_two_instances(kb: KnowledgeBase, domain: Domain) -> None:
     plan = make_plan(["pick", "place", "pick", "place"], ["apple", "apple", "plastic-box"], kb, domain)
     assert plan.scene.names[:2] == ["apple", "apple#2"]
     assert sorted(calls(plan)) == sorted(
@@ -92,7 +93,7 @@ REPAIRS = [
 @pytest.mark.parametrize(("prims", "objs", "expected", "fragment"), REPAIRS)
 def test_invalid_sequence_is_repaired(
     kb, domain: Domain, prims: str, objs: str, expected, fragment: str
-) -> None:  # type: ignore[no-untyped-def]
+) -> None:
     plan = make_plan(prims.split(), objs.split(), kb, domain)
     assert plan.status is PlanStatus.REPAIRED
     if expected is not None:
@@ -110,7 +111,9 @@ REFUSALS = [
 
 
 @pytest.mark.parametrize(("prims", "objs", "fragment"), REFUSALS)
-def test_unrepairable_sequence_is_refused(kb, domain: Domain, prims: str, objs: str, fragment: str) -> None:  # type: ignore[no-untyped-def]
+def test_unrepairable_sequence_is_refused(
+    kb: KnowledgeBase, domain: Domain, prims: str, objs: str, fragment: str
+) -> None:
     plan = make_plan(prims.split(), objs.split(), kb, domain)
     assert plan.status is PlanStatus.FAILED and not plan.steps
     assert fragment in plan.errors[0]
@@ -119,14 +122,14 @@ def test_unrepairable_sequence_is_refused(kb, domain: Domain, prims: str, objs: 
     assert info.value.exit_code == 1
 
 
-def test_no_repair_refuses_with_failed_precondition(kb, domain: Domain) -> None:  # type: ignore[no-untyped-def]
+def test_no_repair_refuses_with_failed_precondition(kb: KnowledgeBase, domain: Domain) -> None:
     plan = make_plan(["idle", "move", "place"], ["plastic-box", "banana"], kb, domain, repair=False)
     assert plan.status is PlanStatus.FAILED
     assert "primitive #3 `place`" in plan.errors[0]
     assert any(f.startswith("(holding ") for f in plan.failed), plan.failed
 
 
-def test_delivered_box_is_not_used_again(kb, domain: Domain) -> None:  # type: ignore[no-untyped-def]
+def test_delivered_box_is_not_used_again(kb: KnowledgeBase, domain: Domain) -> None:
     plan = make_plan(
         ["pick", "place", "pick", "place"],
         ["plastic-box", "human-hand"],
@@ -151,14 +154,14 @@ def test_delivered_box_is_not_used_again(kb, domain: Domain) -> None:  # type: i
         (["pick"], ["ban@na"], "bad object name"),
     ],
 )
-def test_bad_input_is_exit_2(kb, domain: Domain, prims, objs, fragment: str) -> None:  # type: ignore[no-untyped-def]
+def test_bad_input_is_exit_2(kb: KnowledgeBase, domain: Domain, prims, objs, fragment: str) -> None:
     with pytest.raises(PlanInputError) as info:
         make_plan(prims, objs, kb, domain)
     assert fragment in info.value.render()
     assert isinstance(info.value, InputError) and info.value.exit_code == 2
 
 
-def test_close_primitive_name_is_suggested(kb, domain: Domain) -> None:  # type: ignore[no-untyped-def]
+def test_close_primitive_name_is_suggested(kb: KnowledgeBase, domain: Domain) -> None:
     with pytest.raises(PlanInputError, match="did you mean 'place'"):
         make_plan(["pick", "plaec"], ["banana"], kb, domain)
 
@@ -166,7 +169,7 @@ def test_close_primitive_name_is_suggested(kb, domain: Domain) -> None:  # type:
 # --- repeats ------------------------------------------------------------------------------------
 
 
-def test_complex_1_with_four_items_puts_four_in_the_box(kb, domain: Domain) -> None:  # type: ignore[no-untyped-def]
+def test_complex_1_with_four_items_puts_four_in_the_box(kb: KnowledgeBase, domain: Domain) -> None:
     objs = ["plastic-box", "apple", "toy-train", "corn", "pear", "human-hand"]
     plan = make_plan(C1, objs, kb, domain)
     into = sorted(s.args[0] for s in plan.steps if s.action == "place" and s.args[1] == "plastic-box")
@@ -177,7 +180,7 @@ def test_complex_1_with_four_items_puts_four_in_the_box(kb, domain: Domain) -> N
     assert len(repeated) == 2 and all(s.note for s in repeated)
 
 
-def test_complex_1_with_two_items_puts_two_in_the_box(kb, domain: Domain) -> None:  # type: ignore[no-untyped-def]
+def test_complex_1_with_two_items_puts_two_in_the_box(kb: KnowledgeBase, domain: Domain) -> None:
     plan = make_plan(C1, ["plastic-box", "apple", "toy-train", "human-hand"], kb, domain)
     assert plan.status is PlanStatus.VALID
     assert Counter(calls(plan)) == Counter(
@@ -193,20 +196,20 @@ def test_complex_1_with_two_items_puts_two_in_the_box(kb, domain: Domain) -> Non
     assert plan.generalized
 
 
-def test_no_generalize_keeps_the_demonstrated_count(kb, domain: Domain) -> None:  # type: ignore[no-untyped-def]
+def test_no_generalize_keeps_the_demonstrated_count(kb: KnowledgeBase, domain: Domain) -> None:
     objs = ["plastic-box", "apple", "toy-train", "corn", "pear", "human-hand"]
     plan = make_plan(C1, objs, kb, domain, generalize=False)
     assert len(plan.steps) == 8 and not plan.generalized
     assert all(s.origin is Origin.DEMONSTRATED for s in plan.steps)
 
 
-def test_pick_place_is_not_generalised(kb, domain: Domain) -> None:  # type: ignore[no-untyped-def]
+def test_pick_place_is_not_generalised(kb: KnowledgeBase, domain: Domain) -> None:
     # One pick → place is no repeated pattern: the second fruit stays where it is.
     plan = make_plan(["pick", "place"], ["plastic-box", "banana", "apple"], kb, domain)
     assert len(plan.steps) == 2 and not plan.generalized
 
 
-def test_long_sequence_falls_back_to_the_beam_and_stays_valid(kb, domain: Domain) -> None:  # type: ignore[no-untyped-def]
+def test_long_sequence_falls_back_to_the_beam_and_stays_valid(kb: KnowledgeBase, domain: Domain) -> None:
     from bench.planner import LONG_OBJECTS, LONG_PRIMITIVES
 
     plan = make_plan(LONG_PRIMITIVES, LONG_OBJECTS, kb, domain, generalize=False)
@@ -216,7 +219,7 @@ def test_long_sequence_falls_back_to_the_beam_and_stays_valid(kb, domain: Domain
     assert small.search == "exact"
 
 
-def test_export_refuses_what_it_cannot_write(kb, domain: Domain, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+def test_export_refuses_what_it_cannot_write(kb: KnowledgeBase, domain: Domain, tmp_path: Path) -> None:
     from planner.export import problem_text, write_pddl
 
     good = make_plan(["pick", "place"], ["apple", "apple", "plastic-box"], kb, domain)
@@ -228,3 +231,99 @@ def test_export_refuses_what_it_cannot_write(kb, domain: Domain, tmp_path: Path)
     failed = make_plan(["rotate"], ["banana"], kb, domain)
     with pytest.raises(InputError, match="no valid plan to export"):
         write_pddl(failed, tmp_path / "out", DOMAINS / "manipulation.pddl")
+
+
+def test_long_or_crowded_sequences_are_repaired_too(kb: KnowledgeBase, domain: Domain) -> None:
+    from bench.planner import LONG_OBJECTS, LONG_PRIMITIVES
+
+    plan = make_plan(["place", *LONG_PRIMITIVES], LONG_OBJECTS, kb, domain, generalize=False)
+    assert plan.status is PlanStatus.REPAIRED and len(plan.steps) == 42
+    assert plan.steps[0].origin is Origin.INSERTED and plan.steps[0].action == "pick"
+    # Eight steps over 30 objects: the exact repair search runs out and the local repair answers.
+    prims = ["place", "pick", "pick", "place", "tilt", "rotate", "rotate", "push"]
+    crowded = make_plan(prims, LONG_OBJECTS, kb, domain, generalize=False)
+    assert crowded.status is PlanStatus.REPAIRED and 1 <= len(crowded.repairs) <= 3
+    assert [s.action for s in crowded.steps if s.origin is Origin.DEMONSTRATED][-3:] == [
+        "rotate",
+        "rotate",
+        "push",
+    ]
+
+
+def test_a_box_is_not_put_into_the_cup_it_holds(domain: Domain) -> None:
+    from planner.state import check
+
+    schema = domain.schemas["place"]
+    state = frozenset(
+        {("holding", "plastic-box"), ("container", "cup"), ("reachable", "cup"), ("in", "cup", "plastic-box")}
+    )
+    assert check(schema, ("plastic-box", "cup"), state).failed == ("(not (in cup plastic-box))",)
+    assert check(schema, ("plastic-box", "cup"), state - {("in", "cup", "plastic-box")}).ok
+
+
+def test_catalog_flags_give_pddl_types(kb: KnowledgeBase) -> None:
+    from planner.scene import build_scene
+
+    scene = build_scene(["plate", "human-hand", "cup", "blue-bottle", "apple", "bowl"], kb.catalog)
+    types = {i.name: i.type for i in scene.instances}
+    assert types == {
+        "plate": "receptacle",
+        "human-hand": "hand",
+        "cup": "carrier",
+        "blue-bottle": "pourable",
+        "apple": "graspable",
+        "bowl": "receptacle",
+        "table": "surface",
+    }
+    assert ("closed", "blue-bottle") in scene.init and ("ontable", "human-hand") not in scene.init
+    assert ("is-hand", "human-hand") in scene.init and ("is-surface", "table") in scene.init
+
+
+def test_conditional_effects_apply_as_pddl_says(domain: Domain) -> None:
+    from planner.state import apply
+
+    place = domain.schemas["place"]
+    held = frozenset(
+        {
+            ("holding", "apple"),
+            ("reachable", "apple"),
+            ("reachable", "human-hand"),
+            ("container", "human-hand"),
+            ("is-hand", "human-hand"),
+        }
+    )
+    after, fired = apply(place, ("apple", "human-hand"), held)
+    assert ("at-hand", "apple", "human-hand") in after and ("reachable", "apple") not in after
+    assert ("in", "apple", "human-hand") not in after and ("handempty",) in after
+    assert "(not (reachable apple))" in fired
+
+
+def test_search_rules_out_what_cannot_hold(kb: KnowledgeBase, domain: Domain) -> None:
+    plan = make_plan(
+        ["pick", "place", "pick", "place"],
+        ["banana", "plastic-box", "human-hand"],
+        kb,
+        domain,
+        generalize=False,
+        repair=False,
+    )
+    assert calls(plan) == [
+        "pick(banana)",
+        "place(banana, plastic-box)",
+        "pick(plastic-box)",
+        "place(plastic-box, human-hand)",
+    ]
+    # In the box the banana is not picked again; the box does not go into itself; a hand is never picked.
+    from planner.state import check
+
+    after_first = plan.scene.init - {("ontable", "banana"), ("handempty",)} | {
+        ("in", "banana", "plastic-box"),
+        ("handempty",),
+    }
+    assert "(ontable banana)" in check(domain.schemas["pick"], ("banana",), after_first).failed
+    holding_box = after_first - {("handempty",), ("ontable", "plastic-box")} | {("holding", "plastic-box")}
+    assert (
+        "(not (= plastic-box plastic-box))"
+        in check(domain.schemas["place"], ("plastic-box", "plastic-box"), holding_box).failed
+    )
+    assert not domain.is_subtype(plan.scene.get("human-hand").type, "graspable")

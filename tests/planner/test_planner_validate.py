@@ -5,10 +5,12 @@ exported problem: the off-the-shelf plan must reach the same goal."""
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import pytest
 
 from bench.planner import LONG_OBJECTS, LONG_PRIMITIVES
+from kb.api import KnowledgeBase
 from mimic.tasks import list_tasks, load_task
 from planner.domain import Domain
 from planner.export import write_pddl
@@ -27,7 +29,7 @@ CASES = [(n, None, None) for n in list_tasks(DOMAINS)] + [
 ]
 
 
-def _up_problem(folder: Path):  # type: ignore[no-untyped-def]
+def _up_problem(folder: Path) -> tuple[Any, Any]:
     from unified_planning.io import PDDLReader
 
     up.get_environment().credits_stream = None
@@ -36,13 +38,13 @@ def _up_problem(folder: Path):  # type: ignore[no-untyped-def]
     return reader, problem
 
 
-def _validate(problem, plan):  # type: ignore[no-untyped-def]
+def _validate(problem: Any, plan: Any) -> Any:
     from unified_planning.engines import SequentialPlanValidator
 
     return SequentialPlanValidator().validate(problem, plan)
 
 
-def _export(name: str, prims, objs, kb, domain: Domain, tmp_path: Path) -> tuple[Plan, Path]:  # type: ignore[no-untyped-def]
+def _export(name: str, prims, objs, kb: KnowledgeBase, domain: Domain, tmp_path: Path) -> tuple[Plan, Path]:
     if prims is None:
         task = load_task(name, DOMAINS)
         prims, objs = task.primitives, task.workspace_objects
@@ -53,7 +55,14 @@ def _export(name: str, prims, objs, kb, domain: Domain, tmp_path: Path) -> tuple
 
 
 @pytest.mark.parametrize(("name", "prims", "objs"), CASES, ids=[c[0] for c in CASES])
-def test_plan_is_valid_for_an_independent_validator(name, prims, objs, kb, domain, tmp_path) -> None:  # type: ignore[no-untyped-def]
+def test_plan_is_valid_for_an_independent_validator(
+    name: str,
+    prims: list[str] | None,
+    objs: list[str] | None,
+    kb: KnowledgeBase,
+    domain: Domain,
+    tmp_path: Path,
+) -> None:
     from unified_planning.engines import ValidationResultStatus
 
     plan, folder = _export(name, prims, objs, kb, domain, tmp_path)
@@ -63,7 +72,7 @@ def test_plan_is_valid_for_an_independent_validator(name, prims, objs, kb, domai
     assert _validate(problem, ours).status == ValidationResultStatus.VALID
 
 
-def test_validator_rejects_a_broken_plan(kb, domain, tmp_path) -> None:  # type: ignore[no-untyped-def]
+def test_validator_rejects_a_broken_plan(kb: KnowledgeBase, domain: Domain, tmp_path: Path) -> None:
     """The check above can fail: the same plan with its two steps swapped is refused."""
     from unified_planning.engines import ValidationResultStatus
 
@@ -76,7 +85,14 @@ def test_validator_rejects_a_broken_plan(kb, domain, tmp_path) -> None:  # type:
 
 
 @pytest.mark.parametrize(("name", "prims", "objs"), CASES, ids=[c[0] for c in CASES])
-def test_fast_downward_reaches_the_same_goal(name, prims, objs, kb, domain, tmp_path) -> None:  # type: ignore[no-untyped-def]
+def test_fast_downward_reaches_the_same_goal(
+    name: str,
+    prims: list[str] | None,
+    objs: list[str] | None,
+    kb: KnowledgeBase,
+    domain: Domain,
+    tmp_path: Path,
+) -> None:
     from unified_planning.engines import PlanGenerationResultStatus, ValidationResultStatus
 
     plan, folder = _export(name, prims, objs, kb, domain, tmp_path)
