@@ -50,13 +50,11 @@ def throughput(repeat: int, lines: list | None = None) -> dict[str, float]:
     lines = lines if lines is not None else _corpus_lines()
     texts = [ln.text for ln in lines]
     list(nlp.pipe(texts[:200], batch_size=BATCH_SIZE))  # warm up both paths
-    # The machine is shared, so its load changes from second to second. Timing both paths on the
-    # same slice of 2 x BATCH_SIZE sentences, back to back and in alternating order, exposes them to the
-    # same load; the ratio is the median over all slices and rounds. A whole pass is timed as well.
-    size = 2 * BATCH_SIZE
-    slices = [lines[i : i + size] for i in range(0, len(lines), size)]
+    # The machine is shared and its load changes from second to second: both paths run on the whole
+    # corpus back to back, in alternating order (ABBA), N times.
+    # A build parses all its files in one go (kb.build groups them), as here.
+    slices = [lines]
     ratios: list[float] = []
-    bare_total = ours_total = 0.0
     retried = 0
 
     def run_bare(part: list) -> float:
@@ -74,6 +72,8 @@ def throughput(repeat: int, lines: list | None = None) -> dict[str, float]:
         retried += sum(1 for s in parsed if s.retried)
         return time.perf_counter() - t
 
+    bares: list[float] = []
+    ourses: list[float] = []
     for r in range(repeat):
         for k, part in enumerate(slices):
             if (r + k) % 2 == 0:
@@ -81,17 +81,19 @@ def throughput(repeat: int, lines: list | None = None) -> dict[str, float]:
             else:
                 o, b = run_ours(part), run_bare(part)
             ratios.append(b / o)
-            bare_total += b
-            ours_total += o
+            bares.append(b)
+            ourses.append(o)
     n = len(texts)
     return {
         "sentences": n,
-        "bare_s": bare_total / repeat,
-        "ours_s": ours_total / repeat,
-        "bare_sps": n * repeat / bare_total,
-        "ours_sps": n * repeat / ours_total,
-        "ratio": statistics.median(ratios),
-        "ratio_total": bare_total / ours_total,
+        "bare_s": min(bares),
+        "ours_s": min(ourses),
+        "bare_sps": n / min(bares),
+        "ours_sps": n / min(ourses),
+        # best of N for each path (as timeit does: noise only ever adds time), and the median of the
+        # paired rounds' ratios (noisier: one round's interference falls on one path only)
+        "ratio": min(bares) / min(ourses),
+        "ratio_median": statistics.median(ratios),
         "retried": retried // repeat,
     }
 
@@ -100,13 +102,15 @@ def warm_rebuild(repeat: int) -> dict[str, float]:
     from kb.api import KnowledgeBase
 
     with tempfile.TemporaryDirectory() as tmp:
+        t = time.perf_counter()
         KnowledgeBase.load(DOMAINS, cache_dir=Path(tmp))
+        cold_ms = (time.perf_counter() - t) * 1000
         times = []
         for _ in range(repeat):
             t = time.perf_counter()
             KnowledgeBase.load(DOMAINS, cache_dir=Path(tmp))
             times.append((time.perf_counter() - t) * 1000)
-    return {"p50_ms": statistics.median(times), "max_ms": max(times)}
+    return {"p50_ms": statistics.median(times), "max_ms": max(times), "cold_ms": cold_ms}
 
 
 def query_latency(n: int) -> dict[str, float]:
@@ -230,7 +234,7 @@ def heldout_accuracy() -> dict[str, float]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m bench kb")
     parser.add_argument("--big", action="store_true", help="also build a 100,000-sentence corpus (minutes)")
-    parser.add_argument("--repeat", type=int, default=8)
+    parser.add_argument("--repeat", type=int, default=6)
     args, _ = parser.parse_known_args(argv or [])  # `python -m bench` passes every flag to every area
     tp = throughput(args.repeat)
     warm = warm_rebuild(20)
@@ -240,14 +244,15 @@ def main(argv: list[str] | None = None) -> int:
     print(
         f"{'build throughput (sentences/s)':38s} {tp['ours_sps']:14.0f} {tp['bare_sps']:12.0f} bare {'':>12s}"
     )
-    print(f"{'  ratio to bare nlp.pipe (median)':38s} {tp['ratio']:14.3f} {1.0:16.3f} {'>= 0.9':>12s}")
-    print(f"{'  ratio of the summed times':38s} {tp['ratio_total']:14.3f}")
+    print(f"{'  ratio to bare nlp.pipe (best of N)':38s} {tp['ratio']:14.3f} {1.0:16.3f} {'>= 0.9':>12s}")
+    print(f"{'  ratio, median of paired rounds':38s} {tp['ratio_median']:14.3f}")
     print(f"{'  sentences / re-parsed (misparse)':38s} {tp['sentences']:>9d} / {tp['retried']:<4d}")
     print(
         f"{'warm rebuild, unchanged corpus (ms)':38s} {warm['p50_ms']:14.1f}"
         f" {tp['bare_s'] * 1000:13.0f} parse"
         f" {'< 100':>12s}"
     )
+    print(f"{'cold build, empty cache (ms)':38s} {warm['cold_ms']:14.0f}")
     print(f"{'query latency p50 (µs)':38s} {q['p50_us']:14.1f} {'':16s} {'< 50':>12s}")
     print(f"{'query latency p95 (µs)':38s} {q['p95_us']:14.1f}")
     print(

@@ -107,31 +107,57 @@ def build(sources: Sources, cache_dir: Path) -> tuple[Built, BuildReport]:
     lexicon = loads_lexicon(read_text(sources.lexicon), sources.lexicon)
     extractor = Extractor(catalog, lexicon)
     sentences: dict[str, list[SentenceFacts]] = {}
-    reports = []
+    origins: dict[str, Origin] = {}
+    todo: list[tuple[str, Path, list[Line]]] = []  # files to parse: path, cache entry, lines
     for path, data in corpus:
         fkey = cache.digest(cache.FORMAT, model, catalog_bytes, lexicon_bytes, path, data)
         fpath = cache_dir / "facts" / f"{fkey[:24]}.pkl"
         parsed = cache.load(fpath)
-        origin = Origin.CACHED
-        if not isinstance(parsed, list):
-            parsed = parse_lines(extractor, corpus_lines(data, path))
+        if isinstance(parsed, list):
+            sentences[path], origins[path] = parsed, Origin.CACHED
+        else:
+            todo.append((path, fpath, corpus_lines(data, path)))
+    # Files are parsed together, in groups of about GROUP_LINES lines: one nlp.pipe (and one re-parse)
+    # per group instead of per file; the facts are then cached per file again.
+    for group in _groups(todo):
+        parsed_all = parse_lines(extractor, [ln for _, _, lines in group for ln in lines])
+        start_at = 0
+        for path, fpath, lines in group:
+            parsed = parsed_all[start_at : start_at + len(lines)]
+            start_at += len(lines)
             cache.save(fpath, parsed)
-            origin = Origin.BUILT
-        sentences[path] = parsed
-        reports.append(
-            FileReport(
-                path,
-                len(parsed),
-                sum(len(s.facts) for s in parsed),
-                sum(1 for s in parsed if not s.facts),
-                origin,
-            )
+            sentences[path], origins[path] = parsed, Origin.BUILT
+    sentences = {path: sentences[path] for path, _ in corpus}  # corpus order
+    reports = [
+        FileReport(
+            path,
+            len(parsed),
+            sum(len(s.facts) for s in parsed),
+            sum(1 for s in parsed if not s.facts),
+            origins[path],
         )
+        for path, parsed in sentences.items()
+    ]
     every = [s for group in sentences.values() for s in group]
     built = Built(catalog, lexicon, sentences, count_facts(every), build_graph(catalog, every), key, reports)
     cache.save(kb_path, built)
     cache.prune(cache_dir, "kb-*.pkl", cache.KEEP_BUILDS)
     return built, BuildReport(Origin.BUILT, time.perf_counter() - start, reports, key)
+
+
+GROUP_LINES = 10_000  # lines parsed in one go: big enough to amortise a pipe, small enough for memory
+
+
+def _groups(todo: list[tuple[str, Path, list[Line]]]) -> list[list[tuple[str, Path, list[Line]]]]:
+    groups: list[list[tuple[str, Path, list[Line]]]] = [[]]
+    size = 0
+    for item in todo:
+        if groups[-1] and size + len(item[2]) > GROUP_LINES:
+            groups.append([])
+            size = 0
+        groups[-1].append(item)
+        size += len(item[2])
+    return [g for g in groups if g]
 
 
 def _read_bytes(path: Path) -> bytes:

@@ -85,7 +85,7 @@ class Extractor:
 
     def extract(self, doc: Iterable[Token]) -> Extraction:
         tokens = list(doc)
-        heads, keys = _heads_and_keys(doc, tokens)
+        heads, keys = _heads_and_keys(tokens)
         # Children lists built once: spaCy makes a new Token object on every `.children` step.
         self._kids = [[] for _ in tokens]
         for i, head in enumerate(heads):
@@ -453,15 +453,8 @@ class _State:
     last_target: str | None = None  # for "in there"
 
 
-def _heads_and_keys(doc: Any, tokens: list[Token]) -> tuple[list[int], list[tuple[int, int]]]:
-    """Head index and (lemma, lower) hashes of every token, in one call when `doc` is a spaCy Doc."""
-    if hasattr(doc, "to_array"):
-        from spacy.attrs import HEAD, LEMMA, LOWER  # spaCy is loaded: it made the Doc
-
-        rows = doc.to_array([HEAD, LEMMA, LOWER]).tolist()
-        # HEAD is the offset to the head, stored in an unsigned 64-bit array: undo the wrap-around.
-        heads = [i + (r[0] if r[0] < 1 << 63 else r[0] - (1 << 64)) for i, r in enumerate(rows)]
-        return heads, [(r[1], r[2]) for r in rows]
+def _heads_and_keys(tokens: list[Token]) -> tuple[list[int], list[tuple[int, int]]]:
+    """Head index and (lemma, lower) hashes of every token (faster than `doc.to_array` here)."""
     return [t.head.i for t in tokens], [(t.lemma, t.lower) for t in tokens]
 
 

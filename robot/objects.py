@@ -5,10 +5,14 @@ Every object's frame sits at the centre of its footprint on the table (z = 0 is 
 axis along the long side (the PCA axis theta of perception). Collision shapes are primitives or
 small convex hulls, so contacts stay cheap at 240 Hz.
 
-Bottles are two-link bodies: a hollow shell (a ring of wall boxes, a shoulder annulus and a neck
-ring) and a cap on a revolute joint about the bottle's axis, with a friction torque that the
-gripper must overcome. An open bottle has no cap and may hold content: small spheres that lie
-inside and pour out of the neck when the bottle is tilted.
+Bottles are multi-link bodies (pybullet keeps at most 16 collision shapes per link): the base is
+the hollow shell (a bottom disc and a ring of wall boxes), a second link on a fixed joint the
+conical shoulder (a funnel, 55 deg) and the neck ring, and a third the cap, on a revolute joint
+about the bottle's axis with no stop and a friction torque (a velocity motor at rest, 0.01 N*m)
+that the gripper must overcome; `cap_angle` reads how far it turned. An open bottle has no cap
+and may hold content: a handful of small spheres that lie inside and run out of the mouth once the
+bottle is tilted past about 125 deg. The cap never comes off: the pour task starts with an open
+bottle (robot.trial decides which bottles start open).
 """
 
 from __future__ import annotations
