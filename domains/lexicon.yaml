@@ -141,7 +141,8 @@ source_prepositions: [from, "off", out of, off of]
 
 # Nouns that stand for the object they belong to: "the cap of the black bottle" is black-bottle,
 # "the bottle cap" and "the bottle's cap" are bottle.
-part_nouns: [cap, lid, top, cork, stopper, screw cap, handle, neck, side, edge, corner, contents, content]
+part_nouns: [cap, lid, top, cork, stopper, screw cap, handle, neck, side, edge, corner, contents, content,
+  left, right, middle, centre, center, front, back, bottom, rim]
 
 # Nouns of quantity: "a piece of cake" is cake, "a handful of grapes" is grape.
 quantity_nouns: [piece, pieces, slice, slices, bunch, bunches, handful, handfuls, bit, bits, pair, couple]

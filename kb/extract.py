@@ -272,6 +272,14 @@ class Extractor:
                 state.glued[d.i] = glued.pop()
             glued.append(d)
         direct = glued
+        for n, d in enumerate(direct):
+            # "take the soda can": the head noun hangs beside its object as a clause ("can" as AUX).
+            after = [
+                c for c in self._kids[verb.i] if c.i == d.i + 1 and c.dep_ in ("ccomp", "dep", "npadvmod")
+            ]
+            if after and self._fold(d, self._modifiers(d)).name is None:
+                state.glued[after[0].i] = d
+                direct[n] = after[0]
         if not direct and verb.dep_ in ("acl",) and verb.head.pos_ in ("NOUN", "PROPN"):
             direct = [verb.head]
         if not direct:

@@ -165,17 +165,14 @@ def _given_estimates(
         value = sum(pairs.get((g, t), 0) for g in gset for t in tset) / (len(gset) * len(tset))
         count = pairs.get((given, name), 0)
         prior = BETA * (m + ALPHA) / msum
-        notes = []
-        if gcat:
-            notes.append(f"{given} as category {gcat}")
-        if tcat:
-            notes.append(f"{name} as category {tcat}")
-        if value > 0:
+        gdesc = f"{given} (as a {gcat})" if gcat else given
+        tdesc = f"{name} (as a {tcat})" if tcat and name != given else name
+        if value > 0 and (gcat or tcat):
+            why = f"back-off: {action} {gdesc} → {tdesc}, {value:.1f} sentence(s) per pair on average"
+        elif value > 0:
             why = f"{value:g} sentence(s): {action} {given} → {name}"
         else:
-            why = f"no sentence: {action} {given} → {name}; by how often {name} is a {action} target ({m:g})"
-        if notes:
-            why += "; back-off: " + ", ".join(notes)
+            why = f"no sentence: {action} {gdesc} → {tdesc}; by how often {name} is a {action} target ({m:g})"
         backoff = ", ".join(f"category {c}" for c in (gcat, tcat) if c) or None
         examples = [ex for g in gset for t in tset for ex in counts.examples.get((action, g, t), [])][:3]
         out.append(_Estimate(value + prior, count, why, backoff, examples))

@@ -489,3 +489,92 @@ sentences:
     facts: [{primitive: place, verb: give, object: cake, target: human-hand, preposition: to}]
   - text: Don't grab the plate.
     facts: []
+  # --- batch 3: written last, scored once as is; kept to guard what it measured ------------------
+  - text: Go ahead and grab the lemon.
+    facts: [{primitive: pick, verb: grab, object: lemon}]
+  - text: Lift up the cake.
+    facts: [{primitive: pick, verb: lift up, object: cake}]
+  - text: Pluck a grape from the bunch.
+    facts: [{primitive: pick, verb: pluck, object: grape}]
+  - text: Put the green block into the basket, please.
+    facts: [{primitive: place, verb: put, object: green-block, target: basket, preposition: into}]
+  - text: Then place the sponge onto the plate.
+    facts: [{primitive: place, verb: place, object: sponge, target: plate, preposition: onto}]
+  - text: Set the tray down on the table.
+    facts: [{primitive: place, verb: set down, object: tray, target: table, preposition: "on"}]
+  - text: Bring me the mango.
+    facts: [{primitive: place, verb: bring, object: mango, target: human-hand}]
+  - text: Give the toy train to the child's hand.
+    facts: [{primitive: place, verb: give, object: toy-train, target: human-hand, preposition: to}]
+  - text: Pour some water from the black bottle onto the plate.
+    facts: [{primitive: tilt, verb: pour, object: black-bottle, target: plate, preposition: onto}]
+  - text: Tilt the blue bottle into the bowl.
+    facts: [{primitive: tilt, verb: tilt, object: blue-bottle, target: bowl, preposition: into}]
+  - text: Unscrew the bottle.
+    facts: [{primitive: rotate, verb: unscrew, object: bottle}]
+  - text: Turn the blue bottle's lid.
+    facts: [{primitive: rotate, verb: turn, object: blue-bottle}]
+  - text: Push the mango towards the bowl.
+    facts: [{primitive: push, verb: push, object: mango, target: bowl, preposition: towards}]
+  - text: Slide the sponge across the tray.
+    facts: [{primitive: push, verb: slide, object: sponge, target: tray, preposition: across}]
+  - text: Shove the cucumber to the side.
+    facts: [{primitive: push, verb: shove, object: cucumber}]
+  - text: The lemon was dropped into the cup.
+    facts: [{primitive: place, verb: drop, object: lemon, target: cup, preposition: into}]
+  - text: The bowl was pushed across the table by the man.
+    facts: [{primitive: push, verb: push, object: bowl, target: table, preposition: across}]
+  - text: After that, he picked up the carrot and put it into the basket.
+    facts:
+      - {primitive: pick, verb: pick up, object: carrot}
+      - {primitive: place, verb: put, object: carrot, target: basket, preposition: into}
+  - text: Grab the cup, fill the bowl from it, and set it down.
+    facts:
+      - {primitive: pick, verb: grab, object: cup}
+      - {primitive: place, verb: set down, object: cup}
+  - text: Pick up a red block and stack it on the green block.
+    facts:
+      - {primitive: pick, verb: pick up, object: red-block}
+      - {primitive: place, verb: stack, object: red-block, target: green-block, preposition: "on"}
+  - text: Pick the tomatoes.
+    facts: [{primitive: pick, verb: pick, object: tomato}]
+  - text: Place three apples in the basket.
+    facts: [{primitive: place, verb: place, object: apple, target: basket, preposition: in}]
+  - text: Put the dark bottle on the tray.
+    facts: [{primitive: place, verb: put, object: black-bottle, target: tray, preposition: "on"}]
+  - text: Take the soda can.
+    facts: [{primitive: pick, verb: take, object: can}]
+  - text: Grab the big cardboard boxes.
+    facts: [{primitive: pick, verb: grab, object: paper-box, attributes: [big]}]
+  - text: Drop the bun into the basket!
+    facts: [{primitive: place, verb: drop, object: bread, target: basket, preposition: into}]
+  - text: pour the blue bottle in the cup
+    facts: [{primitive: tilt, verb: pour, object: blue-bottle, target: cup, preposition: in}]
+  - text: "Instruction: grasp the pear."
+    facts: [{primitive: pick, verb: grasp, object: pear}]
+  - text: Would you hand the grapes to the operator?
+    facts: [{primitive: place, verb: hand, object: grape, target: human-hand, preposition: to}]
+  - text: The robot should never push the bowl.
+    facts: []
+  - text: Look at the apple.
+    facts: []
+  - text: Cut the bread.
+    facts: []
+  - text: The blue bottle is full.
+    facts: []
+  - text: Put it there.
+    facts: []
+  - text: Move the plate to the left of the bowl.
+    facts: [{primitive: place, verb: move, object: plate, target: bowl, preposition: to}]
+  - text: Hand me a spoon, then give me the cup.
+    facts:
+      - {primitive: place, verb: hand, object: spoon, target: human-hand}
+      - {primitive: place, verb: give, object: cup, target: human-hand}
+  - text: Rotate the can.
+    facts: [{primitive: rotate, verb: rotate, object: can}]
+  - text: Empty the mug into the sink.
+    facts: [{primitive: tilt, verb: empty, object: cup}]
+  - text: Retrieve the orange out of the basket.
+    facts: [{primitive: pick, verb: retrieve, object: orange, target: basket, preposition: out of}]
+  - text: Please deliver the cake onto the plate.
+    facts: [{primitive: place, verb: deliver, object: cake, target: plate, preposition: onto}]

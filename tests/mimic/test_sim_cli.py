@@ -171,3 +171,16 @@ def test_a_task_without_steps_to_run_exits_2(tmp_path: Path) -> None:
     task.write_text("name: t\ndemonstration: {primitives: [idle]}\nworkspace: {objects: [banana]}\n")
     result = mimic("sim", "run", "--task", str(task))
     assert result.returncode == 2 and "has no `expected:` steps" in result.stderr
+
+
+def test_an_unreachable_object_in_a_scene_file_fails_the_trial_with_the_cause(tmp_path: Path) -> None:
+    scene = tmp_path / "far.yaml"
+    scene.write_text(
+        SCENE_HEAD
+        + "  - {class: plastic-box, x: 0.5, y: 0.1, theta: 0.0}\n"
+        + "  - {class: banana, x: 0.97, y: 0.62, theta: 0}\n"
+    )
+    result = mimic("sim", "run", "--task", "pick-place", "--scene", str(scene), "--json")
+    assert result.returncode == 1
+    trial = json.loads(result.stdout)["trials"][0]
+    assert not trial["success"] and "unreachable" in trial["reason"] and "no IK solution" in trial["reason"]

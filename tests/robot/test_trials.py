@@ -31,6 +31,13 @@ def test_one_trial_reports_steps_checks_and_times() -> None:
     assert result.planning_ms > 0 and result.sim_seconds > 3 and result.wall_seconds > 0
 
 
+def test_a_trial_is_reproducible_from_its_seed() -> None:
+    scene = random_scene([BOX, BANANA], 11)
+    first = run_trial([BOX, BANANA], scene, STEPS, CHECKS)
+    second = run_trial([BOX, BANANA], scene, STEPS, CHECKS)
+    assert first.reason == second.reason and first.sim_seconds == second.sim_seconds
+
+
 def test_a_failing_step_stops_the_trial_with_its_cause() -> None:
     steps = [StepRequest("place", ("banana", "plastic-box"))]  # nothing picked
     result = run_trial([BOX, BANANA], random_scene([BOX, BANANA], 7), steps, CHECKS)
