@@ -17,6 +17,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -50,51 +51,47 @@ def throughput(repeat: int, lines: list | None = None) -> dict[str, float]:
     lines = lines if lines is not None else _corpus_lines()
     texts = [ln.text for ln in lines]
     list(nlp.pipe(texts[:200], batch_size=BATCH_SIZE))  # warm up both paths
-    # The machine is shared and its load changes from second to second: both paths run on the whole
-    # corpus back to back, in alternating order (ABBA), N times.
-    # A build parses all its files in one go (kb.build groups them), as here.
-    slices = [lines]
-    ratios: list[float] = []
+    # The machine is shared and its load changes from second to second. Both paths run on the whole
+    # corpus back to back, in alternating order (ABBA), N times, and each run is timed twice: CPU
+    # time of this process (what other jobs on the machine barely touch: the figure the target is
+    # checked on) and wall time. A build parses all its files in one go (kb.build groups them).
     retried = 0
 
-    def run_bare(part: list) -> float:
-        t = time.perf_counter()
-        for _doc in nlp.pipe([ln.text for ln in part], batch_size=BATCH_SIZE):
-            pass
-        return time.perf_counter() - t
+    def timed(work: Callable[[], None]) -> tuple[float, float]:
+        cpu, wall = time.process_time(), time.perf_counter()
+        work()
+        return time.process_time() - cpu, time.perf_counter() - wall
 
-    def run_ours(part: list) -> float:
+    def bare() -> None:
+        for _doc in nlp.pipe(texts, batch_size=BATCH_SIZE):
+            pass
+
+    def ours() -> None:
         nonlocal retried
-        t = time.perf_counter()
-        parsed = parse_lines(extractor, part)
+        parsed = parse_lines(extractor, lines)
         count_facts(parsed)
         build_graph(catalog, parsed)
-        retried += sum(1 for s in parsed if s.retried)
-        return time.perf_counter() - t
+        retried = sum(1 for s in parsed if s.retried)
 
-    bares: list[float] = []
-    ourses: list[float] = []
+    runs: dict[str, list[tuple[float, float]]] = {"bare": [], "ours": []}
     for r in range(repeat):
-        for k, part in enumerate(slices):
-            if (r + k) % 2 == 0:
-                b, o = run_bare(part), run_ours(part)
-            else:
-                o, b = run_ours(part), run_bare(part)
-            ratios.append(b / o)
-            bares.append(b)
-            ourses.append(o)
+        for name in ("bare", "ours") if r % 2 == 0 else ("ours", "bare"):
+            runs[name].append(timed(bare if name == "bare" else ours))
+    cpu_b, cpu_o = min(c for c, _ in runs["bare"]), min(c for c, _ in runs["ours"])
+    wall_b, wall_o = min(w for _, w in runs["bare"]), min(w for _, w in runs["ours"])
     n = len(texts)
     return {
         "sentences": n,
-        "bare_s": min(bares),
-        "ours_s": min(ourses),
-        "bare_sps": n / min(bares),
-        "ours_sps": n / min(ourses),
-        # best of N for each path (as timeit does: noise only ever adds time), and the median of the
-        # paired rounds' ratios (noisier: one round's interference falls on one path only)
-        "ratio": min(bares) / min(ourses),
-        "ratio_median": statistics.median(ratios),
-        "retried": retried // repeat,
+        "bare_sps": n / wall_b,
+        "ours_sps": n / wall_o,
+        # best of N for each path, as timeit does: noise only ever adds time
+        "ratio": cpu_b / cpu_o,
+        "ratio_wall": wall_b / wall_o,
+        "ratio_median": statistics.median(
+            b[1] / o[1] for b, o in zip(runs["bare"], runs["ours"], strict=True)
+        ),
+        "bare_s": wall_b,
+        "retried": retried,
     }
 
 
@@ -244,8 +241,8 @@ def main(argv: list[str] | None = None) -> int:
     print(
         f"{'build throughput (sentences/s)':38s} {tp['ours_sps']:14.0f} {tp['bare_sps']:12.0f} bare {'':>12s}"
     )
-    print(f"{'  ratio to bare nlp.pipe (best of N)':38s} {tp['ratio']:14.3f} {1.0:16.3f} {'>= 0.9':>12s}")
-    print(f"{'  ratio, median of paired rounds':38s} {tp['ratio_median']:14.3f}")
+    print(f"{'  ratio to bare nlp.pipe, CPU time':38s} {tp['ratio']:14.3f} {1.0:16.3f} {'>= 0.9':>12s}")
+    print(f"{'  ratio, wall time (best / median)':38s} {tp['ratio_wall']:8.3f} / {tp['ratio_median']:.3f}")
     print(f"{'  sentences / re-parsed (misparse)':38s} {tp['sentences']:>9d} / {tp['retried']:<4d}")
     print(
         f"{'warm rebuild, unchanged corpus (ms)':38s} {warm['p50_ms']:14.1f}"
@@ -263,7 +260,7 @@ def main(argv: list[str] | None = None) -> int:
         b = big(BIG)
         print(f"{'100k corpus: sentences / facts':38s} {b['sentences']:>9d} / {b['facts']}")
         print(f"{'100k corpus: cold build (s)':38s} {b['seconds']:14.1f} {b['bare_seconds']:12.1f} bare")
-        print(f"{'  ratio to bare nlp.pipe (10k, paired)':38s} {b['sample_ratio']:14.3f}")
+        print(f"{'  ratio to bare nlp.pipe (10k, CPU)':38s} {b['sample_ratio']:14.3f}")
         print(
             f"{'100k corpus: peak RSS (MB)':38s} {b['peak_rss_mb']:14.0f}"
             f" {b['model_only_rss_mb']:11.0f} model"

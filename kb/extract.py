@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from kb.catalog import Catalog
+from kb.errors import Location
 from kb.facts import Fact
 from kb.lexicon import Lexicon
 
@@ -72,6 +73,7 @@ class Extractor:
         self.base_verbs = lexicon.base_verbs
         self._bases: dict[tuple[int, int], str | None] = {}
         self._kids: Kids = []  # children of each token of the sentence being read
+        self._source: Location | None = None  # where that sentence was written
         self.particles: dict[str, set[str]] = {}
         for entry in lexicon.verbs:
             base, _, particle = entry.partition(" ")
@@ -83,7 +85,9 @@ class Extractor:
 
     # --- the sentence ---------------------------------------------------------------------------
 
-    def extract(self, doc: Iterable[Token]) -> Extraction:
+    def extract(self, doc: Iterable[Token], source: Location | None = None) -> Extraction:
+        """The facts of one parsed sentence; `source` is where it was written (kept on each fact)."""
+        self._source = source
         tokens = list(doc)
         heads, keys = _heads_and_keys(tokens)
         # Children lists built once: spaCy makes a new Token object on every `.children` step.
@@ -242,7 +246,7 @@ class Extractor:
                 else:
                     reasons.append(f"{verb.text!r} names no object")
                 continue
-            facts.append(Fact(primitive, entry, p.name, tname, tprep, p.attributes))
+            facts.append(Fact(primitive, entry, p.name, tname, tprep, p.attributes, self._source))
             if p.name is not None:
                 state.last_object = p.name
             if tname is not None and primitive != "pick":

@@ -7,7 +7,6 @@ torch, so torch is hidden from that one import (and only when nobody has importe
 
 from __future__ import annotations
 
-import gc
 import sys
 from importlib import metadata
 from typing import Any
@@ -49,10 +48,6 @@ def load_nlp() -> Any:
         if _NLP is None:
             message, hint = text("E409", detail=last)
             raise KBError(message, hint, "E409")
-        # The pipeline's hundreds of thousands of objects live as long as the process. Parsing makes
-        # many short-lived objects, and every collection of the oldest generation walked the whole
-        # model (about 5% of a build); frozen, the collector leaves them alone.
-        gc.freeze()
     return _NLP
 
 

@@ -7,10 +7,12 @@ from collections.abc import Sequence
 
 from kb.errors import Location
 from kb.extract import Extractor
-from kb.facts import Fact, SentenceFacts
+from kb.facts import SentenceFacts
 from kb.nlp import BATCH_SIZE, load_nlp
 
 EMPTY = "empty sentence"
+MAX_CHARS = 10_000  # longer lines are not sentences
+TOO_LONG = f"longer than {MAX_CHARS} characters: not one sentence"
 
 
 def parse_texts(
@@ -24,27 +26,27 @@ def parse_texts(
     `retry=False` skips the second parse of misread imperatives (to measure what it buys)."""
     nlp = load_nlp()
     locs = list(sources) if sources is not None else [None] * len(texts)
-    out: list[SentenceFacts] = []
     retry_at: list[int] = []
     retry_texts: list[str] = []
-    for i, doc in enumerate(nlp.pipe(texts, batch_size=BATCH_SIZE)):
-        got = extractor.extract(doc)
+    # A sentence is a line; one of a megabyte is a pasted file, not an instruction (and spaCy would
+    # refuse it past nlp.max_length): it is skipped unparsed, like any line without facts.
+    fits = [i for i, t in enumerate(texts) if len(t) <= MAX_CHARS]
+    slots: list[SentenceFacts | None] = [
+        None if len(t) <= MAX_CHARS else SentenceFacts(t, [], TOO_LONG, locs[i]) for i, t in enumerate(texts)
+    ]
+    for i, doc in zip(fits, nlp.pipe([texts[i] for i in fits], batch_size=BATCH_SIZE), strict=True):
+        got = extractor.extract(doc, locs[i])
         reason = got.reason if texts[i].strip() else EMPTY
-        out.append(SentenceFacts(texts[i], _located(got.facts, locs[i]), reason, locs[i]))
+        slots[i] = SentenceFacts(texts[i], got.facts, reason, locs[i])
         if retry and got.initial_verb_missed:
             again = extractor.retry_text(list(doc))
             if again is not None:
                 retry_at.append(i)
                 retry_texts.append(again)
+    out = [s for s in slots if s is not None]
     for i, doc in zip(retry_at, nlp.pipe(retry_texts, batch_size=BATCH_SIZE), strict=True):
-        got = extractor.extract(doc)
+        got = extractor.extract(doc, locs[i])
         # Better: more facts, or as many and now the opening verb is read as one ("Twist open ...").
         if got.facts and (len(got.facts), not got.initial_verb_missed) > (len(out[i].facts), False):
-            out[i] = SentenceFacts(texts[i], _located(got.facts, locs[i]), None, locs[i], retried=True)
+            out[i] = SentenceFacts(texts[i], got.facts, None, locs[i], retried=True)
     return out
-
-
-def _located(facts: list[Fact], loc: Location | None) -> list[Fact]:
-    if loc is None:
-        return facts
-    return [Fact(f.primitive, f.verb, f.object, f.target, f.preposition, f.attributes, loc) for f in facts]

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from kb.errors import InputError
+from mimic.config import BUNDLED_DOMAINS
 
 if TYPE_CHECKING:
     from mimic.tasks import GroundStep, Task
@@ -59,7 +60,7 @@ def class_of(instance: str) -> str:
     return instance.split("#", 1)[0]
 
 
-def object_specs(names: Sequence[str], domains: Path = Path("domains")) -> list[ObjectSpec]:
+def object_specs(names: Sequence[str], domains: Path = BUNDLED_DOMAINS) -> list[ObjectSpec]:
     """A spec per workspace object from the catalog (`table` is the cell's own, not an object)."""
     from kb.catalog import load_catalog
     from robot.objects import ObjectSpec
@@ -89,31 +90,37 @@ def object_specs(names: Sequence[str], domains: Path = Path("domains")) -> list[
     return specs
 
 
-def ground(task: Task, scene: Scene) -> list[GroundStep]:
-    """The steps the robot runs for `task` in `scene`: the task's expected grounding (for now)."""
-    if not task.expected:
-        raise InputError(
-            f"task {task.name!r} has no `expected:` steps to run",
-            f"add them to {task.path}, e.g. `- pick banana`",
-            "M102",
-        )
-    return list(task.expected)
+def ground(
+    task: Task, objects: Sequence[str], domains: Path, cache_dir: Path | None = None
+) -> list[GroundStep]:
+    """The steps the robot runs: the planner grounds the task's key primitives on these objects.
+
+    Grounding reads object classes only, never positions, so one plan serves every trial of a
+    workspace; a sequence that cannot become a valid plan raises NoPlanError (exit 1).
+    """
+    from mimic.pipeline import executable_steps, plan_primitives
+
+    return executable_steps(plan_primitives(task.primitives, objects, domains, cache_dir=cache_dir))
 
 
-def push_sweeps(task: Task) -> dict[str, float]:
-    return {step.args[0]: PUSH_SWEEP for step in task.expected if step.action == "push"}
+def push_sweeps(steps: Sequence[GroundStep]) -> dict[str, float]:
+    return {step.args[0]: PUSH_SWEEP for step in steps if step.action == "push"}
 
 
 def trial_seeds(seed: int, trials: int) -> list[int]:
     return [seed + i for i in range(trials)]
 
 
-def draw_scene(task: Task, seed: int, domains: Path = Path("domains")) -> Scene:
+def draw_scene(
+    task: Task, seed: int, domains: Path, steps: Sequence[GroundStep] | None = None
+) -> Scene:
+    """A random scene of the task's workspace; objects that `steps` push get free table ahead."""
     from robot.scenes import PlacementError, random_scene
 
     specs = object_specs(task.workspace_objects, domains)
+    sweeps = push_sweeps(steps if steps is not None else task.expected)
     try:
-        return random_scene(specs, seed, sweeps=push_sweeps(task))
+        return random_scene(specs, seed, sweeps=sweeps)
     except PlacementError as exc:
         raise InputError(f"task {task.name!r}: {exc}", None, "M103") from None
 
@@ -164,8 +171,10 @@ def simulate(
     gui: bool = False,
     planner: str = "RRTConnect",
     time_limit: float = 2.0,
-    domains: Path = Path("domains"),
+    domains: Path = BUNDLED_DOMAINS,
+    cache_dir: Path | None = None,
     progress: Any = None,
+    progress_plan: Any = None,
 ) -> SimReport:
     """Run `trials` trials of a task and collect their results."""
     quiet_imports()
@@ -209,14 +218,18 @@ def simulate(
         fixed, _ = read_scene(scene_file)
         check_scene_objects(task, fixed, str(scene_file))
     checks = [Check(s.predicate, dict(s.params)) for s in task.success]
+    objects = [o.cls for o in fixed.objects] if fixed is not None else task.workspace_objects
+    grounded = ground(task, objects, domains, cache_dir)
+    steps = [StepRequest(s.action, tuple(s.args)) for s in grounded]
+    if progress_plan is not None:
+        progress_plan(grounded)
     report = SimReport(task.name)
     for i, trial_seed in enumerate(trial_seeds(seed, trials)):
-        scene = fixed if fixed is not None else draw_scene(task, trial_seed, domains)
+        scene = fixed if fixed is not None else draw_scene(task, trial_seed, domains, grounded)
         if fixed is not None:
             from robot.scenes import Scene
 
             scene = Scene(fixed.objects, trial_seed)
-        steps = [StepRequest(s.action, tuple(s.args)) for s in ground(task, scene)]
         result = run_trial(
             specs,
             scene,

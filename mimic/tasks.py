@@ -15,6 +15,7 @@ from typing import Any
 
 from kb.errors import InputError
 from kb.yamlio import YamlDoc, load_yaml
+from mimic.config import BUNDLED_DOMAINS
 
 PRIMITIVES = ("idle", "move", "pick", "place", "push", "tilt", "rotate")
 # Arity of each primitive that acts on objects (DESIGN.md: parameter order).
@@ -61,7 +62,7 @@ class Task:
     success: list[SuccessSpec]
 
 
-def task_path(name_or_path: str | Path, domains: Path = Path("domains")) -> Path:
+def task_path(name_or_path: str | Path, domains: Path = BUNDLED_DOMAINS) -> Path:
     """A NAME finds domains/tasks/NAME.yaml; anything that looks like a path is taken as one."""
     text = str(name_or_path)
     if "/" in text or text.endswith((".yaml", ".yml")) or Path(text).is_file():
@@ -75,12 +76,12 @@ def task_path(name_or_path: str | Path, domains: Path = Path("domains")) -> Path
     return path
 
 
-def list_tasks(domains: Path = Path("domains")) -> list[str]:
+def list_tasks(domains: Path = BUNDLED_DOMAINS) -> list[str]:
     folder = Path(domains) / "tasks"
     return sorted(p.stem for p in folder.glob("*.yaml")) if folder.is_dir() else []
 
 
-def load_task(name_or_path: str | Path, domains: Path = Path("domains")) -> Task:
+def load_task(name_or_path: str | Path, domains: Path = BUNDLED_DOMAINS) -> Task:
     path = task_path(name_or_path, domains)
     return parse_task(load_yaml(path), path)
 

@@ -25,6 +25,7 @@ from robot.scenes import push_direction
 from robot.world import World
 
 REST_SPEED = 0.05  # m/s: slower than this counts as resting
+FLOOR_TOLERANCE = 0.001  # m: how far an object's bottom must clear its container's bottom
 
 
 @dataclass(frozen=True)
@@ -102,10 +103,22 @@ def _speed(world: World, body: int) -> float:
     return float(np.linalg.norm(lin))
 
 
+def _sits_above_floor(world: World, obj: SimObject, container: SimObject) -> bool:
+    """An object in a container starts above the container's bottom; without this test a box
+    standing round a banana would count as "inside the banana" (their centres coincide)."""
+    if container.spec.shape == "zone":  # a patch marked on the table: the table is its floor
+        return True
+    obj_low = p.getAABB(obj.body, -1, physicsClientId=world.client)[0][2]
+    box_low = p.getAABB(container.body, -1, physicsClientId=world.client)[0][2]
+    return obj_low >= box_low + FLOOR_TOLERANCE
+
+
 def inside(world: World, params: Mapping[str, Any], start: Snapshot) -> tuple[bool, str]:
     obj, box = _obj(world, params, "object"), _obj(world, params, "container")
     pos, _ = world.pose(obj.name)
     ok, where = _in_footprint(world, pos, box)
+    if ok and not _sits_above_floor(world, obj, box):
+        return False, f"{obj.name} is not inside {box.name}: it reaches below {box.name}'s floor"
     resting = _speed(world, obj.body) < REST_SPEED
     if ok and resting:
         return True, f"{obj.name} rests inside {box.name}, {where}"

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import typer
 
+from mimic.config import default_domains
 from mimic.output import emit_json, message
 
 
@@ -20,7 +21,7 @@ def _split(text: str | None) -> list[str] | None:
 PRIMITIVES = typer.Option(None, "--primitives", help="Key primitives, e.g. idle,move,pick,move,place.")
 OBJECTS = typer.Option(None, "--objects", help="Detected objects, e.g. plastic-box,banana.")
 TASK = typer.Option(None, "--task", help="A task NAME (domains/tasks/NAME.yaml) or a task file.")
-DOMAINS = typer.Option(Path("domains"), "--domains", help="Folder with objects.yaml, corpus/, tasks/.")
+DOMAINS = typer.Option(default_domains(), "--domains", help="Folder with objects.yaml, corpus/, tasks/.")
 DOMAIN_FILE = typer.Option(None, "--domain", help="PDDL domain (default DOMAINS/manipulation.pddl).")
 CACHE = typer.Option(
     None, "--cache-dir", help="Knowledge base cache (default $MIMIC_CACHE_DIR or ~/.cache/mimic)."
@@ -50,12 +51,11 @@ def register(app: typer.Typer) -> None:
         no_repair: bool = NO_REPAIR,
     ) -> None:
         """Plan a task: key primitives + workspace objects + knowledge base → a valid, explained plan."""
-        from kb.api import KnowledgeBase
+        from mimic.pipeline import plan_primitives
         from planner.domain import load_domain
-        from planner.errors import NoPlanError, PlanInputError
+        from planner.errors import PlanInputError
         from planner.explain import plan_json, render_text
         from planner.export import write_pddl
-        from planner.plan import make_plan
 
         prims, objs = _split(primitives), _split(objects)
         if task is not None:
@@ -72,18 +72,20 @@ def register(app: typer.Typer) -> None:
             raise PlanInputError("no objects detected", "give --objects a,b,c or --task NAME", "L006")
         domain_path = domain_file or domains / "manipulation.pddl"
         domain = load_domain(domain_path)
-        kb = KnowledgeBase.load(domains, None, cache_dir)
-        result = make_plan(prims, objs, kb, domain, generalize=not no_generalize, repair=not no_repair)
+        result = plan_primitives(
+            prims,
+            objs,
+            domains,
+            domain_file=domain_path,
+            cache_dir=cache_dir,
+            generalize=not no_generalize,
+            repair=not no_repair,
+        )
         if as_json:
             emit_json(plan_json(result))
         else:
             typer.echo(render_text(result, explain=explain))
-        if not result.valid:
-            raise NoPlanError(
-                "no valid plan: " + "; ".join(result.errors),
-                "check the recognised primitives and the detected objects",
-                "L001",
-            )
+        result.require_valid()
         if pddl_out is not None:
             for path in write_pddl(result, pddl_out, domain_path, domain.name):
                 message(f"wrote {path}")

@@ -10,11 +10,12 @@ from pathlib import Path
 
 import typer
 
+from mimic.config import default_domains
 from mimic.output import EXIT_TASK_FAILED, emit_json, message
 
 app = typer.Typer(help="The simulated cell: run a task's trials, draw and save scenes.", no_args_is_help=True)
 
-DOMAINS = typer.Option(Path("domains"), "--domains", help="Folder with objects.yaml and tasks/.")
+DOMAINS = typer.Option(default_domains(), "--domains", help="Folder with objects.yaml and tasks/.")
 JSON = typer.Option(False, "--json", help="Print one JSON document on stdout.")
 SCENE = typer.Option(None, "--scene", help="Use this scene file for every trial instead of random ones.")
 RECORD = typer.Option(None, "--record", help="Save the first trial as a video (.mp4 or .gif).")
@@ -54,6 +55,7 @@ def run(
         time_limit=time_limit,
         domains=domains,
         progress=progress,
+        progress_plan=lambda steps: message("plan: " + ", ".join(str(s) for s in steps)),
     )
     if as_json:
         emit_json(report.to_json())
@@ -79,14 +81,14 @@ def scene_cmd(
     """Draw a random collision-free, reachable scene for a task's workspace and write it."""
     from kb.errors import InputError
     from mimic.scenes import write_scene
-    from mimic.simulate import draw_scene, quiet_imports
+    from mimic.simulate import draw_scene, ground, quiet_imports
     from mimic.tasks import load_task
 
     quiet_imports()
     spec = load_task(task, domains)
     if not output.parent.is_dir() and str(output.parent):
         raise InputError(f"cannot write {output}: folder {output.parent} does not exist", None, "M107")
-    scene = draw_scene(spec, seed, domains)
+    scene = draw_scene(spec, seed, domains, ground(spec, spec.workspace_objects, domains))
     write_scene(output, scene, spec.name)
     if as_json:
         emit_json(

@@ -74,6 +74,14 @@ def test_unreadable_lines_are_skipped_with_their_line(tiny: Path, cache_dir: Pat
     assert got[3].text == "Drop the pear."
 
 
+def test_a_megabyte_line_is_skipped_with_its_line(tiny: Path, cache_dir: Path) -> None:
+    big = tiny / "corpus" / "c.txt"
+    big.write_text("Grab the pear.\n" + "x" * 1_500_000 + "\nDrop the pear.\n", encoding="utf-8")
+    got = KnowledgeBase.load(tiny, cache_dir=cache_dir).sentences[str(big)]
+    assert [(s.source.line, len(s.facts)) for s in got] == [(1, 1), (2, 0), (3, 1)]
+    assert "longer than" in (got[1].reason or "")
+
+
 def test_a_corpus_with_only_garbage_still_builds(tiny: Path, cache_dir: Path) -> None:
     for f in (tiny / "corpus").glob("*.txt"):
         f.unlink()

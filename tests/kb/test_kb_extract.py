@@ -92,6 +92,13 @@ def test_sentences_without_facts_say_why(extractor: Extractor, text: str, reason
     assert got.reason is not None and reason in got.reason
 
 
+def test_a_huge_line_is_skipped_not_parsed(extractor: Extractor) -> None:
+    huge = "Grab the apple. " * 2_000_000  # 32 MB: past spaCy's max_length, which would raise
+    got = parse_texts(extractor, ["Grab the pear.", huge, "Drop the pear."])
+    assert [len(g.facts) for g in got] == [1, 0, 1]
+    assert "longer than" in (got[1].reason or "")
+
+
 def test_one_result_per_sentence_in_order(extractor: Extractor) -> None:
     texts = ["Grab the apple.", "", "nonsense", "Pour the blue bottle into the cup."]
     got = parse_texts(extractor, texts)

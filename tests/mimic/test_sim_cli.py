@@ -54,15 +54,16 @@ def test_a_failed_trial_exits_1_with_its_reason(tmp_path: Path) -> None:
     task.write_text(
         "name: wrong\ndemonstration: {primitives: [idle, move, pick, move, place]}\n"
         "workspace: {objects: [plastic-box, banana]}\n"
-        "expected: [pick banana, place banana table]\n"
-        "success: [{predicate: inside, object: banana, container: plastic-box}]\n"
+        "expected: [pick banana, place banana plastic-box]\n"
+        # The planner puts the banana into the box; this check asks for the opposite.
+        "success: [{predicate: inside, object: plastic-box, container: banana}]\n"
     )
     result = mimic(
         "sim", "run", "--task", str(task), "--seed", "1", "--json", "--domains", str(REPO / "domains")
     )
     assert result.returncode == 1, result.stderr
     trial = json.loads(result.stdout)["trials"][0]
-    assert trial["success"] is False and "not inside plastic-box" in trial["reason"]
+    assert trial["success"] is False and "not inside banana" in trial["reason"]
 
 
 SCENE_HEAD = "version: 1\nseed: null\nobjects:\n"
@@ -166,11 +167,11 @@ def test_run_records_a_video(tmp_path: Path) -> None:
     assert out.stat().st_size > 10_000
 
 
-def test_a_task_without_steps_to_run_exits_2(tmp_path: Path) -> None:
+def test_a_task_that_acts_on_nothing_exits_2(tmp_path: Path) -> None:
     task = tmp_path / "t.yaml"
     task.write_text("name: t\ndemonstration: {primitives: [idle]}\nworkspace: {objects: [banana]}\n")
     result = mimic("sim", "run", "--task", str(task))
-    assert result.returncode == 2 and "has no `expected:` steps" in result.stderr
+    assert result.returncode == 2 and "nothing to plan" in result.stderr
 
 
 def test_an_unreachable_object_in_a_scene_file_fails_the_trial_with_the_cause(tmp_path: Path) -> None:
