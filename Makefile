@@ -14,10 +14,13 @@ $(STAMP): pyproject.toml constraints.txt
 	$(BIN)/pip install -q -c constraints.txt -e '.[dev]'
 	touch $(STAMP)
 
+# The main job on the bundled defaults: corpus → knowledge base → plan → simulated UR5.
 demo: setup
 	$(BIN)/mimic kb build
 	$(BIN)/mimic kb query pick --objects plastic-box,banana
 	$(BIN)/mimic kb query place --objects plastic-box,banana --given banana
+	$(BIN)/mimic plan --task pick-place --explain
+	$(BIN)/mimic sim run --task pick-place --trials 3 --seed 0
 
 test: setup
 	$(BIN)/python -m pytest -n 2 -q
