@@ -35,7 +35,9 @@ class YamlDoc:
             probe = probe[:-1]
         return self.marks.get(probe, Location(self.path))
 
-    def error(self, keys: tuple[Key, ...], message: str, hint: str | None = None, code: str | None = None) -> SourceError:
+    def error(
+        self, keys: tuple[Key, ...], message: str, hint: str | None = None, code: str | None = None
+    ) -> SourceError:
         return SourceError(self.where(*keys), message, hint, code)
 
 
@@ -70,7 +72,9 @@ def loads_yaml(text: str, path: Path | str = "<string>") -> YamlDoc:
         mark = exc.problem_mark or exc.context_mark
         loc = Location(path, mark.line + 1, mark.column + 1) if mark else Location(path)
         problem = exc.problem or exc.context or "malformed YAML"
-        raise SourceError(loc, f"invalid YAML: {problem}", "check indentation, colons and quotes", "E003") from None
+        raise SourceError(
+            loc, f"invalid YAML: {problem}", "check indentation, colons and quotes", "E003"
+        ) from None
     except yaml.YAMLError as exc:
         raise SourceError(Location(path), f"invalid YAML: {exc}", None, "E003") from None
     doc = YamlDoc(None, path)
@@ -88,7 +92,9 @@ def _convert(node: yaml.Node, keys: tuple[Key, ...], doc: YamlDoc) -> Any:
             key = _scalar(key_node, doc)
             if key in out:
                 loc = Location(doc.path, key_node.start_mark.line + 1, key_node.start_mark.column + 1)
-                raise SourceError(loc, f"duplicate key {key!r}", "each key may appear once in a mapping", "E004")
+                raise SourceError(
+                    loc, f"duplicate key {key!r}", "each key may appear once in a mapping", "E004"
+                )
             out[key] = _convert(value_node, (*keys, key), doc)
         return out
     if isinstance(node, yaml.SequenceNode):
