@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
+from mimic.config import default_domains
 from mimic.output import emit_json, message
 
 if TYPE_CHECKING:
@@ -22,6 +23,7 @@ app = typer.Typer(
     no_args_is_help=True,
 )
 
+DEFAULT_DOMAINS = default_domains()
 Domains = Annotated[Path, typer.Option("--domains", help="Folder with objects.yaml, lexicon.yaml, corpus/.")]
 CacheDir = Annotated[
     Path | None,
@@ -63,7 +65,7 @@ def build(
         list[Path] | None,
         typer.Option("--corpus", help="Corpus file(s); default every domains/corpus/*.txt."),
     ] = None,
-    domains: Domains = Path("domains"),
+    domains: Domains = DEFAULT_DOMAINS,
     cache_dir: CacheDir = None,
     as_json: AsJson = False,
 ) -> None:
@@ -102,7 +104,7 @@ def build(
 
 
 @app.command()
-def stats(domains: Domains = Path("domains"), cache_dir: CacheDir = None, as_json: AsJson = False) -> None:
+def stats(domains: Domains = DEFAULT_DOMAINS, cache_dir: CacheDir = None, as_json: AsJson = False) -> None:
     """Sizes of the corpus and the graph, facts per primitive."""
     from collections import Counter
 
@@ -134,7 +136,7 @@ def stats(domains: Domains = Path("domains"), cache_dir: CacheDir = None, as_jso
 @app.command()
 def parse(
     sentences: Annotated[list[str], typer.Argument(help="English sentences, one argument each.")],
-    domains: Domains = Path("domains"),
+    domains: Domains = DEFAULT_DOMAINS,
     cache_dir: CacheDir = None,
     as_json: AsJson = False,
 ) -> None:
@@ -173,7 +175,7 @@ def query(
     explain: Annotated[
         bool, typer.Option("--explain", help="Also print example sentences (file:line).")
     ] = False,
-    domains: Domains = Path("domains"),
+    domains: Domains = DEFAULT_DOMAINS,
     cache_dir: CacheDir = None,
     as_json: AsJson = False,
 ) -> None:
@@ -200,7 +202,7 @@ def check(
     files: Annotated[
         list[Path] | None, typer.Argument(help="Corpus files; default every domains/corpus/*.txt.")
     ] = None,
-    domains: Domains = Path("domains"),
+    domains: Domains = DEFAULT_DOMAINS,
     cache_dir: CacheDir = None,
     as_json: AsJson = False,
 ) -> None:
@@ -230,7 +232,7 @@ def add(
         Path | None,
         typer.Option("--corpus", help="Corpus file to append to (default domains/corpus/added.txt)."),
     ] = None,
-    domains: Domains = Path("domains"),
+    domains: Domains = DEFAULT_DOMAINS,
     cache_dir: CacheDir = None,
     as_json: AsJson = False,
 ) -> None:
@@ -262,7 +264,7 @@ def export(
     output: Annotated[
         Path | None, typer.Option("-o", "--output", help="File to write; default stdout.")
     ] = None,
-    domains: Domains = Path("domains"),
+    domains: Domains = DEFAULT_DOMAINS,
     cache_dir: CacheDir = None,
 ) -> None:
     """Export the graph as node-link JSON or GraphML."""
@@ -300,7 +302,7 @@ def _write(path: Path, text: str) -> None:
 @app.command()
 def show(
     name: Annotated[str, typer.Argument(help="An action (pick, place, ...), an object or a category.")],
-    domains: Domains = Path("domains"),
+    domains: Domains = DEFAULT_DOMAINS,
     cache_dir: CacheDir = None,
     as_json: AsJson = False,
 ) -> None:
@@ -344,7 +346,7 @@ def show(
 def plot(
     output: Annotated[Path, typer.Option("-o", "--output", help="PNG file to write.")] = Path("kb.png"),
     kind: Annotated[str, typer.Option("--kind", help="table (P(o|a) heatmap) or graph.")] = "table",
-    domains: Domains = Path("domains"),
+    domains: Domains = DEFAULT_DOMAINS,
     cache_dir: CacheDir = None,
 ) -> None:
     """Draw P(object | action) as a heatmap (or the graph) into a PNG."""
