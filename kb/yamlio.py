@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import tempfile
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -39,6 +40,33 @@ class YamlDoc:
         self, keys: tuple[Key, ...], message: str, hint: str | None = None, code: str | None = None
     ) -> SourceError:
         return SourceError(self.where(*keys), message, hint, code)
+
+    def check_keys(
+        self,
+        keys: tuple[Key, ...],
+        mapping: dict[Any, Any],
+        allowed: Iterable[str],
+        required: Iterable[str] = (),
+        *,
+        what: str,
+        codes: tuple[str, str],
+    ) -> None:
+        """Refuse a key not in `allowed` (at that key) and a `required` key that is missing.
+
+        `codes` are the error codes for (unknown key, missing key), so each file format keeps its own.
+        """
+        known = sorted(allowed)
+        for key in mapping:
+            if key not in known:
+                raise self.error(
+                    (*keys, key),
+                    f"unknown key {key!r} in {what}",
+                    f"allowed keys: {', '.join(known)}",
+                    codes[0],
+                )
+        for key in required:
+            if key not in mapping:
+                raise self.error(keys, f"missing field {key!r} in {what}", f"add `{key}:`", codes[1])
 
 
 def read_text(path: Path | str) -> str:

@@ -57,14 +57,7 @@ def parse_scene(doc: YamlDoc) -> tuple[Scene, str | None]:
         raise doc.error(
             (), "a scene file must be a mapping with `objects:`", "see `mimic sim scene --help`", "S001"
         )
-    for key in data:
-        if key not in _TOP_KEYS:
-            raise doc.error(
-                (key,),
-                f"unknown key {key!r} in a scene file",
-                f"allowed keys: {', '.join(sorted(_TOP_KEYS))}",
-                "S002",
-            )
+    doc.check_keys((), data, _TOP_KEYS, what="a scene file", codes=("S002", "S005"))
     if data.get("version", VERSION) != VERSION:
         raise doc.error(
             ("version",),
@@ -105,17 +98,7 @@ def _pose(doc: YamlDoc, i: int, entry: Any, seen: set[str]) -> ObjectPose:
             "write `- {class: banana, x: 0.4, y: 0.0, theta: 0.0}`",
             "S006",
         )
-    for key in entry:
-        if key not in _POSE_KEYS:
-            raise doc.error(
-                (*keys, key),
-                f"unknown key {key!r} in an object pose",
-                f"allowed keys: {', '.join(_POSE_KEYS)}",
-                "S002",
-            )
-    for key in _POSE_KEYS:
-        if key not in entry:
-            raise doc.error(keys, f"object {i + 1} has no {key!r}", f"add `{key}:`", "S005")
+    doc.check_keys(keys, entry, _POSE_KEYS, _POSE_KEYS, what=f"object {i + 1}", codes=("S002", "S005"))
     cls = entry["class"]
     if not isinstance(cls, str) or not cls.strip():
         raise doc.error((*keys, "class"), f"class must be an object name, got {cls!r}", None, "S006")

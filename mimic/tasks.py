@@ -114,17 +114,7 @@ def _mapping(
             f"write {' / '.join(sorted(allowed))} as `key: value` lines",
             "T002",
         )
-    for key in value:
-        if key not in allowed:
-            raise doc.error(
-                (*keys, key),
-                f"unknown key {key!r} in {what}",
-                f"allowed keys: {', '.join(sorted(allowed))}",
-                "T003",
-            )
-    for key in required:
-        if key not in value:
-            raise doc.error(keys, f"missing field {key!r} in {what}", f"add `{key}:`", "T004")
+    doc.check_keys(keys, value, allowed, required, what=what, codes=("T003", "T004"))
     return value
 
 

@@ -79,7 +79,7 @@ SCENE_HEAD = "version: 1\nseed: null\nobjects:\n"
             "off the table",
         ),
         ("  - {class: banana, x: 0.4, y: zero, theta: 0.0}\n", ":4:", "y must be a finite number"),
-        ("  - {class: banana, x: 0.4, y: 0.0}\n", ":4:", "has no 'theta'"),
+        ("  - {class: banana, x: 0.4, y: 0.0}\n", ":4:", "missing field 'theta'"),
         ("  - {class: banana, x: 0.4, y: 0.0, theta: 0.0, z: 1}\n", ":4:", "unknown key 'z'"),
         ("  - {class: banana, x: 0.4, y: 0.0, theta: 0.0\n", ":", "invalid YAML"),
     ],
