@@ -237,26 +237,7 @@ class Skills:
             allowed={(self.arm.body, obj.body), (self.arm.body, self.world.table)}, margin=0.003
         )
         self._line(top_grasp_tcp(pose.x, pose.y, z, yaw), near, f"descend to {name}", speed=0.4)
-        opening = actuate_gripper(self.world, 0.0, hook=self.hook)
-        if opening < 0.004:
-            raise SkillFailed(
-                SkillStatus.GRASP_FAILED,
-                f"the fingers closed on nothing at {name} ({pose.x:.3f}, {pose.y:.3f})",
-            )
-        T_tcp = tcp_pose(self.arm)
-        T_obj = self._object_matrix(obj)
-        held = Held(
-            name,
-            obj.body,
-            np.linalg.inv(T_tcp) @ T_obj,
-            opening,
-            pose,
-            float(T_tcp[2, 3] - T_obj[2, 3]),
-            wrap_angle(pose.theta - yaw),
-            False,
-            T_tcp,
-        )
-        self.held = held
+        T_tcp, T_obj = self._close_on(obj, pose, wrap_angle(pose.theta - yaw), side=False)
         lift = self._checker(
             allowed={(obj.body, self.world.table), (self.arm.body, self.world.table)}, margin=0.003
         )
@@ -267,6 +248,24 @@ class Skills:
         if float(self._object_matrix(obj)[2, 3]) < z0 + 0.5 * APPROACH:
             self.held = None
             raise SkillFailed(SkillStatus.GRASP_LOST, f"{name} slipped out of the fingers while lifting")
+
+    def _close_on(
+        self, obj: SimObject, pose: ObjectPose, yaw_offset: float, side: bool
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Close the fingers on `obj` and hold it, as measured; the TCP and object poses at the grasp."""
+        opening = actuate_gripper(self.world, 0.0, hook=self.hook)
+        if opening < 0.004:
+            raise SkillFailed(
+                SkillStatus.GRASP_FAILED,
+                f"the fingers closed on nothing at {obj.name} ({pose.x:.3f}, {pose.y:.3f})",
+            )
+        T_tcp = tcp_pose(self.arm)
+        T_obj = self._object_matrix(obj)
+        z_offset = float(T_tcp[2, 3] - T_obj[2, 3])
+        self.held = Held(
+            obj.name, obj.body, np.linalg.inv(T_tcp) @ T_obj, opening, pose, z_offset, yaw_offset, side, T_tcp
+        )
+        return T_tcp, T_obj
 
     def _pick_side(self, obj: SimObject, pose: ObjectPose) -> None:
         """Tall things (bottles) are taken from the side: the palm towards the robot, fingers across."""
@@ -284,23 +283,7 @@ class Skills:
         T_grasp = T_pre.copy()
         T_grasp[:3, 3] = centre
         self._line(T_grasp, near, f"reach around {name}", speed=0.4)
-        opening = actuate_gripper(self.world, 0.0, hook=self.hook)
-        if opening < 0.004:
-            raise SkillFailed(SkillStatus.GRASP_FAILED, f"the fingers closed on nothing at {name}")
-        T_tcp = tcp_pose(self.arm)
-        T_obj = self._object_matrix(obj)
-        held = Held(
-            name,
-            obj.body,
-            np.linalg.inv(T_tcp) @ T_obj,
-            opening,
-            pose,
-            float(T_tcp[2, 3] - T_obj[2, 3]),
-            0.0,
-            True,
-            T_tcp,
-        )
-        self.held = held
+        T_tcp, T_obj = self._close_on(obj, pose, 0.0, side=True)
         lift = self._checker(allowed={(obj.body, self.world.table), (self.arm.body, obj.body)}, margin=0.003)
         T_up = T_tcp.copy()
         T_up[2, 3] += APPROACH * 0.8
