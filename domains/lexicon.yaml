@@ -145,7 +145,9 @@ part_nouns: [cap, lid, top, cork, stopper, screw cap, handle, neck, side, edge, 
   left, right, middle, centre, center, front, back, bottom, rim]
 
 # Nouns of quantity: "a piece of cake" is cake, "a handful of grapes" is grape.
-quantity_nouns: [piece, pieces, slice, slices, bunch, bunches, handful, handfuls, bit, bits, pair, couple]
+# Also the words of a share: "half of the grapes", "all of the apples", "some of the bananas".
+quantity_nouns: [piece, pieces, slice, slices, bunch, bunches, handful, handfuls, bit, bits, pair, couple,
+  half, all, some, most, rest, remainder, each, both, few, several, any, lot, lots, two, three]
 
 # Pronouns that stand for the last object of the sentence.
 pronouns: [it, them, this, that, these, those, one, its, their]

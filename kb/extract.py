@@ -13,7 +13,12 @@ Pure over the dependency tree: it reads tokens (`lower_`, `lemma_`, `pos_`, `dep
   quantities ("a bunch of grapes") and pronouns (the last object of the sentence);
 - the target is the first destination phrase (place, push, tilt; the dative of give/hand) or the
   source phrase (pick: "from the plate"); pour-like verbs take the vessel from the source phrase
-  when their object is the content ("pour the water from the blue bottle").
+  when their object is the content ("pour the water from the blue bottle"); a path ("across the
+  table") is the target only when no end point follows ("... to the person");
+- misreadings of the small model repaired from the tree: a double object however labelled ("hand
+  me the croissant", "hand somebody the grapes": the first noun a person → the target); a noun
+  read beside the object ("soda" + modal "can", "toy" + "locomotive"); a passive preposition read
+  as a particle ("was taken off the plate"); a share ("one of / half of the bananas").
 
 The small English model misreads bare imperatives ("Grab banana" → a proper noun). `extract` says
 so (`initial_verb_missed`) and `retry_text` gives the sentence with a subject ("You must grab
@@ -48,6 +53,15 @@ NO_VERB = "no verb of the lexicon"
 ADVERB_CARRIERS = {"back", "away", "down", "up", "over", "out", "right", "straight", "directly", "carefully"}
 # "the cap of / on / from the bottle": a part noun names the object its phrase names.
 PART_PREPOSITIONS = {"of", "on", "from", "off"}
+# Prepositions of a path, not an end point: "hand the box across the table to the person" ends at
+# the person; a path is the target only when no end point is named ("push the cup across the table").
+PATH_PREPOSITIONS = {"across", "along", "through", "past", "around"}
+# Where the small model hangs the nouns of a double object ("hand me the croissant": me/dative,
+# croissant/oprd; "hand somebody the grapes": grapes/npadvmod; "hand me that croissant": ccomp).
+NOMINAL_SLOTS = {"dobj", "dative", "oprd", "npadvmod", "ccomp", "appos", "dep", "attr", "obj", "iobj"}
+NOMINAL_POS = {"NOUN", "PROPN", "PRON", "ADJ", "NUM"}
+# A noun misread beside the direct object ("toy" + "locomotive"/oprd, "soda" + "can"/AUX punct).
+GLUE_DEPS = {"ccomp", "dep", "npadvmod", "oprd", "appos", "punct", "advmod"}
 
 
 @dataclass
@@ -183,7 +197,16 @@ class Extractor:
         if any(c.dep_ == "neg" for c in self._kids[verb.i]):
             reasons.append(f"negated verb {verb.text!r}")
             return []
-        objects = self._object_tokens(verb, state)
+        moved = self._passive_preposition(verb, particle)
+        if moved is not None:
+            # "the carambola was taken off the plate": "off" read as a particle and the plate as the
+            # object; the passive subject is the object and "off the plate" its source.
+            particle = None
+            found = self.lexicon.primitive(base, None)
+            if found is None:
+                return []
+            primitive, entry = found
+        objects = self._object_tokens(verb, state, skip=moved[1].i if moved else -1)
         if particle is None and not objects:
             # "hand over the croissant", "tip over the bottle": the particle was read as a preposition.
             for child in self._kids[verb.i]:
@@ -205,14 +228,12 @@ class Extractor:
                         state.consumed.add(child.i)
                         break
         dative = self._dative(verb, state)
-        second = [c for c in self._kids[verb.i] if c.dep_ == "oprd" and c.pos_ in ("NOUN", "PROPN")]
-        if primitive == "place" and dative is None and len(objects) == 1 and second:
-            # "hand the person a croissant": read as object + predicate, it is recipient + object.
-            recipient = self.phrase(objects[0], state).name
-            if recipient is not None:
-                dative, objects = (recipient, None), _with_conjuncts(self._kids, second[0])
+        if primitive == "place" or entry in self.lexicon.with_destination:
+            double = self._double_object(verb, state)
+            if double is not None:
+                dative, objects = double
         phrases = [self.phrase(t, state) for t in objects]
-        dest, source, on_verb = self._prepositional(verb, objects, particle, state)
+        dest, source, on_verb = self._prepositional(verb, objects, particle, state, [moved] if moved else [])
         if primitive in ("place", "push", "tilt") or entry in self.lexicon.with_destination:
             target = dest or dative
         else:
@@ -259,14 +280,58 @@ class Extractor:
             if child.lower_ not in allowed:
                 continue
             kids = list(self._kids[child.i])
+            if child.dep_ == "prt" and self._is_preposition(child):
+                continue  # "was taken off the tray" with the tray below "off": a preposition
             if child.dep_ == "prt" or (child.dep_ in ("advmod", "prep") and not kids):
                 return child
             if child.dep_ == "advmod" and all(k.dep_ == "prep" for k in kids):
                 return child  # "put the potatoes back in the basket": the phrase hangs on the particle
         return None
 
-    def _object_tokens(self, verb: Token, state: _State) -> list[Token]:
-        direct = [c for c in self._kids[verb.i] if c.dep_ in ("dobj", "nsubjpass", "obj")]
+    def _is_preposition(self, word: Token) -> bool:
+        """A source or destination preposition with its noun below it, whatever its label."""
+        low = word.lower_
+        known = low in self.lexicon.source_prepositions or low in self.lexicon.destination_prepositions
+        return known and _pobj(self._kids, word) is not None
+
+    def _passive_preposition(self, verb: Token, particle: Token | None) -> tuple[str, Token] | None:
+        """(preposition, noun) when a passive verb's "particle" is a preposition with its noun read as
+        a direct object ("was taken off the plate"), else None."""
+        if particle is None or particle.dep_ != "prt":
+            return None
+        word = particle.lower_
+        if word not in self.lexicon.source_prepositions and word not in self.lexicon.destination_prepositions:
+            return None
+        kids = self._kids[verb.i]
+        if not any(c.dep_ == "nsubjpass" for c in kids):
+            return None
+        after = [c for c in kids if c.dep_ == "dobj" and c.i > particle.i]
+        return (word, after[0]) if after else None
+
+    def _double_object(self, verb: Token, state: _State) -> tuple[tuple[str, None], list[Token]] | None:
+        """(recipient, objects) of "hand the person the grapes" / "hand me that croissant": two nouns
+        after the verb, the first a person, however the model labelled them; else None."""
+        modifiers = {t.i for t in state.glued.values()}  # "soda" of "soda can", glued by _object_tokens
+        slots = [
+            c
+            for c in self._kids[verb.i]
+            if c.i > verb.i
+            and c.i not in modifiers
+            and ((c.dep_ in NOMINAL_SLOTS and c.pos_ in NOMINAL_POS) or c.i in state.glued)
+        ]
+        if len(slots) == 1:
+            # "hand someone the red block": the object read as an apposition of the recipient
+            kids = self._kids[slots[0].i]
+            slots += [c for c in kids if c.dep_ == "appos" and c.pos_ in ("NOUN", "PROPN")][:1]
+        if len(slots) < 2:
+            return None
+        recipient = self.phrase(slots[0], state).name
+        if recipient is None or "person" not in (recipient, *self.catalog.ancestors(recipient)):
+            return None
+        return (recipient, None), _with_conjuncts(self._kids, slots[1])
+
+    def _object_tokens(self, verb: Token, state: _State, skip: int = -1) -> list[Token]:
+        direct = [c for c in self._kids[verb.i] if c.dep_ in ("dobj", "nsubjpass", "obj") and c.i != skip]
         if not direct and verb.dep_ == "acomp":
             direct = [c for c in self._kids[verb.head.i] if c.dep_ in ("nsubj", "nsubjpass")]
         glued: list[Token] = []
@@ -279,9 +344,11 @@ class Extractor:
         for n, d in enumerate(direct):
             # "take the soda can": the head noun hangs beside its object as a clause ("can" as AUX).
             after = [
-                c for c in self._kids[verb.i] if c.i == d.i + 1 and c.dep_ in ("ccomp", "dep", "npadvmod")
+                c
+                for c in self._kids[verb.i]
+                if c.i == d.i + 1 and c.dep_ in GLUE_DEPS and not c.is_punct and c.pos_ != "ADP"
             ]
-            if after and self._fold(d, self._modifiers(d)).name is None:
+            if after and self._glues(d, after[0]):
                 state.glued[after[0].i] = d
                 direct[n] = after[0]
         if not direct and verb.dep_ in ("acl",) and verb.head.pos_ in ("NOUN", "PROPN"):
@@ -296,6 +363,15 @@ class Extractor:
                 if s.dep_ == "nsubj" and s.i > verb.i
             ][:1]
         if not direct:
+            # "tilt the can over the bowl": the object read as an apposition or adverbial noun.
+            direct = [
+                c
+                for c in self._kids[verb.i]
+                if c.i > verb.i
+                and c.dep_ in ("appos", "npadvmod", "oprd", "attr")
+                and c.pos_ in ("NOUN", "PROPN")
+            ][:1]
+        if not direct:
             # "pick up and place the banana": share the conjunct verb's object.
             for other in [
                 *[c for c in self._kids[verb.i] if c.dep_ == "conj"],
@@ -307,23 +383,48 @@ class Extractor:
                         break
         return [t for d in direct for t in _with_conjuncts(self._kids, d)]
 
+    def _glues(self, noun: Token, after: Token) -> bool:
+        """Whether `after` is the head of `noun`'s phrase: alone `noun` names nothing, or only a
+        category where both name a class ("toy" + "locomotive" = toy-train)."""
+        if noun.pos_ == "PRON" or noun.lower_ in self.lexicon.pronouns:
+            return False  # "twist it open"
+        alone = self._fold(noun, self._modifiers(noun)).name
+        both = self._fold(after, [*self._modifiers(noun), noun]).name
+        if alone is None:
+            # the model's usual misreadings glue anyway (for the message); the others only to a name
+            return after.dep_ in ("ccomp", "dep", "npadvmod") or both is not None
+        return self.catalog.is_category(alone) and both is not None and not self.catalog.is_category(both)
+
     def _prepositional(
-        self, verb: Token, objects: list[Token], particle: Token | None, state: _State
+        self,
+        verb: Token,
+        objects: list[Token],
+        particle: Token | None,
+        state: _State,
+        extra: list[tuple[str, Token]],
     ) -> tuple[tuple[str, str | None] | None, tuple[str, str] | None, bool]:
         """The first destination and the first source that name catalog objects; whether the
-        destination hangs on the verb (not on the object, where it may only say where it lies)."""
+        destination hangs on the verb (not on the object, where it may only say where it lies).
+        A path ("across the table") is the destination only when no end point is named."""
         dest: tuple[str, str | None] | None = None
         source: tuple[str, str] | None = None
         on_verb = False
+        path: tuple[tuple[str, str | None], bool] | None = None
         for head in [verb, *objects]:
-            for prep, noun in self._prep_phrases(head, particle if head.i == verb.i else None):
+            written = self._prep_phrases(head, particle if head.i == verb.i else None)
+            for prep, noun in [*extra, *written] if head.i == verb.i else written:
                 name = self.phrase(noun, state).name
                 if name is None:
                     continue
                 if prep in self.lexicon.source_prepositions:
                     source = source or (name, prep)
                 elif prep in self.lexicon.destination_prepositions and dest is None:
-                    dest, on_verb = (name, prep), head.i == verb.i
+                    if prep in PATH_PREPOSITIONS:
+                        path = path or ((name, prep), head.i == verb.i)
+                    else:
+                        dest, on_verb = (name, prep), head.i == verb.i
+        if dest is None and path is not None:
+            dest, on_verb = path
         if dest is None and state.last_target is not None:
             # "... then put the apple in there too": there is the last destination of the sentence.
             for child in self._kids[verb.i]:
@@ -348,6 +449,8 @@ class Extractor:
                 for sub in self._kids[child.i]:
                     if sub.dep_ == "prep":
                         yield from _phrase_of(self._kids, sub)
+            elif child.dep_ == "prt" and _pobj(self._kids, child) is not None:
+                yield from _phrase_of(self._kids, child)  # "was lifted off the tray": a preposition
             elif child.dep_ == "prt" and child.lower_ in ("out", "off") and particle is not None:
                 # "take the apple out of the bowl" with "take out" a phrasal verb
                 for sub in self._kids[child.i]:
@@ -376,6 +479,11 @@ class Extractor:
         """The catalog name of the noun phrase headed by `noun`, and its leftover adjectives."""
         low = noun.lower_
         if low in self.lexicon.pronouns and noun.pos_ in ("PRON", "DET", "NUM", "NOUN"):
+            # "one of the bananas", "that of the box": the pronoun only picks from its phrase.
+            for child in self._kids[noun.i]:
+                inner = _pobj(self._kids, child) if child.dep_ == "prep" and child.lower_ == "of" else None
+                if inner is not None:
+                    return self.phrase(inner, state)
             return _Phrase(state.last_object or self._last_mention(state, noun), (), low)
         is_part = low in self.lexicon.part_nouns or noun.lemma_.lower() in self.lexicon.part_nouns
         for child in self._kids[noun.i]:

@@ -578,3 +578,85 @@ sentences:
     facts: [{primitive: pick, verb: retrieve, object: orange, target: basket, preposition: out of}]
   - text: Please deliver the cake onto the plate.
     facts: [{primitive: place, verb: deliver, object: cake, target: plate, preposition: onto}]
+  # --- misparses found by the corpus writer (particles, double objects, "can", paths, shares) ----
+  - text: Hand over the grapes.
+    facts: [{primitive: place, verb: hand over, object: grape}]
+  - text: Hand over the sponge, please.
+    facts: [{primitive: place, verb: hand over, object: sponge}]
+  - text: Hand the person the bunch of grapes.
+    facts: [{primitive: place, verb: hand, object: grape, target: human-hand}]
+  - text: Hand somebody the grapes.
+    facts: [{primitive: place, verb: hand, object: grape, target: human-hand}]
+  - text: Hand the operator the slice of cake.
+    facts: [{primitive: place, verb: hand, object: cake, target: human-hand}]
+  - text: Hand someone the red block.
+    facts: [{primitive: place, verb: hand, object: red-block, target: human-hand}]
+  - text: Pass the user the mug.
+    facts: [{primitive: place, verb: pass, object: cup, target: human-hand}]
+  - text: Hand me the croissant.
+    facts: [{primitive: place, verb: hand, object: croissant, target: human-hand}]
+  - text: Hand me that croissant.
+    facts: [{primitive: place, verb: hand, object: croissant, target: human-hand}]
+  - text: Give me this lemon.
+    facts: [{primitive: place, verb: give, object: lemon, target: human-hand}]
+  - text: Offer me those grapes.
+    facts: [{primitive: place, verb: offer, object: grape, target: human-hand}]
+  - text: Grab the soda can.
+    facts: [{primitive: pick, verb: grab, object: can}]
+  - text: Grab the tin can
+    facts: [{primitive: pick, verb: grab, object: can}]
+  - text: Tilt the can over the bowl.
+    facts: [{primitive: tilt, verb: tilt, object: can, target: bowl, preposition: over}]
+  - text: Tip the can into the cup.
+    facts: [{primitive: tilt, verb: tip, object: can, target: cup, preposition: into}]
+  - text: Move the blue bottle back to the table.
+    facts: [{primitive: place, verb: move, object: blue-bottle, target: table, preposition: to}]
+  - text: Put the toy train back into the box.
+    facts: [{primitive: place, verb: put back, object: toy-train, target: box, preposition: into}]
+  - text: Set the mango back on the plate.
+    facts: [{primitive: place, verb: set, object: mango, target: plate, preposition: "on"}]
+  - text: Push the toy train across the table.
+    facts: [{primitive: push, verb: push, object: toy-train, target: table, preposition: across}]
+  - text: Put the toy locomotive into the plastic box.
+    facts: [{primitive: place, verb: put, object: toy-train, target: plastic-box, preposition: into}]
+  - text: Pick up the toy locomotive and put it in the box.
+    facts: [{primitive: pick, verb: pick up, object: toy-train},
+            {primitive: place, verb: put, object: toy-train, target: box, preposition: in}]
+  - text: Grab the black bottle and unscrew its cap.
+    facts: [{primitive: pick, verb: grab, object: black-bottle}, {primitive: rotate, verb: unscrew, object: black-bottle}]
+  - text: Take the blue bottle and loosen its lid.
+    facts: [{primitive: pick, verb: take, object: blue-bottle}, {primitive: rotate, verb: loosen, object: blue-bottle}]
+  - text: Unscrew the bottle.
+    facts: [{primitive: rotate, verb: unscrew, object: bottle}]
+  - text: Unscrew the heavy black bottle.
+    facts: [{primitive: rotate, verb: unscrew, object: black-bottle, attributes: [heavy]}]
+  - text: Pick up one of the bananas.
+    facts: [{primitive: pick, verb: pick up, object: banana}]
+  - text: Pick up half of the grapes.
+    facts: [{primitive: pick, verb: pick up, object: grape}]
+  - text: Take all of the apples.
+    facts: [{primitive: pick, verb: take, object: apple}]
+  - text: Grab some of the lemons.
+    facts: [{primitive: pick, verb: grab, object: lemon}]
+  - text: Put both of the pears in the bowl.
+    facts: [{primitive: place, verb: put, object: pear, target: bowl, preposition: in}]
+  - text: Lay down the carrot.
+    facts: [{primitive: place, verb: lay down, object: carrot}]
+  - text: Lay down the croissant on the tray.
+    facts: [{primitive: place, verb: lay down, object: croissant, target: tray, preposition: "on"}]
+  - text: Hand the plastic box across the table to the person.
+    facts: [{primitive: place, verb: hand, object: plastic-box, target: human-hand, preposition: to}]
+  - text: Pass the sponge along the table to me.
+    facts: [{primitive: place, verb: pass, object: sponge, target: human-hand, preposition: to}]
+  - text: The toy train was pushed across the table to the plastic box.
+    facts: [{primitive: push, verb: push, object: toy-train, target: plastic-box, preposition: to}]
+  - text: The carambola was taken off the plate.
+    facts: [{primitive: pick, verb: take, object: carambola, target: plate, preposition: "off"}]
+  - text: The lemon was taken off the tray by the woman.
+    facts: [{primitive: pick, verb: take, object: lemon, target: tray, preposition: "off"}]
+  - text: The pear was lifted off the tray.
+    facts: [{primitive: pick, verb: lift, object: pear, target: tray, preposition: "off"}]
+  - text: The mango was taken off the tray.
+    facts: [{primitive: pick, verb: take, object: mango, target: tray, preposition: "off"}]
+  - text: Hand me the soda can.
+    facts: [{primitive: place, verb: hand, object: can, target: human-hand}]
