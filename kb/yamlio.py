@@ -148,11 +148,19 @@ def atomic_write_text(path: Path | str, text: str) -> None:
     """Replace `path` with `text` so that a reader sees the old file or the new one, never half.
 
     The text goes to a temporary file in the same folder, is flushed to disk, then renamed over
-    the target (rename is atomic on POSIX). The original permissions are kept.
+    the target (rename is atomic on POSIX). The original permissions are kept. Any failure (no such
+    folder, a directory in the way, a full disk) is an InputError E407 and leaves the old file whole.
     """
+    from kb.messages import input_error
+
     target = Path(path)
-    mode = target.stat().st_mode & 0o7777 if target.exists() else None
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent or ".")
+    if target.is_dir():
+        raise input_error("E407", path=target, reason="it is a directory; name a file")
+    try:
+        mode = target.stat().st_mode & 0o7777 if target.exists() else None
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    except OSError as exc:
+        raise input_error("E407", path=target, reason=exc.strerror or str(exc)) from None
     try:
         with os.fdopen(fd, "w", encoding="utf-8", newline="") as handle:
             handle.write(text)
@@ -161,6 +169,9 @@ def atomic_write_text(path: Path | str, text: str) -> None:
         if mode is not None:
             os.chmod(tmp, mode)
         os.replace(tmp, target)
+    except OSError as exc:
+        Path(tmp).unlink(missing_ok=True)
+        raise input_error("E407", path=target, reason=exc.strerror or str(exc)) from None
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise

@@ -107,17 +107,23 @@ def push_sweeps(steps: Sequence[GroundStep]) -> dict[str, float]:
     return {step.args[0]: PUSH_SWEEP for step in steps if step.action == "push"}
 
 
+def check_seed(seed: int) -> None:
+    if seed < 0:  # numpy's and OMPL's generators take unsigned seeds
+        raise InputError(f"--seed must be 0 or more, got {seed}", "give a whole number >= 0", "M105")
+
+
 def trial_seeds(seed: int, trials: int) -> list[int]:
     return [seed + i for i in range(trials)]
 
 
 def draw_scene(
-    task: Task, seed: int, domains: Path, steps: Sequence[GroundStep] | None = None
+    task: Task, seed: int, specs: Sequence[ObjectSpec], steps: Sequence[GroundStep] | None = None
 ) -> Scene:
-    """A random scene of the task's workspace; objects that `steps` push get free table ahead."""
+    """A random scene of the task's workspace (`specs`, from `object_specs`); objects that `steps`
+    push get free table ahead."""
     from robot.scenes import PlacementError, random_scene
 
-    specs = object_specs(task.workspace_objects, domains)
+    check_seed(seed)
     sweeps = push_sweeps(steps if steps is not None else task.expected)
     try:
         return random_scene(specs, seed, sweeps=sweeps)
@@ -182,11 +188,13 @@ def simulate(
     from mimic.tasks import load_task
     from robot.motion import PLANNERS
     from robot.record import RecordError, check_output
+    from robot.scenes import Scene
     from robot.success import PREDICATES, Check
     from robot.trial import StepRequest, run_trial
 
     if trials < 1:
         raise InputError(f"--trials must be at least 1, got {trials}", None, "M105")
+    check_seed(seed)
     if not (time_limit > 0 and math.isfinite(time_limit)):
         raise InputError(f"--time-limit must be a positive number of seconds, got {time_limit}", None, "M105")
     if planner not in PLANNERS:
@@ -225,11 +233,10 @@ def simulate(
         progress_plan(grounded)
     report = SimReport(task.name)
     for i, trial_seed in enumerate(trial_seeds(seed, trials)):
-        scene = fixed if fixed is not None else draw_scene(task, trial_seed, domains, grounded)
         if fixed is not None:
-            from robot.scenes import Scene
-
-            scene = Scene(fixed.objects, trial_seed)
+            scene = Scene(fixed.objects, trial_seed)  # the same placement, the trial's own planner seed
+        else:
+            scene = draw_scene(task, trial_seed, specs, grounded)
         result = run_trial(
             specs,
             scene,

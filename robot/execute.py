@@ -19,6 +19,10 @@ from robot.arm import command_gripper, get_arm_config, gripper_opening
 from robot.timing import Trajectory
 from robot.world import PHYSICS_HZ, World
 
+# pybullet's position-control gains: Kp on the position error, Kd on the velocity error (tuned so
+# the arm tracks TOPP-RA trajectories within TRACKING_LIMIT while holding a bottle).
+POSITION_GAIN = 0.3
+VELOCITY_GAIN = 1.0
 ARM_TORQUES = [150.0, 150.0, 150.0, 28.0, 28.0, 28.0]  # N*m, UR5 joint limits (example-robot-data)
 TRACKING_LIMIT = 0.15  # rad: more than this and something blocks the arm
 StepHook = Callable[[World], None]
@@ -57,7 +61,7 @@ def play(
     hook: StepHook | None = None,
 ) -> ExecResult:
     """Execute a `robot.timing.Trajectory` (t, q, qd) on `world`'s arm."""
-    arm, cid = world.arm, world.client
+    arm = world.arm
     t = np.asarray(traj.t, dtype=np.float64)
     q = np.asarray(traj.q, dtype=np.float64)
     qd = np.asarray(traj.qd, dtype=np.float64)
@@ -67,38 +71,35 @@ def play(
     start = world.sim_seconds
     worst = 0.0
     for i in range(len(q)):
-        p.setJointMotorControlArray(
-            arm.body,
-            arm.arm_joints,
-            p.POSITION_CONTROL,
-            targetPositions=list(q[i]),
-            targetVelocities=list(qd[i]),
-            forces=ARM_TORQUES,
-            positionGains=[0.3] * 6,
-            velocityGains=[1.0] * 6,
-            physicsClientId=cid,
-        )
+        _command_arm(world, q[i], qd[i])
         world.step()
         if hook is not None:
             hook(world)
         if i % 8 == 0 or i == len(q) - 1:
             worst = max(worst, float(np.max(np.abs(get_arm_config(arm) - q[i]))))
     final = q[-1] if len(q) else get_arm_config(arm)
-    p.setJointMotorControlArray(
-        arm.body,
-        arm.arm_joints,
-        p.POSITION_CONTROL,
-        targetPositions=list(final),
-        forces=ARM_TORQUES,
-        positionGains=[0.3] * 6,
-        velocityGains=[1.0] * 6,
-        physicsClientId=cid,
-    )
+    _command_arm(world, final)  # hold the last point (target velocity 0)
     wait(world, settle, hook)
     worst = max(worst, float(np.max(np.abs(get_arm_config(arm) - final))))
     status = ExecStatus.OK if worst <= TRACKING_LIMIT else ExecStatus.BLOCKED
     cause = "" if status is ExecStatus.OK else f"the arm lagged its trajectory by {worst:.2f} rad (blocked)"
     return ExecResult(status, world.sim_seconds - start, worst, cause)
+
+
+def _command_arm(world: World, q: np.ndarray, qd: np.ndarray | None = None) -> None:
+    """One position-control command to the six arm motors."""
+    arm = world.arm
+    p.setJointMotorControlArray(
+        arm.body,
+        arm.arm_joints,
+        p.POSITION_CONTROL,
+        targetPositions=list(q),
+        targetVelocities=list(qd) if qd is not None else [0.0] * len(arm.arm_joints),
+        forces=ARM_TORQUES,
+        positionGains=[POSITION_GAIN] * len(arm.arm_joints),
+        velocityGains=[VELOCITY_GAIN] * len(arm.arm_joints),
+        physicsClientId=world.client,
+    )
 
 
 def wait(world: World, seconds: float, hook: StepHook | None = None) -> None:

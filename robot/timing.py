@@ -41,16 +41,6 @@ class TimingError(ValueError):
     """The path cannot be time-parameterised (bad shape, non-finite values, solver failure)."""
 
 
-def densify(path: np.ndarray, max_segment: float) -> np.ndarray:  # used by motion for checks
-    """Insert points on each straight segment so that none is longer than `max_segment` (rad, inf-norm)."""
-    out = [path[0]]
-    for a, b in zip(path[:-1], path[1:], strict=True):
-        n = max(1, int(np.ceil(np.max(np.abs(b - a)) / max_segment)))
-        for k in range(1, n + 1):
-            out.append(a + (b - a) * (k / n))
-    return np.array(out)
-
-
 def _dedupe(path: np.ndarray, tol: float = 1e-9) -> np.ndarray:
     keep = [0]
     for i in range(1, len(path)):

@@ -192,9 +192,5 @@ def _hand_zone_marker(client: int, centre: tuple[float, float]) -> None:
         )
 
 
-def yaw_quat(theta: float) -> tuple[float, float, float, float]:
-    return tuple(p.getQuaternionFromEuler((0.0, 0.0, theta)))  # type: ignore[return-value]
-
-
 def wrap_angle(a: float) -> float:
     return (a + math.pi) % (2 * math.pi) - math.pi

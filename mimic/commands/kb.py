@@ -272,6 +272,7 @@ def export(
 
     from kb.graph import export_graphml, export_json
     from kb.messages import input_error
+    from kb.yamlio import atomic_write_text
 
     if fmt not in ("json", "graphml"):
         raise input_error("E404", fmt=fmt)
@@ -285,18 +286,8 @@ def export(
     if output is None:
         typer.echo(text, nl=False)
         return
-    _write(output, text)
+    atomic_write_text(output, text)
     message(f"wrote {output}")
-
-
-def _write(path: Path, text: str) -> None:
-    from kb.messages import input_error
-    from kb.yamlio import atomic_write_text
-
-    try:
-        atomic_write_text(path, text)
-    except OSError as exc:
-        raise input_error("E407", path=path, reason=exc.strerror or str(exc)) from None
 
 
 @app.command()

@@ -81,11 +81,12 @@ def register(app: typer.Typer) -> None:
             generalize=not no_generalize,
             repair=not no_repair,
         )
+        # The files first: a failure to write them must not follow a document that reads as success.
+        written = write_pddl(result, pddl_out, domain_path, domain.name) if pddl_out and result.valid else []
         if as_json:
             emit_json(plan_json(result))
         else:
             typer.echo(render_text(result, explain=explain))
+        for path in written:
+            message(f"wrote {path}")
         result.require_valid()
-        if pddl_out is not None:
-            for path in write_pddl(result, pddl_out, domain_path, domain.name):
-                message(f"wrote {path}")

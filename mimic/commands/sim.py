@@ -38,25 +38,31 @@ def run(
 ) -> None:
     """Run a task's trials; exit 1 when any trial fails."""
     from mimic.simulate import simulate
+    from planner.errors import NoPlanError
 
     def progress(i: int, result: object) -> None:
         ok = "ok" if result.success else "FAILED"  # type: ignore[attr-defined]
         message(f"trial {i + 1}/{trials} (seed {result.seed}): {ok}: {result.reason}")  # type: ignore[attr-defined]
 
-    report = simulate(
-        task,
-        trials,
-        seed,
-        scene_file=scene,
-        record=record,
-        camera=camera,
-        gui=gui,
-        planner=planner,
-        time_limit=time_limit,
-        domains=domains,
-        progress=progress,
-        progress_plan=lambda steps: message("plan: " + ", ".join(str(s) for s in steps)),
-    )
+    try:
+        report = simulate(
+            task,
+            trials,
+            seed,
+            scene_file=scene,
+            record=record,
+            camera=camera,
+            gui=gui,
+            planner=planner,
+            time_limit=time_limit,
+            domains=domains,
+            progress=progress,
+            progress_plan=lambda steps: message("plan: " + ", ".join(str(s) for s in steps)),
+        )
+    except NoPlanError as exc:
+        if as_json:  # a script still gets its one document: no trial ran, and why
+            emit_json({"task": task, "trials": [], "success_rate": 0.0, "error": exc.message})
+        raise
     if as_json:
         emit_json(report.to_json())
     else:
@@ -81,14 +87,15 @@ def scene_cmd(
     """Draw a random collision-free, reachable scene for a task's workspace and write it."""
     from kb.errors import InputError
     from mimic.scenes import write_scene
-    from mimic.simulate import draw_scene, ground, quiet_imports
+    from mimic.simulate import draw_scene, ground, object_specs, quiet_imports
     from mimic.tasks import load_task
 
     quiet_imports()
     spec = load_task(task, domains)
     if not output.parent.is_dir() and str(output.parent):
         raise InputError(f"cannot write {output}: folder {output.parent} does not exist", None, "M107")
-    scene = draw_scene(spec, seed, domains, ground(spec, spec.workspace_objects, domains))
+    specs = object_specs(spec.workspace_objects, domains)
+    scene = draw_scene(spec, seed, specs, ground(spec, spec.workspace_objects, domains))
     write_scene(output, scene, spec.name)
     if as_json:
         emit_json(
