@@ -8,6 +8,7 @@ disjunctions, and effects with optional `when` conditions. No third-party except
 
 from __future__ import annotations
 
+import difflib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -89,6 +90,15 @@ class Domain:
 
 
 DEFAULT_DOMAIN = Path("domains") / "manipulation.pddl"
+# The acting primitives mimic grounds, each on an action of this name and parameters (the roles the
+# knowledge base ranks): a domain without one of them cannot plan that primitive.
+ACTING_PARAMS: dict[str, tuple[str, ...]] = {
+    "pick": ("?o - graspable",),
+    "place": ("?o - graspable", "?dest - thing"),
+    "push": ("?o - thing", "?dest - thing"),
+    "tilt": ("?o - pourable", "?dest - thing"),
+    "rotate": ("?o - pourable",),
+}
 
 
 def load_domain(path: Path | str = DEFAULT_DOMAIN) -> Domain:
@@ -112,10 +122,36 @@ _LOADED: dict[tuple[str, int, int], Domain] = {}
 def parse_domain_text(text: str, path: Path | str = "<string>") -> Domain:
     signatures = pddl_check.check_domain(sexpr.read(text, path), path)
     model = _pddl_parse(text, path, "domain")
+    _require_acting(signatures, path)
     schemas = {str(a.name): _schema(a, path) for a in sorted(model.actions, key=lambda a: a.name)}
     return Domain(
         signatures.name, path, dict(signatures.types), dict(signatures.predicates), schemas, signatures
     )
+
+
+def _require_acting(sig: pddl_check.Signatures, path: Path | str) -> None:
+    """Every acting primitive needs its action, with one parameter per role (else planning it fails)."""
+    for name, roles in ACTING_PARAMS.items():
+        form = f"(:action {name} :parameters ({' '.join(roles)}) ...)"
+        if name not in sig.actions:
+            others = [a for a in sig.actions if a not in ACTING_PARAMS]
+            close = difflib.get_close_matches(name, others, n=1, cutoff=0.6)
+            hint = f"rename action {close[0]!r} to {name!r}" if close else f"add {form}"
+            raise SourceError(
+                sig.header_at or Location(path),
+                f"the domain has no action {name!r}, which the primitive {name} is planned with",
+                f"{hint}, as in domains/manipulation.pddl (needed: {', '.join(ACTING_PARAMS)})",
+                "P127",
+            )
+        got = len(sig.actions[name])
+        if got != len(roles):
+            raise SourceError(
+                sig.action_at.get(name, Location(path)),
+                f"action {name!r} takes {got} parameter(s), but the primitive {name} is planned "
+                f"with {len(roles)}",
+                f"give it :parameters ({' '.join(roles)}), as in domains/manipulation.pddl",
+                "P128",
+            )
 
 
 def check_problem_text(text: str, path: Path | str, domain: Domain) -> tuple[str, dict[str, str]]:

@@ -21,7 +21,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 
 from planner.compiled import CompiledSchema, static_predicates
-from planner.domain import Domain, Schema
+from planner.domain import ACTING_PARAMS, Domain, Schema
 from planner.ranking import Evidence, Scorer
 from planner.repair import DROP_COST, INSERTABLE, MAX_EDITS, local_repair
 from planner.results import (
@@ -35,11 +35,12 @@ from planner.results import (
     Repair,
     RepairKind,
     SearchKind,
+    cannot_happen,
 )
 from planner.scene import Scene
 from planner.state import State, apply, check
 
-ACTING = ("pick", "place", "push", "tilt", "rotate")
+ACTING = tuple(ACTING_PARAMS)  # pick, place, push, tilt, rotate: load_domain requires each one
 PASSIVE = ("idle", "move")
 # Which parameter each role scores, and which parameter it is conditioned on (DESIGN.md: the primary
 # role; place, push and tilt rank the destination given what is held or pushed).
@@ -313,7 +314,7 @@ class Grounder:
         moves = self._path(nodes, nid)
         for k, move in enumerate(moves):
             if move.kind == "drop":
-                reason = self._drop_reason(move.action, state)
+                reason = self._drop_reason(move.action, state, moves[k + 1 :])
                 repairs.append(Repair(RepairKind.DROP, move.primitive_index, move.action, (), reason))
                 continue
             schema = self.domain.schemas[move.action]
@@ -354,38 +355,48 @@ class Grounder:
         call = f"{nxt.action}({', '.join(nxt.args)})"
         return f"{call} needs {' and '.join(failed)}" if failed else f"{call} needs it"
 
-    def _drop_reason(self, action: str, state: State) -> str:
-        detail = self._why_not(action, state)
-        return f"no {action} can happen here: {detail}"
+    def _drop_reason(self, action: str, state: State, rest: list[_Move]) -> str:
+        """Why `action` was dropped in `state`: none of its groundings applies, or its likeliest one
+        would break a precondition of a step after it (`rest`, the moves that follow)."""
+        options = self.options(action, state)
+        if not options:
+            return cannot_happen(action, self._why_not(action, state)[0])
+        for args, _, _ in options:  # likeliest first: the one the search would have taken
+            probe = self._compiled[action].successor(args, state)
+            for move in rest:
+                if move.kind == "drop":
+                    continue
+                failed = check(self.domain.schemas[move.action], move.args, probe).failed
+                if failed:
+                    return f"so that {_call(move.action, move.args)} has {' and '.join(failed)}"
+                probe = self._compiled[move.action].successor(move.args, probe)
+        return "without it the rest is valid"
 
-    def _why_not(self, action: str, state: State) -> str:
+    def _why_not(self, action: str, state: State) -> tuple[str, tuple[str, ...]]:
+        """Why `action` cannot happen in `state`, judged on its likeliest grounding: the text, and the
+        preconditions of that grounding that fail (none when the workspace lacks a type for it)."""
         schema = self.domain.schemas[action]
         typed = [self.candidates(t) for _, t in schema.params]
         if any(not c for c in typed):
             missing = next(t for (_, t), c in zip(schema.params, typed, strict=True) if not c)
-            return f"the workspace has no {missing} for {action}"
-        combos = list(itertools.product(*typed))
-        scored = sorted(combos, key=lambda a: (self.score(action, a)[0], a))
-        args = scored[0]
+            return f"the workspace has no {missing} for {action}", ()
+        args = min(itertools.product(*typed), key=lambda a: (self.score(action, a)[0], a))
         failed = check(schema, args, state).failed
-        call = f"{action}({', '.join(args)})"
-        return f"{call}, the likeliest, fails {' and '.join(failed)}" if failed else f"{call} applies"
+        call = _call(action, args)
+        text = f"{call}, the likeliest, fails {' and '.join(failed)}" if failed else f"{call} applies"
+        return text, failed
 
     def diagnose(self, key: Key, pos: int, state: State, done: list[_Move]) -> Failure:
         index, action = key[pos]
-        prefix = (
-            ", ".join(f"{m.action}({', '.join(m.args)})" for m in done if m.kind == "consume") or "the start"
-        )
-        detail = self._why_not(action, state)
-        failed: tuple[str, ...] = ()
-        schema = self.domain.schemas[action]
-        if all(self.candidates(t) for _, t in schema.params):
-            combos = list(itertools.product(*(self.candidates(t) for _, t in schema.params)))
-            args = min(combos, key=lambda a: (self.score(action, a)[0], a))
-            failed = check(schema, args, state).failed
+        prefix = ", ".join(_call(m.action, m.args) for m in done if m.kind == "consume") or "the start"
+        detail, failed = self._why_not(action, state)
         at = f"primitive #{index}" if index else "a repeated"
         message = f"{at} `{action}` cannot be grounded after {prefix}: {detail}"
-        return Failure(index, action, message, failed, pos)
+        return Failure(index, action, message, failed, pos, detail)
+
+
+def _call(action: str, args: tuple[str, ...]) -> str:
+    return f"{action}({', '.join(args)})"
 
 
 def _revisits(nodes: list[tuple[int, State, int, float, int, _Move | None]], nid: int, state: State) -> bool:

@@ -12,7 +12,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from kb.errors import SourceError
+from kb.errors import Location, SourceError
 from planner.sexpr import Atom, Node, SList, where
 
 SUPPORTED_REQUIREMENTS = {
@@ -35,6 +35,9 @@ class Signatures:
     predicates: dict[str, tuple[str, ...]] = field(default_factory=dict)
     constants: dict[str, str] = field(default_factory=dict)
     actions: dict[str, tuple[tuple[str, str], ...]] = field(default_factory=dict)
+    # Where each action and the `(domain NAME)` header sit, for errors found after these checks.
+    action_at: dict[str, Location] = field(default_factory=dict)
+    header_at: Location | None = None
 
     def is_subtype(self, child: str, parent: str) -> bool:
         probe: str | None = child
@@ -247,6 +250,7 @@ def check_domain(nodes: list[Node], path: Path | str) -> Signatures:
     ck.requirements = {":strips"}  # the PDDL default when a domain declares none
     name, sections = ck.define(nodes, "domain")
     sig = Signatures(name)
+    sig.header_at = where(path, nodes[0].items[1])  # type: ignore[union-attr]  # define() checked it
     order = {":requirements": 0, ":types": 1, ":constants": 2, ":predicates": 3, ":action": 4}
     last = -1
     for section in sections:
@@ -360,6 +364,7 @@ def _action(ck: _Checker, section: SList, sig: Signatures) -> None:
         ck.formula(parts[":precondition"], sig, scope, effect=False)
     ck.formula(parts[":effect"], sig, scope, effect=True)
     sig.actions[name] = tuple(scope.items())
+    sig.action_at[name] = where(ck.path, section.items[1])
 
 
 def check_problem(nodes: list[Node], path: Path | str, domain: Signatures) -> tuple[str, dict[str, str]]:

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field, replace
 from enum import Enum
 from typing import Any
 
+from planner.compiled import static_predicates
 from planner.domain import DEFAULT_DOMAIN, Domain, load_domain
 from planner.errors import NoPlanError, PlanInputError
 from planner.generalize import fit_run, grow_run, pair_runs
@@ -149,7 +150,8 @@ def make_plan(
     plan.generalized = notes
     final = _simulate(plan, steps, domain)
     plan.status = PlanStatus.REPAIRED if result.repairs else PlanStatus.VALID
-    plan.final_state = sorted(show(a) for a in final if a[0] not in _STATIC)
+    static = static_predicates(domain)  # facts no action changes say nothing about the outcome
+    plan.final_state = sorted(show(a) for a in final if a[0] not in static)
     plan.goal_atoms = implied_goal(scene.init, final)
     plan.goal = [show(a) for a in plan.goal_atoms]
     return plan
@@ -178,9 +180,6 @@ def _ground(
     if result.status is GroundStatus.FAILED and repair:
         return grounder.ground(key, repair=True), []
     return result, []
-
-
-_STATIC = ("container", "is-hand", "is-surface")
 
 
 def _simulate(plan: Plan, steps: list[Grounded], domain: Domain) -> State:

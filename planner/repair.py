@@ -10,7 +10,16 @@ from __future__ import annotations
 from dataclasses import replace
 from typing import TYPE_CHECKING
 
-from planner.results import Grounded, GroundingResult, GroundStatus, Key, Origin, Repair, RepairKind
+from planner.results import (
+    Grounded,
+    GroundingResult,
+    GroundStatus,
+    Key,
+    Origin,
+    Repair,
+    RepairKind,
+    cannot_happen,
+)
 from planner.state import apply, check
 
 if TYPE_CHECKING:
@@ -51,8 +60,7 @@ def local_repair(grounder: Grounder, key: Key) -> GroundingResult:
             break
         _, edited, grounded, kind = min(scored, key=lambda t: t[0])
         if kind == "drop" and current[pos][0] not in (None, INSERTED):
-            detail = failure.message.rsplit(": ", 1)[-1]
-            reasons[current[pos][0]] = f"no {failure.action} can happen here: {detail}"  # type: ignore[index]
+            reasons[current[pos][0]] = cannot_happen(failure.action, failure.detail)  # type: ignore[index]
         current, result = edited, grounded
     if result.status is not GroundStatus.OK:
         return GroundingResult(GroundStatus.FAILED, [], expansions=result.expansions, search=result.search)

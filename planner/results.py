@@ -66,6 +66,11 @@ class Grounded:
         return math.exp(-self.cost)
 
 
+def cannot_happen(action: str, detail: str) -> str:
+    """Why a step was dropped when none of its groundings applies (`detail`: planner.ground's why)."""
+    return f"no {action} can happen here: {detail}"
+
+
 @dataclass(frozen=True)
 class Failure:
     primitive_index: int | None
@@ -73,6 +78,7 @@ class Failure:
     message: str
     failed: tuple[str, ...]
     position: int = -1  # in the key primitives
+    detail: str = ""  # why `action` cannot be grounded there, e.g. "rotate(x), the likeliest, fails ..."
 
 
 @dataclass

@@ -161,3 +161,22 @@ def test_plan_imports_neither_torch_nor_pybullet(kb_cache: Path) -> None:
     )
     assert json.loads(result.stdout)["valid"] is True
     assert "heavy: []" in result.stderr, result.stderr
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "fragment"),
+    [
+        ("(:action rotate", "(:action rotate2", "no action 'rotate'"),
+        ("(:action tilt", "(:action tilt2", "rename action 'tilt2' to 'tilt'"),
+    ],
+)
+def test_domain_without_an_acting_action_is_refused_by_check_and_plan(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, old: str, new: str, fragment: str
+) -> None:
+    copy = tmp_path / "copy.pddl"
+    copy.write_text((DOMAINS / "manipulation.pddl").read_text().replace(old, new, 1))
+    code, out, err = run(capsys, "domain", "check", str(copy))
+    assert code == 2 and out == "" and f"{copy}:12:9: error[P127]" in err and fragment in err
+    argv = ["plan", "--primitives", "rotate", "--objects", "blue-bottle", "--domain", str(copy), "--json"]
+    code, out, err = run(capsys, *argv)
+    assert code == 2 and out == "" and fragment in err and "Traceback" not in err and "KeyError" not in err

@@ -277,3 +277,50 @@ def test_more_bad_problems_are_located(domain: Domain, old: str, new: str, line:
         check_problem_text(GOOD_PROBLEM.replace(old, new, 1), "p.pddl", domain)
     assert fragment in info.value.render(), info.value.render()
     assert info.value.location.line == line, info.value.render()
+
+
+def _without_rotate(text: str) -> str:
+    start = text.index("  ; Unscrew the cap")
+    return text[:start].rstrip() + ")\n"
+
+
+MISSING_ACTIONS = [
+    # (edit of the shipped domain, message fragment, hint fragment, error code, needle the error names)
+    (
+        _without_rotate,
+        "no action 'rotate'",
+        "add (:action rotate :parameters (?o - pourable)",
+        "P127",
+        "(domain manipulation)",
+    ),
+    (
+        lambda t: t.replace("(:action tilt", "(:action tilt2", 1),
+        "no action 'tilt'",
+        "rename action 'tilt2' to 'tilt'",
+        "P127",
+        "(domain manipulation)",
+    ),
+    (
+        lambda t: t.replace(
+            "(:action pick\n    :parameters (?o - graspable)",
+            "(:action pick\n    :parameters (?o - graspable ?x - thing)",
+            1,
+        ),
+        "action 'pick' takes 2 parameter(s), but the primitive pick is planned with 1",
+        ":parameters (?o - graspable)",
+        "P128",
+        "pick\n    :parameters (?o - graspable ?x",
+    ),
+]
+
+
+@pytest.mark.parametrize(("edit", "fragment", "hint", "code", "needle"), MISSING_ACTIONS)
+def test_domain_without_an_acting_primitive_is_refused(
+    edit, fragment: str, hint: str, code: str, needle: str
+) -> None:
+    text = edit(GOOD_DOMAIN)
+    assert text != GOOD_DOMAIN
+    err = _located(text, _line_of(text, needle), fragment)
+    assert hint in err.render() and err.code == code and err.exit_code == 2
+    line = text.splitlines()[err.location.line - 1]
+    assert err.location.col == line.index(needle.split("\n")[0]) + 1

@@ -86,7 +86,24 @@ REPAIRS = [
         "needs (holding blue-bottle)",
     ),
     ("rotate rotate", "blue-bottle", ["rotate(blue-bottle)"], "fails (closed blue-bottle)"),
-    ("pick pick place", "plastic-box banana apple", None, "(handempty)"),
+    (
+        "pick pick place",
+        "plastic-box banana apple",
+        ["pick(apple)", "place(apple, plastic-box)", "pick(banana)", "place(banana, plastic-box)"],
+        "inserted place(apple, plastic-box) before primitive #2: pick(banana) needs (handempty)",
+    ),
+    (
+        "pick rotate",
+        "blue-bottle",
+        ["rotate(blue-bottle)"],
+        "dropped pick at primitive #1: so that rotate(blue-bottle) has (handempty) and (ontable blue-bottle)",
+    ),
+    (
+        "pick pick",
+        "banana",
+        ["pick(banana)"],
+        "dropped pick at primitive #2: no pick can happen here: pick(banana), the likeliest, fails (hand",
+    ),
 ]
 
 
@@ -99,6 +116,7 @@ def test_invalid_sequence_is_repaired(
     if expected is not None:
         assert calls(plan) == expected
     assert any(fragment in r for r in plan.repairs), plan.repairs
+    assert not any(r.endswith("applies") for r in plan.repairs), plan.repairs  # a reason, not a contradiction
     added = [s for s in plan.steps if s.origin is Origin.INSERTED]
     assert all(s.note and s.primitive_index is None for s in added)
 
@@ -243,6 +261,11 @@ def test_long_or_crowded_sequences_are_repaired_too(kb: KnowledgeBase, domain: D
     prims = ["place", "pick", "pick", "place", "tilt", "rotate", "rotate", "push"]
     crowded = make_plan(prims, LONG_OBJECTS, kb, domain, generalize=False)
     assert crowded.status is PlanStatus.REPAIRED and 1 <= len(crowded.repairs) <= 3
+    # The local repair's drop reason comes from the failure's detail, not from parsing its message.
+    assert any(
+        r.startswith("dropped tilt at primitive #5: no tilt can happen here: tilt(") and "fails (holding" in r
+        for r in crowded.repairs
+    ), crowded.repairs
     assert [s.action for s in crowded.steps if s.origin is Origin.DEMONSTRATED][-3:] == [
         "rotate",
         "rotate",
