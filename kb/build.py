@@ -109,9 +109,11 @@ def build(sources: Sources, cache_dir: Path) -> tuple[Built, BuildReport]:
     sentences: dict[str, list[SentenceFacts]] = {}
     origins: dict[str, Origin] = {}
     todo: list[tuple[str, Path, list[Line]]] = []  # files to parse: path, cache entry, lines
+    fact_paths: list[Path] = []  # the facts/ entries of this build, for pruning the others
     for path, data in corpus:
         fkey = cache.digest(cache.FORMAT, model, catalog_bytes, lexicon_bytes, path, data)
         fpath = cache_dir / "facts" / f"{fkey[:24]}.pkl"
+        fact_paths.append(fpath)
         parsed = cache.load(fpath)
         if isinstance(parsed, list):
             sentences[path], origins[path] = parsed, Origin.CACHED
@@ -140,8 +142,10 @@ def build(sources: Sources, cache_dir: Path) -> tuple[Built, BuildReport]:
     ]
     every = [s for group in sentences.values() for s in group]
     built = Built(catalog, lexicon, sentences, count_facts(every), build_graph(catalog, every), key, reports)
+    # The manifest first, so that no kept build lacks one (a missing manifest keeps every fact entry).
+    cache.save_manifest(kb_path, fact_paths)
     cache.save(kb_path, built)
-    cache.prune(cache_dir, "kb-*.pkl", cache.KEEP_BUILDS)
+    cache.prune(cache_dir, cache.KEEP_BUILDS)
     return built, BuildReport(Origin.BUILT, time.perf_counter() - start, reports, key)
 
 

@@ -77,10 +77,46 @@ def save(path: Path, value: Any) -> bool:
     return True
 
 
-def prune(folder: Path, pattern: str, keep: int) -> None:
+MANIFEST = ".facts"  # beside kb-<key>.pkl: the facts/ entries that build was made of, one a line
+
+
+def save_manifest(build_path: Path, fact_paths: list[Path]) -> bool:
+    """Record which facts/ entries a build uses, so pruning keeps exactly those."""
+    text = "".join(f"{p.name}\n" for p in fact_paths)
     try:
-        entries = sorted(folder.glob(pattern), key=lambda p: p.stat().st_mtime, reverse=True)
-        for old in entries[keep:]:
-            old.unlink(missing_ok=True)
+        build_path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{build_path.name}.", suffix=".tmp", dir=build_path.parent)
+        try:
+            with os.fdopen(fd, "w", encoding="utf-8") as handle:
+                handle.write(text)
+            os.replace(tmp, build_path.with_suffix(MANIFEST))
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
     except OSError:
-        pass
+        return False
+    return True
+
+
+def prune(folder: Path, keep: int = KEEP_BUILDS) -> None:
+    """Keep the `keep` newest builds and the facts/ entries they use; delete the rest.
+
+    Facts are deleted only when every kept build has its manifest: without one (an unwritable
+    folder, an older cache) nothing says which facts it needs, so all stay.
+    """
+    try:
+        builds = sorted(folder.glob("kb-*.pkl"), key=lambda p: p.stat().st_mtime, reverse=True)
+        for old in builds[keep:]:
+            old.unlink(missing_ok=True)
+        kept = {p.with_suffix(MANIFEST) for p in builds[:keep]}
+        for manifest in folder.glob(f"kb-*{MANIFEST}"):
+            if manifest not in kept:
+                manifest.unlink(missing_ok=True)
+        used: set[str] = set()
+        for manifest in kept:
+            used.update(manifest.read_text(encoding="utf-8").split())
+        for entry in (folder / "facts").glob("*.pkl"):
+            if entry.name not in used:
+                entry.unlink(missing_ok=True)
+    except (OSError, UnicodeDecodeError):
+        pass  # a missing or unreadable manifest keeps every fact entry: pruning only saves space

@@ -40,10 +40,6 @@ def split_lines(text: str, path: Path | str) -> list[Line]:
     return out
 
 
-def read_lines(path: Path | str) -> list[Line]:
-    return split_lines(read_text(path), path)
-
-
 def _strip_comment(line: str) -> str:
     # A '#' at the start or after a space opens a comment; "#" inside a word ("c#") does not.
     if line.lstrip().startswith("#"):
@@ -72,8 +68,6 @@ def append_sentence(path: Path, sentence: str) -> Location:
     if old and not old.endswith("\n"):
         old += "\n"
     line = old.count("\n") + 1
-    try:
-        atomic_write_text(path, old + check_sentence(sentence) + "\n")
-    except OSError as exc:  # the old file is whole: atomic_write_text renames only a complete file
-        raise input_error("E407", path=path, reason=exc.strerror or str(exc)) from None
+    # A failed write is E407 and leaves the old file whole: atomic_write_text renames only a complete file.
+    atomic_write_text(path, old + check_sentence(sentence) + "\n")
     return Location(path, line, 1)

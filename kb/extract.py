@@ -10,7 +10,8 @@ Pure over the dependency tree: it reads tokens (`lower_`, `lemma_`, `pos_`, `dep
   ("pick up and place the banana");
 - a noun phrase becomes a catalog name by folding modifiers into the longest class name ("small
   plastic box" → plastic-box, attribute small), through parts ("cap of the black bottle"),
-  quantities ("a bunch of grapes") and pronouns (the last object of the sentence);
+  quantities ("a bunch of grapes") and pronouns (the last object of the sentence; a target's pronoun
+  skips its own fact's objects: "put the banana in it" has no target);
 - the target is the first destination phrase (place, push, tilt; the dative of give/hand) or the
   source phrase (pick: "from the plate"); pour-like verbs take the vessel from the source phrase
   when their object is the content ("pour the water from the blue bottle"); a path ("across the
@@ -227,13 +228,18 @@ class Extractor:
                         primitive, entry = self.lexicon.primitive(base, child.lower_) or found
                         state.consumed.add(child.i)
                         break
-        dative = self._dative(verb, state)
+        double = None
         if primitive == "place" or entry in self.lexicon.with_destination:
             double = self._double_object(verb, state)
             if double is not None:
-                dative, objects = double
+                objects = double[1]
         phrases = [self.phrase(t, state) for t in objects]
+        # A pronoun in the target's place never means this fact's own object ("put the banana in
+        # it" is no self-loop): it resolves past them, or to nothing.
+        state.own = frozenset(p.name for p in phrases if p.name is not None)
+        dative = double[0] if double is not None else self._dative(verb, state)
         dest, source, on_verb = self._prepositional(verb, objects, particle, state, [moved] if moved else [])
+        state.own = frozenset()
         if primitive in ("place", "push", "tilt") or entry in self.lexicon.with_destination:
             target = dest or dative
         else:
@@ -425,7 +431,7 @@ class Extractor:
                         dest, on_verb = (name, prep), head.i == verb.i
         if dest is None and path is not None:
             dest, on_verb = path
-        if dest is None and state.last_target is not None:
+        if dest is None and state.last_target is not None and state.last_target not in state.own:
             # "... then put the apple in there too": there is the last destination of the sentence.
             for child in self._kids[verb.i]:
                 if child.dep_ == "advmod" and child.lower_ == "there":
@@ -484,7 +490,8 @@ class Extractor:
                 inner = _pobj(self._kids, child) if child.dep_ == "prep" and child.lower_ == "of" else None
                 if inner is not None:
                     return self.phrase(inner, state)
-            return _Phrase(state.last_object or self._last_mention(state, noun), (), low)
+            last = state.last_object if state.last_object not in state.own else None
+            return _Phrase(last or self._last_mention(state, noun), (), low)
         is_part = low in self.lexicon.part_nouns or noun.lemma_.lower() in self.lexicon.part_nouns
         for child in self._kids[noun.i]:
             if child.dep_ == "prep" and (
@@ -511,11 +518,12 @@ class Extractor:
         return found
 
     def _last_mention(self, state: _State, before: Token) -> str | None:
-        """The nearest catalog noun before a pronoun, when no fact has named an object yet."""
+        """The nearest catalog noun before a pronoun (not an object of the fact being read), when no
+        fact has named an object yet."""
         for tok in reversed(state.tokens[: before.i]):
             if tok.pos_ in ("NOUN", "PROPN"):
                 name = self._fold(tok, self._modifiers(tok)).name
-                if name is not None:
+                if name is not None and name not in state.own:
                     return name
         return None
 
@@ -571,6 +579,7 @@ class _State:
     glued: dict[int, Token] = field(default_factory=dict)  # noun index -> the noun glued before it
     consumed: set[int] = field(default_factory=set)  # verb tokens read as another verb's particle
     last_target: str | None = None  # for "in there"
+    own: frozenset[str] = frozenset()  # objects of the fact being read: never its target's pronoun
 
 
 def _heads_and_keys(tokens: list[Token]) -> tuple[list[int], list[tuple[int, int]]]:

@@ -4,23 +4,11 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
 from kb.messages import source_error
 from kb.yamlio import YamlDoc, load_yaml, loads_yaml
-
-
-class Primitive(StrEnum):
-    IDLE = "idle"
-    MOVE = "move"
-    PICK = "pick"
-    PLACE = "place"
-    PUSH = "push"
-    TILT = "tilt"
-    ROTATE = "rotate"
-
 
 # The primitives that act on objects, so that a sentence and a query can name them.
 OBJECT_PRIMITIVES = ("pick", "place", "push", "tilt", "rotate")

@@ -78,6 +78,8 @@ def primary_role(action: str) -> Role:
 def rank(
     counts: Counts, catalog: Catalog, action: str, objects: Sequence[str], given: str | None = None
 ) -> Ranking:
+    """P(o | action) over `objects`, or P(target | action, given) over `objects` less `given` (a
+    thing is not its own destination; InputError E408 when nothing else is left)."""
     action = action.strip().lower()
     if action not in OBJECT_PRIMITIVES:
         raise input_error("E401", action=action, known=", ".join(OBJECT_PRIMITIVES))
@@ -88,6 +90,10 @@ def rank(
         if action not in TWO_ROLE:
             raise input_error("E403", action=action)
         g = catalog.resolve_name(given) or given.strip()
+        # A thing is never its own destination: the given object is no candidate for the target.
+        names = [n for n in names if n != g]
+        if not names:
+            raise input_error("E408", given=g)
         estimates = _given_estimates(counts, catalog, action, g, names)
         role = Role.TARGET
     else:

@@ -15,9 +15,6 @@ if TYPE_CHECKING:
     from mimic.tasks import GroundStep
     from planner.plan import Plan
 
-# Primitives that only move the hand through free space: the robot's skills for the acting steps
-# already include their approach and retreat motions.
-FREE_MOTION = ("idle", "move")
 
 
 def plan_primitives(
@@ -43,6 +40,8 @@ def plan_primitives(
 def executable_steps(plan: Plan) -> list[GroundStep]:
     """The plan's steps that act on objects, as the robot's skill requests; a failed plan raises."""
     from mimic.tasks import GroundStep
+    from planner.ground import PASSIVE
 
+    # idle and move only carry the hand through free space: each acting skill plans its own approach.
     plan.require_valid()
-    return [GroundStep(s.action, tuple(s.args)) for s in plan.steps if s.action not in FREE_MOTION]
+    return [GroundStep(s.action, tuple(s.args)) for s in plan.steps if s.action not in PASSIVE]

@@ -16,10 +16,11 @@ from typing import Any
 from kb.errors import InputError
 from kb.yamlio import YamlDoc, load_yaml
 from mimic.config import BUNDLED_DOMAINS
+from planner.domain import ACTING_PARAMS
+from planner.plan import PRIMITIVES
 
-PRIMITIVES = ("idle", "move", "pick", "place", "push", "tilt", "rotate")
-# Arity of each primitive that acts on objects (DESIGN.md: parameter order).
-ACTION_ARITY = {"pick": 1, "place": 2, "push": 2, "tilt": 2, "rotate": 1}
+# The primitives and each acting one's arity come from the planner, whose domain check enforces them.
+ACTION_ARITY = {name: len(params) for name, params in ACTING_PARAMS.items()}
 # Implicitly present in every workspace: place(?o table) puts down, push(?o table) pushes along it.
 TABLE = "table"
 INSTANCE_RE = re.compile(r"^[a-z0-9][a-z0-9-]*(#[1-9][0-9]*)?$")

@@ -8,6 +8,7 @@ from pathlib import Path
 import networkx as nx
 import pytest
 
+from kb import cache
 from kb.api import KnowledgeBase
 from kb.build import Origin
 from kb.errors import SourceError
@@ -30,6 +31,34 @@ def test_warm_load_comes_from_the_cache_and_edits_reparse_only_that_file(tiny: P
     assert edited.report.origin is Origin.BUILT
     assert origins(edited) == {"a.txt": Origin.CACHED, "b.txt": Origin.BUILT}
     assert edited.rank("pick", ["banana", "plate"]).entries[0].object == "plate"
+
+
+def test_old_fact_entries_are_pruned_with_their_builds(tiny: Path, cache_dir: Path) -> None:
+    corpus = tiny / "corpus" / "a.txt"
+    base = corpus.read_text(encoding="utf-8")
+    edits = cache.KEEP_BUILDS + 3
+    for n in range(edits):  # every edit of a.txt makes a new facts/ entry and a new build
+        corpus.write_text(base + "Pick up the apple.\n" * (n + 1), encoding="utf-8")
+        assert KnowledgeBase.load(tiny, cache_dir=cache_dir).report.origin is Origin.BUILT
+    assert len(list(cache_dir.glob("kb-*.pkl"))) == cache.KEEP_BUILDS
+    # the kept builds' a.txt versions, and b.txt's one entry that they all share
+    assert len(list((cache_dir / "facts").glob("*.pkl"))) == cache.KEEP_BUILDS + 1
+    assert len(list(cache_dir.glob("kb-*.facts"))) == cache.KEEP_BUILDS
+    # what is kept is what the newest builds use: without the built graphs, both files load from facts/
+    for built in cache_dir.glob("kb-*.pkl"):
+        built.unlink()
+    kb = KnowledgeBase.load(tiny, cache_dir=cache_dir)
+    assert origins(kb) == {"a.txt": Origin.CACHED, "b.txt": Origin.CACHED}
+    assert len(kb.facts) == 9 + edits
+
+
+def test_a_build_without_its_manifest_keeps_every_fact_entry(tiny: Path, cache_dir: Path) -> None:
+    KnowledgeBase.load(tiny, cache_dir=cache_dir)
+    for manifest in cache_dir.glob("kb-*.facts"):
+        manifest.unlink()  # as a cache written before manifests existed
+    (tiny / "corpus" / "a.txt").write_text("Grab the pear.\n", encoding="utf-8")
+    KnowledgeBase.load(tiny, cache_dir=cache_dir)
+    assert len(list((cache_dir / "facts").glob("*.pkl"))) == 3  # old a.txt, new a.txt, b.txt
 
 
 def test_editing_the_lexicon_reparses_every_file(tiny: Path, cache_dir: Path) -> None:

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+from kb.api import KnowledgeBase
 from mimic.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -51,7 +52,7 @@ def test_query_json_shape(capsys: pytest.CaptureFixture[str], tiny: Path) -> Non
         "query",
         "place",
         "--objects",
-        "plastic-box,banana",
+        "plastic-box,banana,plate",
         "--given",
         "banana",
         "--json",
@@ -151,6 +152,63 @@ def test_add_appends_valid_sentences_atomically(capsys: pytest.CaptureFixture[st
         "count": 1,
         "why": "1 sentence(s): place mango → bowl",
     }
+
+
+def test_a_pronoun_target_is_never_the_sentence_own_object(
+    capsys: pytest.CaptureFixture[str], tiny: Path
+) -> None:
+    code, out, _ = run(capsys, "kb", "parse", "Put the banana in it.", "--json", "--domains", str(tiny))
+    assert code == 0
+    fact = json.loads(out)["sentences"][0]["facts"][0]
+    assert (fact["object"], fact["target"], fact["preposition"]) == ("banana", None, None)
+    # It still yields a fact (as "Put the banana down." does), so `kb add` takes it, without a target.
+    target = tiny / "corpus" / "b.txt"
+    code, out, _ = run(
+        capsys,
+        "kb",
+        "add",
+        "Put the banana in it.",
+        "--corpus",
+        str(target),
+        "--json",
+        "--domains",
+        str(tiny),
+    )
+    assert code == 0 and json.loads(out)["facts"][0]["target"] is None
+    assert target.read_text(encoding="utf-8").endswith("Put the banana in it.\n")
+    added = [
+        f
+        for f in KnowledgeBase.load(tiny).facts
+        if f.source and f.source.line == 5 and Path(f.source.path).name == "b.txt"
+    ]
+    assert [(f.object, f.target) for f in added] == [("banana", None)]
+    code, out, _ = run(
+        capsys, "kb", "query", "place", "--objects", "banana,plastic-box", "--json", "--domains", str(tiny)
+    )
+    # place's primary role is the target: the added sentence made banana no destination
+    assert {e["object"]: e["count"] for e in json.loads(out)["ranking"]}["banana"] == 0
+
+
+def test_a_thing_is_not_its_own_destination(capsys: pytest.CaptureFixture[str], tiny: Path) -> None:
+    code, out, err = run(
+        capsys, "kb", "query", "place", "--objects", "banana", "--given", "banana", "--domains", str(tiny)
+    )
+    assert code == 2 and out == "" and "E408" in err and "own destination" in err and "Traceback" not in err
+    code, out, _ = run(
+        capsys,
+        "kb",
+        "query",
+        "place",
+        "--objects",
+        "banana,plastic-box",
+        "--given",
+        "bananas",
+        "--json",
+        "--domains",
+        str(tiny),
+    )
+    assert code == 0
+    assert [e["object"] for e in json.loads(out)["ranking"]] == ["plastic-box"]
 
 
 @pytest.mark.parametrize(

@@ -49,6 +49,24 @@ def facts_of(extractor: Extractor, text: str) -> list[tuple]:
             "Grab the grapes and give them to me.",
             [("pick", "grab", "grape", None, None, ()), ("place", "give", "grape", "human-hand", "to", ())],
         ),
+        # a target's pronoun skips the fact's own object: no self-loop, the target is null or earlier
+        ("Put the banana in it.", [("place", "put", "banana", None, None, ())]),
+        (
+            "Pick up the banana and put it in it.",
+            [("pick", "pick up", "banana", None, None, ()), ("place", "put", "banana", None, None, ())],
+        ),
+        ("Take the banana out of it.", [("pick", "take", "banana", None, None, ())]),
+        (
+            "Pick up the banana from the bowl and put it back in it.",
+            [
+                ("pick", "pick up", "banana", "bowl", "from", ()),
+                ("place", "put back", "banana", "bowl", "in", ()),
+            ],
+        ),
+        (
+            "Grab the apple, then put the banana in it.",
+            [("pick", "grab", "apple", None, None, ()), ("place", "put", "banana", "apple", "in", ())],
+        ),
         # misparsed imperatives are re-read
         ("Grab banana.", [("pick", "grab", "banana", None, None, ())]),
         ("Place toy train in plastic box.", [("place", "place", "toy-train", "plastic-box", "in", ())]),

@@ -41,6 +41,15 @@ def test_given_ranks_the_destination_of_that_object(kb: KnowledgeBase) -> None:
     assert tilt.entries[0].object == "paper-box"
 
 
+def test_given_is_never_its_own_destination(kb: KnowledgeBase) -> None:
+    r = kb.rank("place", ["banana", "plastic-box", "plate"], given="bananas")
+    assert r.given == "banana"
+    assert sorted(e.object for e in r.entries) == ["plastic-box", "plate"]
+    assert sum(e.p for e in r.entries) == pytest.approx(1.0)
+    # without --given the same object is a candidate as usual
+    assert "banana" in {e.object for e in kb.rank("place", ["banana", "plate"]).entries}
+
+
 def test_unnamed_catalog_object_backs_off_to_its_category(kb: KnowledgeBase) -> None:
     r = kb.rank("pick", ["plate", "mango"])
     mango = r.entries[0]
@@ -74,6 +83,8 @@ def test_names_are_canonicalised_and_deduplicated(kb: KnowledgeBase) -> None:
         ("pick", ["", " "], None, "E402"),
         ("pick", ["banana"], "plate", "E403"),
         ("rotate", ["banana"], "plate", "E403"),
+        ("place", ["banana"], "banana", "E408"),
+        ("push", ["Bananas", "banana"], "banana", "E408"),
     ],
 )
 def test_bad_queries_are_input_errors(
