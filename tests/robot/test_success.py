@@ -7,23 +7,11 @@ from collections.abc import Iterator
 
 import pybullet as p
 import pytest
+from cell_specs import BANANA, BOTTLE, BOX, HAND
 
 from robot.execute import wait
-from robot.objects import ObjectSpec
 from robot.success import Check, CheckError, evaluate, snapshot
 from robot.world import World, make_world
-
-BOX = ObjectSpec("plastic-box", "open-box", (0.22, 0.10, 0.06), (0.6, 0.85, 0.95), 0.2, {"wall": 0.006})
-BANANA = ObjectSpec("banana", "capsule", (0.16, 0.035, 0.035), (0.95, 0.85, 0.2), 0.12)
-BOTTLE = ObjectSpec(
-    "blue-bottle",
-    "bottle",
-    (0.06, 0.06, 0.20),
-    (0.1, 0.2, 0.8),
-    0.35,
-    {"cap_diameter": 0.035, "cap_height": 0.025},
-)
-HAND = ObjectSpec("human-hand", "zone", (0.20, 0.15, 0.01), (0.9, 0.7, 0.6), 0.0)
 
 
 @pytest.fixture

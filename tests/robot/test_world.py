@@ -8,6 +8,7 @@ from collections.abc import Iterator
 import numpy as np
 import pybullet as p
 import pytest
+from cell_specs import BANANA, BOTTLE, BOX, HAND
 
 from robot.arm import GRIPPER_STROKE, HOME_Q, get_arm_config, gripper_opening, link_pose, set_arm_config
 from robot.execute import actuate_gripper, wait
@@ -16,16 +17,6 @@ from robot.objects import ObjectSpec, cap_angle, spawn_object
 from robot.scenes import WORK_AREA, ObjectPose, PlacementError, random_scene, reachable
 from robot.world import CAMERA_HEIGHT, IMAGE_SIZE, TOP_CAMERA, World, make_world
 
-BOTTLE = ObjectSpec(
-    "blue-bottle",
-    "bottle",
-    (0.06, 0.06, 0.20),
-    (0.1, 0.2, 0.8),
-    0.35,
-    {"cap_diameter": 0.035, "cap_height": 0.025},
-)
-BOX = ObjectSpec("plastic-box", "open-box", (0.22, 0.10, 0.06), (0.6, 0.85, 0.95), 0.2, {"wall": 0.006})
-BANANA = ObjectSpec("banana", "capsule", (0.16, 0.035, 0.035), (0.95, 0.85, 0.2), 0.12)
 SHAPES = [
     BOX,
     BANANA,
@@ -37,7 +28,6 @@ SHAPES = [
     ObjectSpec("plate", "plate", (0.20, 0.20, 0.02), (0.95, 0.95, 0.95), 0.3),
     ObjectSpec("bowl", "bowl", (0.16, 0.16, 0.06), (0.9, 0.9, 0.8), 0.2, {"wall": 0.006}),
 ]
-HAND = ObjectSpec("human-hand", "zone", (0.20, 0.15, 0.01), (0.9, 0.7, 0.6), 0.0)
 
 
 @pytest.fixture
