@@ -3,9 +3,15 @@
 from __future__ import annotations
 
 import shutil
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
+
+from kb.catalog import load_catalog
+from kb.extract import Extractor
+from kb.lexicon import load_lexicon
+from kb.parse import parse_texts
 
 ROOT = Path(__file__).resolve().parents[2]
 DOMAINS = ROOT / "domains"
@@ -41,3 +47,20 @@ def tiny(tmp_path: Path) -> Path:
     (root / "corpus" / "a.txt").write_text(TINY_A, encoding="utf-8")
     (root / "corpus" / "b.txt").write_text(TINY_B, encoding="utf-8")
     return root
+
+
+@pytest.fixture(scope="session")
+def extractor() -> Extractor:
+    """The extractor over the bundled catalog and lexicon (spaCy loads once per worker)."""
+    return Extractor(load_catalog(DOMAINS / "objects.yaml"), load_lexicon(DOMAINS / "lexicon.yaml"))
+
+
+@pytest.fixture(scope="session")
+def facts_of(extractor: Extractor) -> Callable[[str], list[tuple]]:
+    """A sentence's facts as (primitive, verb, object, target, preposition, attributes) tuples."""
+
+    def facts(text: str) -> list[tuple]:
+        got = parse_texts(extractor, [text])[0]
+        return [(f.primitive, f.verb, f.object, f.target, f.preposition, f.attributes) for f in got.facts]
+
+    return facts

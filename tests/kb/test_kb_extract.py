@@ -2,28 +2,17 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
 
-from kb.catalog import load_catalog
 from kb.evaluate import evaluate, load_cases
 from kb.extract import Extractor
-from kb.lexicon import load_lexicon
 from kb.parse import parse_texts
 
 DOMAINS = Path(__file__).resolve().parents[2] / "domains"
 HELDOUT = Path(__file__).with_name("heldout.yaml")
-
-
-@pytest.fixture(scope="module")
-def extractor() -> Extractor:
-    return Extractor(load_catalog(DOMAINS / "objects.yaml"), load_lexicon(DOMAINS / "lexicon.yaml"))
-
-
-def facts_of(extractor: Extractor, text: str) -> list[tuple]:
-    got = parse_texts(extractor, [text])[0]
-    return [(f.primitive, f.verb, f.object, f.target, f.preposition, f.attributes) for f in got.facts]
 
 
 @pytest.mark.parametrize(
@@ -86,8 +75,8 @@ def facts_of(extractor: Extractor, text: str) -> list[tuple]:
         ("Take the cup to the person.", [("place", "take", "cup", "human-hand", "to", ())]),
     ],
 )
-def test_rules_of_the_issue(extractor: Extractor, text: str, want: list[tuple]) -> None:
-    assert facts_of(extractor, text) == want
+def test_rules_of_the_issue(facts_of: Callable[[str], list[tuple]], text: str, want: list[tuple]) -> None:
+    assert facts_of(text) == want
 
 
 @pytest.mark.parametrize(

@@ -5,26 +5,15 @@ held-out set, so that each rule is tested on a second wording."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
 
-from kb.catalog import load_catalog
 from kb.extract import Extractor
-from kb.lexicon import load_lexicon
 from kb.parse import parse_texts
 
 DOMAINS = Path(__file__).resolve().parents[2] / "domains"
-
-
-@pytest.fixture(scope="module")
-def extractor() -> Extractor:
-    return Extractor(load_catalog(DOMAINS / "objects.yaml"), load_lexicon(DOMAINS / "lexicon.yaml"))
-
-
-def facts_of(extractor: Extractor, text: str) -> list[tuple]:
-    got = parse_texts(extractor, [text])[0]
-    return [(f.primitive, f.verb, f.object, f.target, f.preposition, f.attributes) for f in got.facts]
 
 
 @pytest.mark.parametrize(
@@ -65,13 +54,13 @@ def facts_of(extractor: Extractor, text: str) -> list[tuple]:
         ("Pick up the cup off the table.", [("pick", "pick up", "cup", "table", "off", ())]),
     ],
 )
-def test_misparses_are_repaired(extractor: Extractor, text: str, want: list[tuple]) -> None:
-    assert facts_of(extractor, text) == want
+def test_misparses_are_repaired(facts_of: Callable[[str], list[tuple]], text: str, want: list[tuple]) -> None:
+    assert facts_of(text) == want
 
 
-def test_a_double_object_needs_a_person_first(extractor: Extractor) -> None:
+def test_a_double_object_needs_a_person_first(facts_of: Callable[[str], list[tuple]]) -> None:
     # "bring the plate the apple": the plate is no recipient, so nothing becomes human-hand
-    got = facts_of(extractor, "Bring the plate the apple.")
+    got = facts_of("Bring the plate the apple.")
     assert got and all(f[3] != "human-hand" for f in got)
 
 
