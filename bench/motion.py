@@ -116,20 +116,14 @@ def _flange(T_tcp: np.ndarray) -> np.ndarray:
 
 def _raw_ompl(checker, qs: np.ndarray, qg: np.ndarray, time_limit: float, seed: int) -> tuple[float, bool]:  # noqa: ANN001
     """Plain OMPL: the same space, RRTConnect and validity callable; no straight-line try, no simplifier."""
-    import ompl.base as ob
     import ompl.geometric as og
     import ompl.util as ou
 
-    from robot.kinematics import JOINT_LIMITS
+    from robot.motion import joint_space
 
     t0 = time.perf_counter()
     ou.RNG.setSeed(seed)
-    space = ob.RealVectorStateSpace(6)
-    bounds = ob.RealVectorBounds(6)
-    for i, (lo, hi) in enumerate(JOINT_LIMITS):
-        bounds.setLow(i, float(lo))
-        bounds.setHigh(i, float(hi))
-    space.setBounds(bounds)
+    space = joint_space()  # the very space MotionPlanner searches
     ss = og.SimpleSetup(space)
     ss.setStateValidityChecker(lambda s: checker.is_valid((s[0], s[1], s[2], s[3], s[4], s[5])))
     ss.getSpaceInformation().setStateValidityCheckingResolution(0.04 / space.getMaximumExtent())

@@ -142,6 +142,19 @@ class _Budget:
         return self.limit - (time.perf_counter() - self.start)
 
 
+def joint_space() -> Any:
+    """The UR5's 6-D joint space for OMPL, bounded by its joint limits (rad)."""
+    import ompl.base as ob
+
+    space = ob.RealVectorStateSpace(6)
+    bounds = ob.RealVectorBounds(6)
+    for i, (lo, hi) in enumerate(JOINT_LIMITS):
+        bounds.setLow(i, float(lo))
+        bounds.setHigh(i, float(hi))
+    space.setBounds(bounds)
+    return space
+
+
 class MotionPlanner:
     """Plans collision-free, time-parameterised motions of `arm` under `checker`."""
 
@@ -380,12 +393,7 @@ class MotionPlanner:
         quiet_ompl()
         if self.seed is not None:
             ou.RNG.setSeed(int(self.seed) % (2**31 - 2) + 1)  # OMPL ignores 0
-        space = ob.RealVectorStateSpace(6)
-        bounds = ob.RealVectorBounds(6)
-        for i, (lo, hi) in enumerate(JOINT_LIMITS):
-            bounds.setLow(i, float(lo))
-            bounds.setHigh(i, float(hi))
-        space.setBounds(bounds)
+        space = joint_space()
         ss = og.SimpleSetup(space)
         checker = self.checker
         failure: list[BaseException] = []
