@@ -11,9 +11,13 @@ import sys
 
 import typer
 
+from mimic.commands import demonstrate as demonstrate_commands
 from mimic.commands import domain as domain_commands
 from mimic.commands import kb as kb_commands
+from mimic.commands import perceive as perceive_commands
 from mimic.commands import plan as plan_commands
+from mimic.commands import render as render_commands
+from mimic.commands import sense as sense_commands
 from mimic.commands import sim as sim_commands
 from mimic.output import EXIT_BAD_INPUT, exit_code_of, message, render
 
@@ -28,7 +32,15 @@ app = typer.Typer(
 app.add_typer(kb_commands.app, name="kb")
 app.add_typer(domain_commands.app, name="domain")
 app.add_typer(sim_commands.app, name="sim")
+dataset_app = typer.Typer(help="Make data sets: demonstration videos, scene images.", no_args_is_help=True)
+train_app = typer.Typer(help="Train the perception models on a data set.", no_args_is_help=True)
+app.add_typer(dataset_app, name="dataset")
+app.add_typer(train_app, name="train")
 plan_commands.register(app)
+demonstrate_commands.register(sim=sim_commands.app, dataset=dataset_app)
+render_commands.register(sim=sim_commands.app, dataset=dataset_app)
+perceive_commands.register(app, train=train_app)
+sense_commands.register(app, train=train_app)
 
 
 def main(argv: list[str] | None = None) -> None:
