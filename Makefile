@@ -4,7 +4,7 @@ VENV    := .venv
 BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 
-.PHONY: setup demo test test-slow test-all bench lint clean
+.PHONY: setup demo test test-slow test-all bench lint clean recipe-recognizer recipe-segmenter
 
 # Idempotent: the venv is rebuilt only when the project's dependency files change.
 setup: $(STAMP)
@@ -32,6 +32,18 @@ test-all: test test-slow
 
 bench: setup
 	$(BIN)/python -m bench
+
+# Full training recipes (not in CI): render a data set from a seed, train, evaluate on its test split.
+# The data sets land in data/ (ignored by git); the weights replace the shipped ones in perception/models/.
+DATA ?= data
+
+recipe-recognizer: setup
+	$(BIN)/mimic dataset demos --n 360 --seed 0 -o $(DATA)/demos --jobs 2 --fps 15
+	$(BIN)/mimic train recognizer --data $(DATA)/demos -o perception/models/recognizer.pt
+
+recipe-segmenter: setup
+	$(BIN)/mimic dataset scenes --n 1500 --seed 0 -o $(DATA)/scenes --jobs 2
+	$(BIN)/mimic train segmenter --data $(DATA)/scenes -o perception/models/segmenter.pt
 
 lint: setup
 	$(BIN)/ruff check .
