@@ -1,0 +1,156 @@
+"""Per-frame primitive labels → key primitives: the paper's window filter and two alternatives.
+
+Pure Python over label sequences (no numpy, no torch). Every filter has the signature
+`f(labels, window, probs=None) -> FilterResult` and is chosen by name from FILTERS:
+
+- `window` — Algorithm 1 of the paper, exactly: K = []; for i = 0 … n−w−1, S_M = the most frequent
+  label of S_i … S_{i+w} (w+1 labels); append S_M to K when K is empty or S_M differs from K's last.
+  What the paper leaves open, decided here:
+    * ties: when several labels are equally frequent in a window, the one already last in K wins if
+      it is among them (a tie is no evidence of a change); otherwise the tied label that occurs
+      first in the window (the oldest evidence).
+    * n ≤ w (fewer than w+1 frames, so Algorithm 1 has no window at all): the whole sequence is one
+      window, giving one key primitive (none for an empty sequence).
+    * w = 0 is a one-label window: the plain run-length collapse. w = 1 (two labels a window) drops
+      a one-frame blip: [a, b] ties and keeps a; only [b, b] appends b.
+  Frames: window i speaks for its centre frame i + w//2; the first w//2 frames take window 0's
+  label and the last ones the last window's, so the segments tile the video and match K one to one.
+- `runs` — run-length collapse of the raw labels (`window` ignored): every change is a primitive.
+- `viterbi` — the cheapest relabelling, by dynamic programming, where relabelling a frame costs
+  1 − p(label) (a hard label: 0 if kept, 1 if changed) and every change of label costs w/2; so a
+  run shorter than about w frames is absorbed by its neighbours unless the network is sure of it.
+  With `probs` (per-frame {label: probability}) the network's confidence decides; ties keep the
+  current label, then prefer the earlier label in first-seen order.
+
+`segments` give, per key primitive, the frames it came from as (primitive, start, end exclusive).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Segment:
+    primitive: str
+    start: int  # first frame
+    end: int  # one past the last frame
+
+
+@dataclass(frozen=True)
+class FilterResult:
+    key_primitives: list[str]
+    segments: list[Segment]  # one per key primitive, in order, tiling 0..n
+    frame_labels: list[str]  # the filtered label of every frame (what the segments are runs of)
+
+
+Probs = Sequence[Mapping[str, float]] | None
+Filter = Callable[[Sequence[str], int, Probs], FilterResult]
+
+
+def _check(labels: Sequence[str], window: int) -> None:
+    if isinstance(window, bool) or not isinstance(window, int) or window < 0:
+        raise ValueError(f"window must be a whole number >= 0, got {window!r}")
+    if isinstance(labels, str):
+        raise TypeError("labels must be a sequence of labels, not one string")
+
+
+def runs_of(frame_labels: Sequence[str]) -> list[Segment]:
+    """The maximal runs of equal labels, as segments."""
+    segments: list[Segment] = []
+    start = 0
+    for i in range(1, len(frame_labels) + 1):
+        if i == len(frame_labels) or frame_labels[i] != frame_labels[start]:
+            segments.append(Segment(frame_labels[start], start, i))
+            start = i
+    return segments
+
+
+def _result(frame_labels: list[str]) -> FilterResult:
+    segments = runs_of(frame_labels)
+    return FilterResult([s.primitive for s in segments], segments, frame_labels)
+
+
+def _mode(window: Sequence[str], last: str | None) -> str:
+    counts: dict[str, int] = {}
+    for label in window:  # dicts keep insertion order: first occurrence in the window
+        counts[label] = counts.get(label, 0) + 1
+    top = max(counts.values())
+    tied = [label for label, c in counts.items() if c == top]
+    if last is not None and last in tied:
+        return last
+    return tied[0]
+
+
+def window_filter(labels: Sequence[str], window: int, probs: Probs = None) -> FilterResult:
+    """Algorithm 1 of the paper (see the module docstring for ties and short inputs)."""
+    _check(labels, window)
+    n = len(labels)
+    if n == 0:
+        return FilterResult([], [], [])
+    if n <= window:
+        return _result([_mode(labels, None)] * n)
+    modes: list[str] = []
+    key: list[str] = []
+    for i in range(n - window):
+        s_m = _mode(labels[i : i + window + 1], key[-1] if key else None)
+        if not key or s_m != key[-1]:
+            key.append(s_m)
+        modes.append(s_m)
+    half = window // 2
+    frame_labels = [modes[min(max(f - half, 0), len(modes) - 1)] for f in range(n)]
+    result = _result(frame_labels)
+    assert result.key_primitives == key  # the frame mapping never adds or loses a key primitive
+    return result
+
+
+def run_length(labels: Sequence[str], window: int = 0, probs: Probs = None) -> FilterResult:
+    """Every change of the raw label starts a new key primitive."""
+    _check(labels, window)
+    return _result(list(labels))
+
+
+def viterbi(labels: Sequence[str], window: int, probs: Probs = None) -> FilterResult:
+    """The cheapest relabelling: 1 − p per frame changed, w/2 per change of label."""
+    _check(labels, window)
+    n = len(labels)
+    if n == 0:
+        return FilterResult([], [], [])
+    if probs is not None and len(probs) != n:
+        raise ValueError(f"probs has {len(probs)} frames, labels {n}")
+    states = list(dict.fromkeys(list(labels) + ([k for p in probs for k in p] if probs else [])))
+    switch = window / 2.0
+
+    def cost(f: int, s: str) -> float:
+        if probs is not None:
+            return 1.0 - float(probs[f].get(s, 0.0))
+        return 0.0 if labels[f] == s else 1.0
+
+    total = [cost(0, s) for s in states]
+    back: list[list[int]] = []
+    for f in range(1, n):
+        best_prev = min(range(len(states)), key=lambda j: (total[j], j))
+        row: list[int] = []
+        new: list[float] = []
+        for k, s in enumerate(states):
+            stay, jump = total[k], total[best_prev] + switch
+            if stay <= jump:  # ties keep the label
+                row.append(k)
+                new.append(stay + cost(f, s))
+            else:
+                row.append(best_prev)
+                new.append(jump + cost(f, s))
+        back.append(row)
+        total = new
+    k = min(range(len(states)), key=lambda j: (total[j], j))
+    path = [k]
+    for row in reversed(back):
+        k = row[k]
+        path.append(k)
+    return _result([states[k] for k in reversed(path)])
+
+
+FILTERS: dict[str, Filter] = {"window": window_filter, "runs": run_length, "viterbi": viterbi}
+DEFAULT_FILTER = "window"
+DEFAULT_WINDOW = 8  # frames at the model's 15 fps: about half a second
