@@ -16,7 +16,7 @@ from pathlib import Path
 
 import networkx as nx
 
-from kb import cache
+from kb import cache, codec
 from kb.catalog import Catalog, loads_catalog
 from kb.corpus import Line, corpus_files, split_lines
 from kb.counts import Counts, count_facts
@@ -46,7 +46,7 @@ class FileReport:
 
 @dataclass
 class Built:
-    """Everything a KnowledgeBase holds, as pickled in the cache."""
+    """Everything a KnowledgeBase holds, as cached (JSON, through kb.codec)."""
 
     catalog: Catalog
     lexicon: Lexicon
@@ -55,6 +55,41 @@ class Built:
     graph: nx.MultiDiGraph
     key: str
     files: list[FileReport] = field(default_factory=list)
+
+
+def built_to_json(b: Built) -> dict[str, object]:
+    return {
+        "key": b.key,
+        "catalog": codec.catalog_to_json(b.catalog),
+        "lexicon": codec.lexicon_to_json(b.lexicon),
+        "sentences": [[path, codec.sentences_to_json(group)] for path, group in b.sentences.items()],
+        "counts": codec.counts_to_json(b.counts),
+        "graph": codec.graph_to_json(b.graph),
+        "files": [[f.path, f.sentences, f.facts, f.skipped] for f in b.files],
+    }
+
+
+def built_from_json(raw: object) -> Built:
+    data = codec._dict(raw)
+    sentences = {}
+    for row in codec._list(data["sentences"]):
+        path, group = codec._list(row)
+        sentences[codec._str(path)] = codec.sentences_from_json(group)
+    files = []
+    for row in codec._list(data["files"]):
+        path, n, facts, skipped = codec._list(row)
+        files.append(
+            FileReport(codec._str(path), codec._int(n), codec._int(facts), codec._int(skipped), Origin.CACHED)
+        )
+    return Built(
+        codec.catalog_from_json(data["catalog"]),
+        codec.lexicon_from_json(data["lexicon"]),
+        sentences,
+        codec.counts_from_json(data["counts"]),
+        codec.graph_from_json(data["graph"]),
+        codec._str(data["key"]),
+        files,
+    )
 
 
 @dataclass(frozen=True)
@@ -97,9 +132,9 @@ def build(sources: Sources, cache_dir: Path) -> tuple[Built, BuildReport]:
     key = cache.digest(
         cache.FORMAT, model, catalog_bytes, lexicon_bytes, *[x for p, b in corpus for x in (p, b)]
     )
-    kb_path = cache_dir / f"kb-{key[:24]}.pkl"
-    hit = cache.load(kb_path)
-    if isinstance(hit, Built) and hit.key == key:
+    kb_path = cache_dir / f"kb-{key[:24]}.json"
+    hit = cache.read(kb_path, "build", built_from_json)
+    if hit is not None and hit.key == key:
         files = [FileReport(f.path, f.sentences, f.facts, f.skipped, Origin.CACHED) for f in hit.files]
         return hit, BuildReport(Origin.CACHED, time.perf_counter() - start, files, key)
 
@@ -112,10 +147,10 @@ def build(sources: Sources, cache_dir: Path) -> tuple[Built, BuildReport]:
     fact_paths: list[Path] = []  # the facts/ entries of this build, for pruning the others
     for path, data in corpus:
         fkey = cache.digest(cache.FORMAT, model, catalog_bytes, lexicon_bytes, path, data)
-        fpath = cache_dir / "facts" / f"{fkey[:24]}.pkl"
+        fpath = cache_dir / "facts" / f"{fkey[:24]}.json"
         fact_paths.append(fpath)
-        parsed = cache.load(fpath)
-        if isinstance(parsed, list):
+        parsed = cache.read(fpath, "facts", codec.sentences_from_json)
+        if parsed is not None:
             sentences[path], origins[path] = parsed, Origin.CACHED
         else:
             todo.append((path, fpath, corpus_lines(data, path)))
@@ -127,7 +162,7 @@ def build(sources: Sources, cache_dir: Path) -> tuple[Built, BuildReport]:
         for path, fpath, lines in group:
             parsed = parsed_all[start_at : start_at + len(lines)]
             start_at += len(lines)
-            cache.save(fpath, parsed)
+            cache.write(fpath, "facts", codec.sentences_to_json(parsed))
             sentences[path], origins[path] = parsed, Origin.BUILT
     sentences = {path: sentences[path] for path, _ in corpus}  # corpus order
     reports = [
@@ -144,7 +179,7 @@ def build(sources: Sources, cache_dir: Path) -> tuple[Built, BuildReport]:
     built = Built(catalog, lexicon, sentences, count_facts(every), build_graph(catalog, every), key, reports)
     # The manifest first, so that no kept build lacks one (a missing manifest keeps every fact entry).
     cache.save_manifest(kb_path, fact_paths)
-    cache.save(kb_path, built)
+    cache.write(kb_path, "build", built_to_json(built))
     cache.prune(cache_dir, cache.KEEP_BUILDS)
     return built, BuildReport(Origin.BUILT, time.perf_counter() - start, reports, key)
 

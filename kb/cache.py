@@ -2,20 +2,23 @@
 
 Keys are hashes of file contents (plus the model and this format's version), never of times, so
 an edit invalidates exactly what it touches: editing one corpus file re-parses only that file; an
-unchanged corpus loads the built graph in milliseconds. A broken or unreadable cache entry is a
-miss, never an error; an unwritable cache folder only costs speed.
+unchanged corpus loads the built graph in milliseconds. Entries are JSON (kb.codec), so reading one
+never runs code. A broken, foreign or unreadable entry is a miss, rebuilt with a warning on stderr;
+an unwritable cache folder only costs speed, and says so once.
 """
 
 from __future__ import annotations
 
 import hashlib
+import json
 import os
-import pickle
+import sys
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
-FORMAT = "kb-cache-4"  # bump when the pickled types or the extraction rules change
+FORMAT = "kb-cache-5"  # bump when the cached JSON shapes or the extraction rules change
 KEEP_BUILDS = 8  # built knowledge bases kept (the most recent)
 # The modules whose code changes what a sentence yields or how a build is stored.
 CODE_FILES = (
@@ -27,6 +30,7 @@ CODE_FILES = (
     "counts.py",
     "graph.py",
     "build.py",
+    "codec.py",
 )
 
 
@@ -50,52 +54,87 @@ def digest(*parts: bytes | str) -> str:
     return h.hexdigest()
 
 
-def load(path: Path) -> Any | None:
+T = TypeVar("T")
+_warned: set[str] = set()  # one warning per folder or entry and run, not one per file
+
+
+def warn(text: str, once: str | None = None) -> None:
+    """A cache problem costs speed, never the result: say so on stderr and go on."""
+    if once is not None:
+        if once in _warned:
+            return
+        _warned.add(once)
+    sys.stderr.write(f"warning: {text}\n")
+
+
+def read(path: Path, kind: str, decode: Callable[[Any], T]) -> T | None:
+    """The value of an entry written by `write(path, kind, ...)`, rebuilt by `decode`; None on a miss.
+
+    The entry is JSON: reading it parses data and never runs code. A missing entry is a quiet miss;
+    one that cannot be read, is not JSON, is another format or kind, or does not decode (`decode`
+    raises ValueError, KeyError or TypeError) is a miss with a warning, and is rebuilt.
+    """
     try:
-        with path.open("rb") as handle:
-            return pickle.load(handle)
+        raw = path.read_bytes()
     except FileNotFoundError:
         return None
-    except Exception:  # noqa: BLE001 - a corrupt or foreign entry is a cache miss
+    except OSError as exc:
+        warn(f"cannot read cache entry {path} ({exc.strerror or exc}); rebuilding it", str(path))
+        return None
+    try:
+        doc = json.loads(raw)
+        if not isinstance(doc, dict) or doc.get("format") != FORMAT or doc.get("kind") != kind:
+            raise ValueError(f"not a {FORMAT} {kind} entry")
+        return decode(doc["data"])
+    except (ValueError, KeyError, TypeError, RecursionError) as exc:
+        why = "not JSON" if isinstance(exc, UnicodeDecodeError | json.JSONDecodeError) else str(exc)
+        warn(f"ignoring cache entry {path} ({why[:200]}); rebuilding it", str(path))
         return None
 
 
-def save(path: Path, value: Any) -> bool:
-    """Write atomically; False (and no error) when the folder cannot be written."""
+def write(path: Path, kind: str, data: Any) -> bool:
+    """Write an entry atomically; False (and one warning per folder) when it cannot be written."""
+    text = json.dumps(
+        {"format": FORMAT, "kind": kind, "data": data}, ensure_ascii=False, separators=(",", ":")
+    )
+    return _write_bytes(path, text.encode("utf-8"))
+
+
+def _write_bytes(path: Path, data: bytes) -> bool:
     try:
+        if path.parent.exists() and not path.parent.is_dir():
+            raise NotADirectoryError(20, "it is a file, not a folder")
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
         try:
             with os.fdopen(fd, "wb") as handle:
-                pickle.dump(value, handle, protocol=pickle.HIGHEST_PROTOCOL)
+                handle.write(data)
             os.replace(tmp, path)
         except BaseException:
             Path(tmp).unlink(missing_ok=True)
             raise
-    except OSError:
+    except OSError as exc:
+        folder = _cache_root(path)
+        warn(
+            f"cannot write the cache in {folder} ({exc.strerror or exc}): caching is off for this run, "
+            "which only costs speed; set MIMIC_CACHE_DIR or --cache-dir to a folder you can write",
+            str(folder),
+        )
         return False
     return True
 
 
-MANIFEST = ".facts"  # beside kb-<key>.pkl: the facts/ entries that build was made of, one a line
+def _cache_root(path: Path) -> Path:
+    return path.parent.parent if path.parent.name == "facts" else path.parent
+
+
+MANIFEST = ".facts"  # beside kb-<key>.json: the facts/ entries that build was made of, one a line
 
 
 def save_manifest(build_path: Path, fact_paths: list[Path]) -> bool:
     """Record which facts/ entries a build uses, so pruning keeps exactly those."""
     text = "".join(f"{p.name}\n" for p in fact_paths)
-    try:
-        build_path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{build_path.name}.", suffix=".tmp", dir=build_path.parent)
-        try:
-            with os.fdopen(fd, "w", encoding="utf-8") as handle:
-                handle.write(text)
-            os.replace(tmp, build_path.with_suffix(MANIFEST))
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
-    except OSError:
-        return False
-    return True
+    return _write_bytes(build_path.with_suffix(MANIFEST), text.encode("utf-8"))
 
 
 def prune(folder: Path, keep: int = KEEP_BUILDS) -> None:
@@ -105,7 +144,9 @@ def prune(folder: Path, keep: int = KEEP_BUILDS) -> None:
     folder, an older cache) nothing says which facts it needs, so all stay.
     """
     try:
-        builds = sorted(folder.glob("kb-*.pkl"), key=lambda p: p.stat().st_mtime, reverse=True)
+        for stale in (*folder.glob("kb-*.pkl"), *(folder / "facts").glob("*.pkl")):
+            stale.unlink(missing_ok=True)  # pickles of mimic before kb-cache-5: never read, only removed
+        builds = sorted(folder.glob("kb-*.json"), key=lambda p: p.stat().st_mtime, reverse=True)
         for old in builds[keep:]:
             old.unlink(missing_ok=True)
         kept = {p.with_suffix(MANIFEST) for p in builds[:keep]}
@@ -115,7 +156,7 @@ def prune(folder: Path, keep: int = KEEP_BUILDS) -> None:
         used: set[str] = set()
         for manifest in kept:
             used.update(manifest.read_text(encoding="utf-8").split())
-        for entry in (folder / "facts").glob("*.pkl"):
+        for entry in (folder / "facts").glob("*.json"):
             if entry.name not in used:
                 entry.unlink(missing_ok=True)
     except (OSError, UnicodeDecodeError):

@@ -40,12 +40,12 @@ def test_old_fact_entries_are_pruned_with_their_builds(tiny: Path, cache_dir: Pa
     for n in range(edits):  # every edit of a.txt makes a new facts/ entry and a new build
         corpus.write_text(base + "Pick up the apple.\n" * (n + 1), encoding="utf-8")
         assert KnowledgeBase.load(tiny, cache_dir=cache_dir).report.origin is Origin.BUILT
-    assert len(list(cache_dir.glob("kb-*.pkl"))) == cache.KEEP_BUILDS
+    assert len(list(cache_dir.glob("kb-*.json"))) == cache.KEEP_BUILDS
     # the kept builds' a.txt versions, and b.txt's one entry that they all share
-    assert len(list((cache_dir / "facts").glob("*.pkl"))) == cache.KEEP_BUILDS + 1
+    assert len(list((cache_dir / "facts").glob("*.json"))) == cache.KEEP_BUILDS + 1
     assert len(list(cache_dir.glob("kb-*.facts"))) == cache.KEEP_BUILDS
     # what is kept is what the newest builds use: without the built graphs, both files load from facts/
-    for built in cache_dir.glob("kb-*.pkl"):
+    for built in cache_dir.glob("kb-*.json"):
         built.unlink()
     kb = KnowledgeBase.load(tiny, cache_dir=cache_dir)
     assert origins(kb) == {"a.txt": Origin.CACHED, "b.txt": Origin.CACHED}
@@ -58,7 +58,7 @@ def test_a_build_without_its_manifest_keeps_every_fact_entry(tiny: Path, cache_d
         manifest.unlink()  # as a cache written before manifests existed
     (tiny / "corpus" / "a.txt").write_text("Grab the pear.\n", encoding="utf-8")
     KnowledgeBase.load(tiny, cache_dir=cache_dir)
-    assert len(list((cache_dir / "facts").glob("*.pkl"))) == 3  # old a.txt, new a.txt, b.txt
+    assert len(list((cache_dir / "facts").glob("*.json"))) == 3  # old a.txt, new a.txt, b.txt
 
 
 def test_editing_the_lexicon_reparses_every_file(tiny: Path, cache_dir: Path) -> None:
@@ -72,7 +72,7 @@ def test_editing_the_lexicon_reparses_every_file(tiny: Path, cache_dir: Path) ->
 
 def test_a_corrupt_cache_is_a_miss(tiny: Path, cache_dir: Path) -> None:
     KnowledgeBase.load(tiny, cache_dir=cache_dir)
-    for entry in cache_dir.rglob("*.pkl"):
+    for entry in cache_dir.rglob("*.json"):
         entry.write_bytes(b"not a pickle")
     kb = KnowledgeBase.load(tiny, cache_dir=cache_dir)
     assert kb.report.origin is Origin.BUILT and len(kb.facts) == 9
@@ -87,7 +87,7 @@ def test_an_unwritable_cache_only_costs_speed(tiny: Path, tmp_path: Path) -> Non
 
 def test_default_cache_dir_follows_the_environment(tiny: Path, cache_dir: Path) -> None:
     kb = KnowledgeBase.load(tiny)
-    assert kb.cache_dir == cache_dir and any(cache_dir.glob("kb-*.pkl"))
+    assert kb.cache_dir == cache_dir and any(cache_dir.glob("kb-*.json"))
 
 
 def test_unreadable_lines_are_skipped_with_their_line(tiny: Path, cache_dir: Path) -> None:
