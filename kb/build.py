@@ -27,7 +27,7 @@ from kb.graph import build_graph
 from kb.lexicon import Lexicon, loads_lexicon
 from kb.messages import source_error
 from kb.nlp import model_id
-from kb.yamlio import read_text
+from kb.yamlio import read_bytes, read_text, text_encoding
 
 
 class Origin(StrEnum):
@@ -200,16 +200,15 @@ def _groups(todo: list[tuple[str, Path, list[Line]]]) -> list[list[tuple[str, Pa
 
 
 def _read_bytes(path: Path) -> bytes:
-    try:
-        return path.read_bytes()
-    except OSError:
-        read_text(path)  # raises the SourceError that says why (missing, a folder, unreadable)
-        raise
+    return read_bytes(path)  # a SourceError for a missing file, a folder, a device or a FIFO
 
 
 def corpus_lines(data: bytes, path: str) -> list[Line]:
-    """Lines of a corpus file; undecodable bytes become U+FFFD and that line is skipped later."""
-    text = data.decode("utf-8-sig", errors="replace")
+    """Lines of a corpus file; undecodable bytes become U+FFFD and that line is skipped later.
+
+    UTF-8, or UTF-16/32 with a byte-order mark (as `mimic kb add` reads it, so both agree)."""
+    encoding = text_encoding(data)
+    text = data.decode("utf-8-sig" if encoding == "utf-8" else encoding, errors="replace")
     return split_lines(text, path)
 
 

@@ -18,6 +18,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TypeVar
 
+from kb.yamlio import new_file_mode
+
 FORMAT = "kb-cache-5"  # bump when the cached JSON shapes or the extraction rules change
 KEEP_BUILDS = 8  # built knowledge bases kept (the most recent)
 # The modules whose code changes what a sentence yields or how a build is stored.
@@ -109,6 +111,7 @@ def _write_bytes(path: Path, data: bytes) -> bool:
         try:
             with os.fdopen(fd, "wb") as handle:
                 handle.write(data)
+            os.chmod(tmp, new_file_mode())  # the user's umask, as for any file mimic creates
             os.replace(tmp, path)
         except BaseException:
             Path(tmp).unlink(missing_ok=True)

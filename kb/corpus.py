@@ -1,7 +1,7 @@
 """Corpus files (domains/corpus/*.txt): one English sentence a line, `#` starts a comment.
 
 Reading keeps each sentence's `file:line:col`; adding a sentence rewrites the file atomically, so
-an interrupted write leaves the old file whole.
+an interrupted write leaves the old file whole, and under a lock, so that concurrent adds all land.
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from pathlib import Path
 
 from kb.errors import Location
 from kb.messages import input_error, source_error
-from kb.yamlio import atomic_write_text, read_text
+from kb.yamlio import atomic_write_text, decode_text, locked, read_bytes
 
 
 @dataclass(frozen=True)
@@ -59,15 +59,24 @@ def check_sentence(sentence: str) -> str:
 
 
 def append_sentence(path: Path, sentence: str) -> Location:
-    """Add one sentence at the end of a corpus file (created if absent), atomically."""
+    """Add one sentence at the end of a corpus file (created if absent), atomically.
+
+    The read, the append and the rename happen under `locked(path)`, so that two `mimic kb add`
+    runs on one file both land. The file keeps its encoding (UTF-8, or UTF-16/32 with a BOM) and its
+    line endings (a CRLF file gets a CRLF line).
+    """
     if path.suffix != ".txt":
         raise input_error("E305", path=path)
     if not path.parent.is_dir():
         raise input_error("E306", path=path)
-    old = read_text(path) if path.exists() else ""
-    if old and not old.endswith("\n"):
-        old += "\n"
-    line = old.count("\n") + 1
-    # A failed write is E407 and leaves the old file whole: atomic_write_text renames only a complete file.
-    atomic_write_text(path, old + check_sentence(sentence) + "\n")
+    text = check_sentence(sentence)
+    with locked(path):
+        old, encoding = decode_text(read_bytes(path), path) if path.exists() else ("", "utf-8")
+        newline = "\r\n" if "\r\n" in old else "\n"
+        if old and not old.endswith("\n"):
+            old += newline
+        line = old.count("\n") + 1
+        # A failed write is E407 and leaves the old file whole: atomic_write_text renames only a
+        # complete file.
+        atomic_write_text(path, old + text + newline, encoding)
     return Location(path, line, 1)

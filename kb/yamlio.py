@@ -7,9 +7,12 @@ any value, so that a validator can say exactly where a file is wrong. Any failur
 
 from __future__ import annotations
 
+import codecs
 import os
+import stat
 import tempfile
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -69,24 +72,82 @@ class YamlDoc:
                 raise self.error(keys, f"missing field {key!r} in {what}", f"add `{key}:`", codes[1])
 
 
-def read_text(path: Path | str) -> str:
-    """A user's text file as a string, or a SourceError that says why it cannot be read."""
+# Byte-order marks a text editor may save with; UTF-32's must be tried before UTF-16's (same start).
+_BOMS = (
+    (codecs.BOM_UTF32_LE, "utf-32"),
+    (codecs.BOM_UTF32_BE, "utf-32"),
+    (codecs.BOM_UTF16_LE, "utf-16"),
+    (codecs.BOM_UTF16_BE, "utf-16"),
+    (codecs.BOM_UTF8, "utf-8-sig"),
+)
+
+
+def text_encoding(raw: bytes) -> str:
+    """The encoding a file's byte-order mark says (utf-16, utf-32, utf-8-sig), else utf-8."""
+    for bom, name in _BOMS:
+        if raw.startswith(bom):
+            return name
+    return "utf-8"
+
+
+def check_regular_file(path: Path | str) -> None:
+    """Refuse what is not a plain file before opening it: a FIFO would block, /dev/zero never ends."""
     p = Path(path)
     try:
-        raw = p.read_bytes()
+        info = p.stat()
+    except FileNotFoundError:
+        raise SourceError(Location(p), "file not found", "check the path", "E001") from None
+    except OSError as exc:
+        raise SourceError(Location(p), f"cannot read: {exc.strerror}", None, "E001") from None
+    if stat.S_ISDIR(info.st_mode):
+        raise SourceError(Location(p), "is a directory, not a file", "name a file", "E001")
+    if not stat.S_ISREG(info.st_mode):
+        raise SourceError(
+            Location(p),
+            "is not a regular file (a device, pipe or socket)",
+            "save the text to a file and name that file",
+            "E001",
+        )
+
+
+def read_bytes(path: Path | str) -> bytes:
+    """A user's file as bytes, or a SourceError that says why it cannot be read."""
+    p = Path(path)
+    check_regular_file(p)
+    try:
+        return p.read_bytes()
     except FileNotFoundError:
         raise SourceError(Location(p), "file not found", "check the path", "E001") from None
     except IsADirectoryError:
         raise SourceError(Location(p), "is a directory, not a file", "name a file", "E001") from None
     except OSError as exc:
         raise SourceError(Location(p), f"cannot read: {exc.strerror}", None, "E001") from None
+
+
+def decode_text(raw: bytes, path: Path | str) -> tuple[str, str]:
+    """(text, encoding) of a user's file: UTF-8, or UTF-16/32 with a byte-order mark; else a SourceError."""
+    p = Path(path)
+    encoding = text_encoding(raw)
+    if encoding in ("utf-16", "utf-32"):
+        try:
+            return raw.decode(encoding), encoding
+        except UnicodeDecodeError as exc:
+            line = raw[: exc.start].decode(encoding, errors="replace").count("\n") + 1
+            raise SourceError(
+                Location(p, line), f"not valid {encoding.upper()}", "save the file as UTF-8", "E002"
+            ) from None
     if b"\x00" in raw:
         raise SourceError(Location(p), "binary file (contains NUL bytes)", "give a UTF-8 text file", "E002")
     try:
-        return raw.decode("utf-8-sig")
+        return raw.decode("utf-8-sig"), encoding
     except UnicodeDecodeError as exc:
         line = raw[: exc.start].count(b"\n") + 1
         raise SourceError(Location(p, line), "not valid UTF-8", "save the file as UTF-8", "E002") from None
+
+
+def read_text(path: Path | str) -> str:
+    """A user's text file as a string, or a SourceError that says why it cannot be read."""
+    return decode_text(read_bytes(path), path)[0]
 
 
 def load_yaml(path: Path | str) -> YamlDoc:
@@ -144,12 +205,48 @@ def _scalar(node: yaml.Node, doc: YamlDoc) -> Any:
         loader.dispose()
 
 
-def atomic_write_text(path: Path | str, text: str) -> None:
+def new_file_mode() -> int:
+    """The mode a new file gets from the user's umask (mkstemp's own 0600 would ignore it)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+@contextmanager
+def locked(path: Path | str) -> Iterator[None]:
+    """Hold an exclusive lock for a read-modify-write of `path` against other mimic processes.
+
+    The lock is `fcntl.flock` on a sibling `.NAME.lock` (the target itself cannot carry it: every
+    write renames a new file over it). The lock file stays, empty; removing it would let a waiter
+    hold a lock on a file nobody else sees. Where locks are not supported the write goes on unlocked.
+    """
+    import fcntl
+
+    from kb.messages import input_error
+
+    target = Path(path)
+    lock_path = target.with_name(f".{target.name}.lock")
+    try:
+        fd = os.open(lock_path, os.O_RDWR | os.O_CREAT, 0o666)
+    except OSError as exc:
+        raise input_error("E407", path=target, reason=exc.strerror or str(exc)) from None
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX)
+        except OSError:
+            pass  # a file system without flock: as safe as before, no worse
+        yield
+    finally:
+        os.close(fd)  # closing releases the lock
+
+
+def atomic_write_text(path: Path | str, text: str, encoding: str = "utf-8") -> None:
     """Replace `path` with `text` so that a reader sees the old file or the new one, never half.
 
     The text goes to a temporary file in the same folder, is flushed to disk, then renamed over
-    the target (rename is atomic on POSIX). The original permissions are kept. Any failure (no such
-    folder, a directory in the way, a full disk) is an InputError E407 and leaves the old file whole.
+    the target (rename is atomic on POSIX). The original permissions are kept; a new file gets the
+    user's umask. Any failure (no such folder, a directory in the way, a full disk) is an InputError
+    E407 and leaves the old file whole. A read-modify-write holds `locked(path)` around both.
     """
     from kb.messages import input_error
 
@@ -157,17 +254,16 @@ def atomic_write_text(path: Path | str, text: str) -> None:
     if target.is_dir():
         raise input_error("E407", path=target, reason="it is a directory; name a file")
     try:
-        mode = target.stat().st_mode & 0o7777 if target.exists() else None
+        mode = target.stat().st_mode & 0o7777 if target.exists() else new_file_mode()
         fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
     except OSError as exc:
         raise input_error("E407", path=target, reason=exc.strerror or str(exc)) from None
     try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as handle:
+        with os.fdopen(fd, "w", encoding=encoding, newline="") as handle:
             handle.write(text)
             handle.flush()
             os.fsync(handle.fileno())
-        if mode is not None:
-            os.chmod(tmp, mode)
+        os.chmod(tmp, mode)
         os.replace(tmp, target)
     except OSError as exc:
         Path(tmp).unlink(missing_ok=True)

@@ -54,9 +54,18 @@ def _skipped(kb: KnowledgeBase) -> list[SentenceFacts]:
     return [s for group in kb.sentences.values() for s in group if not s.facts]
 
 
+ECHO_CHARS = 120  # a warning quotes this much of a sentence: a 200 KB line must not flood the terminal
+
+
+def _quote(text: str) -> str:
+    if len(text) <= ECHO_CHARS:
+        return repr(text)
+    return f"{text[:ECHO_CHARS]!r}… ({len(text):,} characters)"
+
+
 def _warn_skipped(skipped: list[SentenceFacts]) -> None:
     for s in skipped:
-        message(f"{s.source}: warning[W301]: no fact: {s.reason}: {s.text!r}")
+        message(f"{s.source}: warning[W301]: no fact: {s.reason}: {_quote(s.text)}")
 
 
 @app.command()

@@ -269,7 +269,8 @@ def test_interrupted_add_leaves_the_file_intact(
     code, _, err = run(capsys, "kb", "add", "Grab the pear.", "--corpus", str(target), "--domains", str(tiny))
     assert code == 2 and "E407" in err and "No space left" in err
     assert target.read_bytes() == before
-    assert [p.name for p in target.parent.iterdir() if p.name.startswith(".")] == []  # no temp file left
+    # no temp file left (the empty lock file `kb add` holds stays, by design: kb.yamlio.locked)
+    assert [p.name for p in target.parent.iterdir() if p.name.startswith(".")] == [".a.txt.lock"]
 
 
 def test_export_show_plot(capsys: pytest.CaptureFixture[str], tiny: Path, tmp_path: Path) -> None:
