@@ -1,0 +1,228 @@
+"""The learned instance segmenter: a small U-Net with Panoptic-DeepLab's instance heads, in torch.
+
+Design (Cheng et al., Panoptic-DeepLab, CVPR 2020, cut down for a CPU): the 600x600 image is shrunk
+to `size` (256) and run through a four-level encoder-decoder. Three heads:
+- semantic: per-pixel logits over background + the classes the model knows, at `size`;
+- centre: a heat map of object centres (a Gaussian per instance), at `size / 2`;
+- offset: per pixel, the vector to its instance's centre, at `size / 2` (in those pixels).
+Post-processing: centres are the heat map's local maxima; every foreground pixel joins the centre its
+offset points nearest to, so two touching apples are two instances. Logits and offsets are
+upsampled to the full image before that, so masks are drawn at full resolution. The class of an
+instance is the argmax of its pixels' summed class probabilities; its score their mean.
+
+The fixed top-down scale lets the network see size: an apple (70 mm) and a tomato (60 mm), both
+red, differ by 15% in diameter.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from perception.detectors import Detection
+from perception.errors import PerceptionInputError
+
+MODEL_VERSION = 1
+BUNDLED_MODEL = Path(__file__).resolve().parent / "models" / "segmenter.pt"
+MEAN, STD = 0.5, 0.25
+
+
+@dataclass(frozen=True)
+class SegmenterConfig:
+    """What rebuilds the network: its classes (background not included), input size and widths."""
+
+    classes: tuple[str, ...]
+    size: int = 256
+    widths: tuple[int, ...] = (16, 32, 48, 64, 96)
+    sigma: float = 2.0  # centre Gaussian, in heat-map pixels
+    height_factors: tuple[tuple[str, float], ...] = ()  # per class, fitted on the training split
+
+    def to_doc(self) -> dict[str, Any]:
+        return {
+            "classes": list(self.classes),
+            "size": self.size,
+            "widths": list(self.widths),
+            "sigma": self.sigma,
+            "height_factors": {k: v for k, v in self.height_factors},
+        }
+
+    @classmethod
+    def from_doc(cls, doc: dict[str, Any], where: str) -> SegmenterConfig:
+        try:
+            return cls(
+                tuple(str(c) for c in doc["classes"]),
+                int(doc["size"]),
+                tuple(int(w) for w in doc["widths"]),
+                float(doc["sigma"]),
+                tuple((str(k), float(v)) for k, v in dict(doc.get("height_factors", {})).items()),
+            )
+        except (KeyError, TypeError, ValueError) as exc:
+            raise PerceptionInputError(
+                f"segmenter config is incomplete ({exc.__class__.__name__}: {exc})",
+                "retrain with `mimic train segmenter`",
+                "G001",
+                where,
+            ) from None
+
+
+def build_network(cfg: SegmenterConfig) -> Any:
+    import torch
+    from torch import nn
+
+    def block(cin: int, cout: int, stride: int = 1) -> nn.Sequential:
+        return nn.Sequential(
+            nn.Conv2d(cin, cout, 3, stride, 1, bias=False),
+            nn.BatchNorm2d(cout),
+            nn.ReLU(inplace=True),
+            nn.Conv2d(cout, cout, 3, 1, 1, bias=False),
+            nn.BatchNorm2d(cout),
+            nn.ReLU(inplace=True),
+        )
+
+    w = cfg.widths
+    n_sem = len(cfg.classes) + 1
+
+    class Net(nn.Module):
+        def __init__(self) -> None:
+            super().__init__()
+            self.stem = nn.Sequential(
+                nn.Conv2d(3, w[0], 3, 1, 1, bias=False), nn.BatchNorm2d(w[0]), nn.ReLU(True)
+            )
+            self.enc = nn.ModuleList([block(w[i], w[i + 1], 2) for i in range(len(w) - 1)])  # /2 /4 /8 /16
+            self.dec = nn.ModuleList(
+                [block(w[i + 1] + w[i], w[i]) for i in range(len(w) - 2, 0, -1)]
+            )  # to /2
+            self.sem_up = nn.Sequential(  # full-resolution refinement with the stem's features (1x1: cheap)
+                nn.Conv2d(w[1] + w[0], w[0], 1, bias=False), nn.BatchNorm2d(w[0]), nn.ReLU(True)
+            )
+            self.sem = nn.Conv2d(w[0], n_sem, 1)
+            self.inst = nn.Sequential(nn.Conv2d(w[1], w[1], 3, 1, 1), nn.ReLU(True), nn.Conv2d(w[1], 3, 1))
+
+        def forward(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+            f0 = self.stem(x)
+            feats = [f0]
+            for enc in self.enc:
+                feats.append(enc(feats[-1]))
+            y = feats[-1]
+            for i, dec in enumerate(self.dec):
+                skip = feats[-2 - i]
+                y = nn.functional.interpolate(y, size=skip.shape[-2:], mode="bilinear", align_corners=False)
+                y = dec(torch.cat([y, skip], 1))
+            inst = self.inst(y)  # at /2: centre logit, offset du, dv
+            up = nn.functional.interpolate(y, size=f0.shape[-2:], mode="bilinear", align_corners=False)
+            sem = self.sem(self.sem_up(torch.cat([up, f0], 1)))
+            return sem, inst[:, :1], inst[:, 1:]
+
+    return Net()
+
+
+def to_input(image: np.ndarray, size: int) -> np.ndarray:
+    """(H, W, 3) uint8 RGB -> (3, size, size) float32, normalised."""
+    import cv2
+
+    small = cv2.resize(image, (size, size), interpolation=cv2.INTER_AREA)
+    return ((small.astype(np.float32) / 255.0 - MEAN) / STD).transpose(2, 0, 1)
+
+
+class LearnedDetector:
+    """The segmenter behind the detector interface."""
+
+    name = "learned"
+
+    def __init__(self, net: Any, cfg: SegmenterConfig, path: Path | None = None, threads: int = 2) -> None:
+        import torch
+
+        torch.set_num_threads(threads)
+        self.net = net.eval()
+        self.cfg = cfg
+        self.path = path
+        self.min_heat = 0.2
+        self.min_pixels = 30
+
+    @classmethod
+    def from_file(cls, path: Path | str | None = None, threads: int = 2) -> LearnedDetector:
+        from perception.model_file import load_model, load_weights
+
+        path = Path(path) if path is not None else BUNDLED_MODEL
+        if not path.exists() and path == BUNDLED_MODEL:
+            raise PerceptionInputError(
+                "no segmenter model is bundled in this installation",
+                "train one with `mimic train segmenter --data DIR -o model.pt` and give --model",
+                "G002",
+                str(path),
+            )
+        mf = load_model(path, "segmenter", MODEL_VERSION)
+        cfg = SegmenterConfig.from_doc(mf.config, str(path))
+        net = build_network(cfg)
+        load_weights(net, mf)
+        return cls(net, cfg, path, threads)
+
+    @property
+    def classes(self) -> tuple[str, ...]:
+        return self.cfg.classes
+
+    @property
+    def height_factors(self) -> dict[str, float]:
+        return dict(self.cfg.height_factors)
+
+    def detect(self, image: np.ndarray) -> list[Detection]:
+        import torch
+
+        x = torch.from_numpy(to_input(image, self.cfg.size))[None]
+        with torch.inference_mode():
+            sem, heat, off = self.net(x)
+        return decode(sem[0], heat[0, 0], off[0], image.shape[:2], self.cfg, self.min_heat, self.min_pixels)
+
+
+def decode(
+    sem: Any,
+    heat: Any,
+    off: Any,
+    shape: Sequence[int],
+    cfg: SegmenterConfig,
+    min_heat: float = 0.2,
+    min_pixels: int = 30,
+) -> list[Detection]:
+    """Network outputs for one image -> detections at the image's full resolution."""
+    import torch
+    from torch.nn import functional as F  # noqa: N812
+
+    h, w = int(shape[0]), int(shape[1])
+    hm = torch.sigmoid(heat)
+    peaks = (hm == F.max_pool2d(hm[None, None], 5, 1, 2)[0, 0]) & (hm > min_heat)
+    pv, pu = torch.nonzero(peaks, as_tuple=True)
+    if pv.numel() == 0:
+        return []
+    gh, gw = hm.shape
+    # centres in full-resolution pixel coordinates (pixel centres at integers)
+    cu = (pu.float() + 0.5) * (w / gw) - 0.5
+    cv = (pv.float() + 0.5) * (h / gh) - 0.5
+    prob = torch.softmax(F.interpolate(sem[None], size=(h, w), mode="bilinear", align_corners=False)[0], 0)
+    fg = prob[0] < 0.5
+    ys, xs = torch.nonzero(fg, as_tuple=True)
+    if ys.numel() == 0:
+        return []
+    offs = F.interpolate(off[None], size=(h, w), mode="bilinear", align_corners=False)[0]
+    tu = xs.float() + offs[0, ys, xs] * (w / gw)
+    tv = ys.float() + offs[1, ys, xs] * (h / gh)
+    d = (tu[:, None] - cu[None, :]) ** 2 + (tv[:, None] - cv[None, :]) ** 2
+    owner = d.argmin(1)
+    out = []
+    for k in range(pv.numel()):
+        sel = owner == k
+        n = int(sel.sum())
+        if n < min_pixels:
+            continue
+        yk, xk = ys[sel], xs[sel]
+        p = prob[1:, yk, xk]  # (classes, n)
+        total = p.sum(1)
+        c = int(total.argmax())
+        mask = np.zeros((h, w), bool)
+        mask[yk.numpy(), xk.numpy()] = True
+        score = float(total[c] / n) * float(hm[pv[k], pu[k]].clamp(max=1.0)) ** 0.25
+        out.append(Detection(cfg.classes[c], mask, round(score, 4), {"centre_heat": float(hm[pv[k], pu[k]])}))
+    return out

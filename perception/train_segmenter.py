@@ -1,0 +1,424 @@
+"""Training the instance segmenter on a scene data set (`mimic dataset scenes` writes them).
+
+    train_segmenter(data_dir, out_path, epochs=12, seed=0, resume=False) -> TrainReport
+
+The images and their truth (masks PNG, truth.json) are shrunk once to the network's input size and
+cached as .npy under DATA/cache/segmenter-<size>/ (images, semantic labels, centre heat maps,
+offsets), keyed by the manifest's listing so a grown data set is cached afresh. Training runs
+perception.training.fit (progress on stderr, early stopping on the validation loss, checkpoint and
+resume in DATA/runs/segmenter/, config.json and metrics.json there). Augmentation: the eight flips
+and quarter turns of the square image (the top camera looks straight down) and a little
+brightness; never a change of scale, since size tells apple from tomato. After training the
+per-class height factors for the pose (perception.pose.fit_height_factor) are fitted on the
+training split's truth and stored with the model.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from perception.errors import PerceptionInputError
+from perception.segmenter import MODEL_VERSION, SegmenterConfig, build_network
+
+CACHE_VERSION = 1
+BATCH = 8
+
+
+@dataclass(frozen=True)
+class SceneItem:
+    id: str
+    split: str
+    image: Path
+    truth: Path
+
+
+@dataclass
+class TrainReport:
+    model: Path
+    classes: tuple[str, ...]
+    epochs_run: int
+    best_epoch: int
+    best_val_loss: float
+    stopped_early: bool
+    seconds: float
+    train_images: int
+    val_images: int
+    height_factors: dict[str, float] = field(default_factory=dict)
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "model": str(self.model),
+            "classes": list(self.classes),
+            "epochs_run": self.epochs_run,
+            "best_epoch": self.best_epoch,
+            "best_val_loss": round(self.best_val_loss, 5),
+            "stopped_early": self.stopped_early,
+            "seconds": round(self.seconds, 1),
+            "train_images": self.train_images,
+            "val_images": self.val_images,
+            "height_factors": {k: round(v, 4) for k, v in self.height_factors.items()},
+        }
+
+
+def read_manifest(data_dir: Path) -> list[SceneItem]:
+    """The data set's images (from manifest.json, the format `mimic dataset scenes` writes)."""
+    path = Path(data_dir) / "manifest.json"
+    if not path.is_file():
+        raise PerceptionInputError(
+            "no manifest.json in the data folder",
+            "make one with `mimic dataset scenes --n N -o DIR`",
+            "G010",
+            str(data_dir),
+        )
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+        items = [
+            SceneItem(str(e["id"]), str(e["split"]), Path(data_dir) / e["image"], Path(data_dir) / e["truth"])
+            for e in doc["images"]
+        ]
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise PerceptionInputError(
+            f"manifest.json is not a scene data set's manifest ({exc.__class__.__name__}: {exc})",
+            "it needs images: [{id, split, image, truth}]",
+            "G011",
+            str(path),
+        ) from None
+    return [i for i in items if i.image.is_file() and i.truth.is_file()]
+
+
+# --- targets and the cache -----------------------------------------------------------------------
+
+
+def targets(
+    masks: np.ndarray, ids: list[int], classes_of: list[int], size: int, sigma: float
+) -> dict[str, np.ndarray]:
+    """Network targets from a full-resolution label image: semantic at `size`, heat, offsets at size/2."""
+    import cv2
+
+    h, w = masks.shape
+    inst = cv2.resize(masks.astype(np.uint16), (size, size), interpolation=cv2.INTER_NEAREST)
+    lut = np.zeros(int(masks.max()) + 1, np.uint8)
+    for k, c in zip(ids, classes_of, strict=True):
+        lut[k] = c + 1
+    sem = lut[inst]
+    g = size // 2
+    inst2 = cv2.resize(masks.astype(np.uint16), (g, g), interpolation=cv2.INTER_NEAREST)
+    heat = np.zeros((g, g), np.float32)
+    off = np.zeros((2, g, g), np.float32)
+    yy, xx = np.mgrid[0:g, 0:g].astype(np.float32)
+    for k in ids:
+        vs, us = np.nonzero(masks == k)
+        if us.size == 0:
+            continue
+        cu = (us.mean() + 0.5) * g / w - 0.5  # the full-resolution mask mean, in heat-map pixels
+        cv = (vs.mean() + 0.5) * g / h - 0.5
+        heat = np.maximum(heat, np.exp(-((xx - cu) ** 2 + (yy - cv) ** 2) / (2 * sigma * sigma)))
+        sel = inst2 == k
+        off[0][sel] = cu - xx[sel]
+        off[1][sel] = cv - yy[sel]
+    return {
+        "sem": sem,
+        "heat": heat.astype(np.float16),
+        "off": off.astype(np.float16),
+        "fg": (inst2 > 0).astype(np.uint8),
+    }
+
+
+def _truth_objects(path: Path) -> tuple[Path, list[dict[str, Any]]]:
+    doc = json.loads(path.read_text(encoding="utf-8"))
+    return path.parent / doc["masks"], list(doc["objects"])
+
+
+def build_cache(
+    items: list[SceneItem],
+    classes: tuple[str, ...],
+    size: int,
+    sigma: float,
+    folder: Path,
+    progress: Callable[[int, int], None] | None = None,
+) -> dict[str, np.ndarray]:
+    """The split's images and targets as arrays, read from `folder` when cached for this listing."""
+    import cv2
+
+    from perception.segmenter import to_input
+
+    key = {
+        "version": CACHE_VERSION,
+        "size": size,
+        "sigma": sigma,
+        "classes": list(classes),
+        "items": [i.id for i in items],
+    }
+    folder.mkdir(parents=True, exist_ok=True)
+    names = ("images", "sem", "heat", "off", "fg")
+    key_file = folder / "key.json"
+    if (
+        key_file.is_file()
+        and json.loads(key_file.read_text()) == key
+        and all((folder / f"{n}.npy").is_file() for n in names)
+    ):
+        return {n: np.load(folder / f"{n}.npy", mmap_mode="r") for n in names}
+    n, g = len(items), size // 2
+    arrays: dict[str, np.ndarray] = {
+        "images": np.zeros((n, 3, size, size), np.float16),
+        "sem": np.zeros((n, size, size), np.uint8),
+        "heat": np.zeros((n, g, g), np.float16),
+        "off": np.zeros((n, 2, g, g), np.float16),
+        "fg": np.zeros((n, g, g), np.uint8),
+    }
+    index = {c: i for i, c in enumerate(classes)}
+    for j, item in enumerate(items):
+        image = cv2.imread(str(item.image), cv2.IMREAD_COLOR)
+        masks_path, objects = _truth_objects(item.truth)
+        masks = cv2.imread(str(masks_path), cv2.IMREAD_UNCHANGED)
+        if image is None or masks is None:
+            raise PerceptionInputError(
+                "cannot read an image or its masks", "re-render the item", "G012", str(item.image)
+            )
+        arrays["images"][j] = to_input(cv2.cvtColor(image, cv2.COLOR_BGR2RGB), size)
+        known = [o for o in objects if o["class"] in index]
+        t = targets(masks, [int(o["id"]) for o in known], [index[o["class"]] for o in known], size, sigma)
+        for name in ("sem", "heat", "off", "fg"):
+            arrays[name][j] = t[name]
+        if progress:
+            progress(j + 1, n)
+    for name, arr in arrays.items():
+        np.save(folder / f"{name}.npy", arr)
+    key_file.write_text(json.dumps(key))
+    return arrays
+
+
+# --- training ------------------------------------------------------------------------------------
+
+
+def _augment(batch: dict[str, Any], k: int, gen: Any) -> dict[str, Any]:
+    """One of the eight symmetries of the square (k in 0..7), applied to inputs and targets alike."""
+    import torch
+
+    img, sem, heat, off, fg = batch["images"], batch["sem"], batch["heat"], batch["off"], batch["fg"]
+    if k & 4:  # transpose: swap u and v
+        img, sem, heat, fg = (
+            img.transpose(-1, -2),
+            sem.transpose(-1, -2),
+            heat.transpose(-1, -2),
+            fg.transpose(-1, -2),
+        )
+        off = off.transpose(-1, -2).flip(1)
+    if k & 1:  # mirror u
+        img, sem, heat, off, fg = img.flip(-1), sem.flip(-1), heat.flip(-1), off.flip(-1), fg.flip(-1)
+        off = torch.stack([-off[:, 0], off[:, 1]], 1)
+    if k & 2:  # mirror v
+        img, sem, heat, off, fg = img.flip(-2), sem.flip(-2), heat.flip(-2), off.flip(-2), fg.flip(-2)
+        off = torch.stack([off[:, 0], -off[:, 1]], 1)
+    gain = 1.0 + 0.15 * (torch.rand((img.shape[0], 1, 1, 1), generator=gen) - 0.5)
+    img = (img * 0.25 + 0.5) * gain
+    img = (img - 0.5) / 0.25
+    return {
+        "images": img.contiguous(),
+        "sem": sem.contiguous(),
+        "heat": heat.contiguous(),
+        "off": off.contiguous(),
+        "fg": fg.contiguous(),
+    }
+
+
+def losses(net: Any, batch: dict[str, Any]) -> Any:
+    import torch
+    from torch.nn import functional as F  # noqa: N812
+
+    sem, heat, off = net(batch["images"])
+    target = batch["sem"].long()
+    ce = F.cross_entropy(sem, target, reduction="none")
+    fgs = target > 0
+    l_sem = ce.mean() + (ce[fgs].mean() if fgs.any() else ce.sum() * 0)
+    t = batch["heat"]
+    p = torch.sigmoid(heat[:, 0])
+    l_heat = (((p - t) ** 2) * (1 + 20 * t)).mean() * 20
+    fg = batch["fg"].bool()
+    l_off = (off - batch["off"]).abs().sum(1)[fg].mean() * 0.1 if fg.any() else off.sum() * 0
+    return l_sem + l_heat + l_off
+
+
+def _tensors(arrays: dict[str, np.ndarray], idx: np.ndarray) -> dict[str, Any]:
+    import torch
+
+    idx = np.sort(idx)
+    return {
+        "images": torch.from_numpy(np.asarray(arrays["images"][idx], np.float32)),
+        "sem": torch.from_numpy(np.asarray(arrays["sem"][idx])),
+        "heat": torch.from_numpy(np.asarray(arrays["heat"][idx], np.float32)),
+        "off": torch.from_numpy(np.asarray(arrays["off"][idx], np.float32)),
+        "fg": torch.from_numpy(np.asarray(arrays["fg"][idx])),
+    }
+
+
+def train_segmenter(
+    data_dir: Path,
+    out: Path,
+    *,
+    epochs: int = 12,
+    seed: int = 0,
+    resume: bool = False,
+    size: int = 256,
+    widths: tuple[int, ...] = (16, 32, 48, 64, 96),
+    lr: float = 3e-3,
+    patience: int = 4,
+    max_train: int | None = None,
+    progress: bool = True,
+    threads: int = 2,
+    calibration_of: Callable[[Path], Any] | None = None,
+    message: Callable[[str], None] | None = None,
+) -> TrainReport:
+    """Train on DATA's train split, stop on its val split, write the model to `out`."""
+    import torch
+
+    from perception.model_file import save_model
+    from perception.training import FitConfig, fit
+
+    t0 = time.perf_counter()
+    say = message or (lambda s: None)
+    torch.set_num_threads(threads)
+    torch.manual_seed(seed)
+    data_dir = Path(data_dir)
+    items = read_manifest(data_dir)
+    train = [i for i in items if i.split == "train"][: max_train or None]
+    val = [i for i in items if i.split == "val"] or train[-max(1, len(train) // 10) :]
+    if not train:
+        raise PerceptionInputError(
+            "the data set has no training images",
+            "render some with `mimic dataset scenes`",
+            "G013",
+            str(data_dir),
+        )
+    seen: set[str] = set()
+    for item in train:
+        seen.update(o["class"] for o in _truth_objects(item.truth)[1])
+    classes = tuple(sorted(seen))
+    cfg = SegmenterConfig(classes, size, tuple(widths))
+    cache = data_dir / "cache" / f"segmenter-{size}"
+    say(f"caching {len(train)} training and {len(val)} validation images at {size}x{size} in {cache}")
+    tr = build_cache(train, classes, size, cfg.sigma, cache / "train")
+    va = build_cache(val, classes, size, cfg.sigma, cache / "val")
+    net = build_network(cfg)
+    opt = torch.optim.Adam(net.parameters(), lr=lr, weight_decay=1e-5)
+    gen = torch.Generator().manual_seed(seed)
+
+    def batches(epoch: int) -> list[dict[str, Any]]:
+        for group in opt.param_groups:  # cosine schedule by epoch: a resumed run gets the same rate
+            group["lr"] = lr * 0.5 * (1 + math.cos(math.pi * (epoch - 1) / max(1, epochs)))
+        rng = np.random.default_rng(seed * 1000 + epoch)
+        order = rng.permutation(len(train))
+        chunks = [order[i : i + BATCH] for i in range(0, len(order), BATCH)]
+        return [{"idx": c, "k": int(rng.integers(8))} for c in chunks]
+
+    def step(b: dict[str, Any]) -> float:
+        batch = _augment(_tensors(tr, b["idx"]), b["k"], gen)
+        loss = losses(net, batch)
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        return float(loss)
+
+    def validate() -> float:
+        total, n = 0.0, 0
+        for i in range(0, len(val), BATCH):
+            idx = np.arange(i, min(len(val), i + BATCH))
+            total += float(losses(net, _tensors(va, idx))) * len(idx)
+            n += len(idx)
+        return total / max(1, n)
+
+    settings = {
+        "data": str(data_dir.resolve()),
+        "train": len(train),
+        "val": len(val),
+        "seed": seed,
+        "lr": lr,
+        "epochs": epochs,
+        **cfg.to_doc(),
+    }
+    result = fit(
+        net,
+        opt,
+        batches,
+        step,
+        validate,
+        FitConfig(
+            epochs=epochs,
+            run_dir=data_dir / "runs" / "segmenter",
+            patience=patience,
+            metric="val_loss",
+            higher_is_better=False,
+            resume=resume,
+            progress=progress,
+        ),
+        settings,
+    )
+    factors = fit_height_factors(train, calibration_of) if calibration_of else {}
+    cfg = SegmenterConfig(classes, size, tuple(widths), cfg.sigma, tuple(sorted(factors.items())))
+    config = cfg.to_doc()
+    config["trained"] = {
+        "data": str(data_dir),
+        "train_images": len(train),
+        "val_images": len(val),
+        "best_epoch": result.best_epoch,
+        "best_val_loss": result.best_metric,
+        "seed": seed,
+    }
+    save_model(Path(out), "segmenter", MODEL_VERSION, config, net.state_dict())
+    return TrainReport(
+        Path(out),
+        classes,
+        len(result.history),
+        result.best_epoch,
+        result.best_metric,
+        result.stopped_early,
+        time.perf_counter() - t0,
+        len(train),
+        len(val),
+        factors,
+    )
+
+
+def fit_height_factors(items: list[SceneItem], calibration_of: Callable[[Path], Any]) -> dict[str, float]:
+    """Per class, the effective height (as a share of the object's height) that maps the truth's mask
+    centres best onto its footprint centres (least squares, then once more without the worst 10%)."""
+    per: dict[str, list[tuple[tuple[float, float], tuple[float, float], float, Any]]] = {}
+    for item in items:
+        cal = calibration_of(item.truth)
+        for o in _truth_objects(item.truth)[1]:
+            if float(o.get("height", 0.0)) <= 0 or o.get("z", 0.0) > 0.005:
+                continue  # flat marks say nothing; objects inside others stand on another floor
+            per.setdefault(o["class"], []).append(
+                ((o["pixel"][0], o["pixel"][1]), (o["x"], o["y"]), o["height"], cal)
+            )
+    out = {}
+    for cls, rows in per.items():
+        k = _fit(rows)
+        if k is None:
+            continue
+        res = [_residual(r, k) for r in rows]
+        cut = np.quantile(res, 0.9) if len(res) >= 10 else math.inf
+        k2 = _fit([r for r, e in zip(rows, res, strict=True) if e <= cut])
+        out[cls] = float(np.clip(k2 if k2 is not None else k, 0.0, 1.2))
+    return out
+
+
+def _fit(rows: list[Any]) -> float | None:
+    from perception.pose import fit_height_factor
+
+    return fit_height_factor(
+        [r[0] for r in rows], [r[1] for r in rows], [r[2] for r in rows], [r[3] for r in rows]
+    )
+
+
+def _residual(row: Any, k: float) -> float:
+    px, xy, h, cal = row
+    return float(np.linalg.norm(cal.to_plane(px[0], px[1], k * h) - np.asarray(xy)))
