@@ -119,6 +119,18 @@ def draw_image(
     specs: Sequence[ObjectSpec], seed: int, style: Style = TRAIN, camera: Camera = TOP_CAMERA
 ) -> tuple[np.ndarray, Truth, Drawn]:
     """Draw, settle and render one scene: (RGB image, truth, what was drawn)."""
+    world, drawn = settled_scene(specs, seed, style, camera)
+    try:
+        rgb, truth = render_truth(world, drawn.camera, drawn.lighting, unlabelled=drawn.unlabelled)
+    finally:
+        world.close()
+    return rgb, truth, drawn
+
+
+def settled_scene(
+    specs: Sequence[ObjectSpec], seed: int, style: Style = TRAIN, camera: Camera = TOP_CAMERA
+) -> tuple[World, Drawn]:
+    """A fresh cell with a drawn scene at rest and the arm parked; the caller closes the world."""
     if not specs:
         raise ValueError("no object specs to draw from")
     for attempt in range(REDRAWS):
@@ -128,13 +140,13 @@ def draw_image(
             rng = np.random.default_rng([seed, style.stream, attempt])
             drawn = _draw(world, specs, rng, style, camera)
             drawn.seed, drawn.attempt = seed, attempt
-            if not _settle(world, drawn):
-                continue
-            drawn.touching = _touching(world, drawn)
-            rgb, truth = render_truth(world, drawn.camera, drawn.lighting, unlabelled=drawn.unlabelled)
-            return rgb, truth, drawn
-        finally:
+            if _settle(world, drawn):
+                drawn.touching = _touching(world, drawn)
+                return world, drawn
+        except BaseException:
             world.close()
+            raise
+        world.close()
     raise DrawError(f"seed {seed}: every one of {REDRAWS} draws tipped an object over")
 
 
