@@ -15,6 +15,12 @@ REPO = Path(__file__).resolve().parents[2]
 OBJECT_KEYS = {"id", "class", "instance", "x", "y", "z", "theta", "height", "pixels", "pixel", "bbox"}
 
 
+def read(path: Path, flags: int = cv2.IMREAD_COLOR) -> np.ndarray:
+    image = cv2.imread(str(path), flags)
+    assert image is not None, path
+    return image
+
+
 def mimic(*args: str, cwd: Path = REPO) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
         [sys.executable, "-m", "mimic", *args], capture_output=True, text=True, timeout=300, cwd=cwd
@@ -44,8 +50,8 @@ def test_render_writes_the_image_truth_and_masks(tmp_path: Path) -> None:
     assert (doc["image"], doc["masks"], doc["camera"]) == ("top.png", "top.masks.png", "top")
     assert (doc["width"], doc["height"]) == (600, 600)
     assert doc["camera_params"]["eye"] == [0.5, 0.0, 1.0]
-    image = cv2.imread(str(out))
-    masks = cv2.imread(str(tmp_path / doc["masks"]), cv2.IMREAD_UNCHANGED)
+    image = read(out)
+    masks = read(tmp_path / doc["masks"], cv2.IMREAD_UNCHANGED)
     assert image.shape == (600, 600, 3) and masks.dtype == np.uint16 and masks.shape == (600, 600)
     objects = {o["instance"]: o for o in doc["objects"]}
     assert set(objects) == {"apple", "apple#2", "banana", "human-hand"}
@@ -66,7 +72,7 @@ def test_render_from_the_side_and_without_truth(tmp_path: Path) -> None:
     out = tmp_path / "side.png"
     result = mimic("sim", "render", "--scene", str(scene), "--camera", "side", "-o", str(out))
     assert result.returncode == 0, result.stderr
-    assert cv2.imread(str(out)).shape == (480, 640, 3)
+    assert read(out).shape == (480, 640, 3)
     assert not list(tmp_path.glob("*.json"))
 
 
