@@ -248,26 +248,75 @@ def atomic_write_text(path: Path | str, text: str, encoding: str = "utf-8") -> N
     user's umask. Any failure (no such folder, a directory in the way, a full disk) is an InputError
     E407 and leaves the old file whole. A read-modify-write holds `locked(path)` around both.
     """
+    atomic_write_files({Path(path): text}, encoding)
+
+
+def atomic_write_files(files: dict[Path, str], encoding: str = "utf-8") -> None:
+    """Write several files all or none: every one to a temporary file first, then the renames.
+
+    A failure before the renames removes the temporary files and leaves every old file as it was;
+    a rename that fails part-way puts back the files already replaced (from hard-link backups).
+    """
     from kb.messages import input_error
 
-    target = Path(path)
-    if target.is_dir():
-        raise input_error("E407", path=target, reason="it is a directory; name a file")
+    targets = [Path(p) for p in files]
+    for target in targets:
+        if target.is_dir():
+            raise input_error("E407", path=target, reason="it is a directory; name a file")
+    temps: list[tuple[Path, Path]] = []  # (temporary file, target)
+    current = targets[0] if targets else Path(".")
     try:
-        mode = target.stat().st_mode & 0o7777 if target.exists() else new_file_mode()
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+        for target, text in zip(targets, files.values(), strict=True):
+            current = target
+            mode = target.stat().st_mode & 0o7777 if target.exists() else new_file_mode()
+            fd, name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+            temps.append((Path(name), target))
+            with os.fdopen(fd, "w", encoding=encoding, newline="") as handle:
+                handle.write(text)
+                handle.flush()
+                os.fsync(handle.fileno())
+            os.chmod(name, mode)
+        current = _rename_all(temps)
     except OSError as exc:
-        raise input_error("E407", path=target, reason=exc.strerror or str(exc)) from None
+        raise input_error("E407", path=current, reason=exc.strerror or str(exc)) from None
+    finally:
+        for tmp, _ in temps:
+            tmp.unlink(missing_ok=True)
+
+
+def _rename_all(temps: list[tuple[Path, Path]]) -> Path:
+    """Rename every temporary file over its target; on a failure put back those already renamed."""
+    target = temps[0][1] if temps else Path(".")
+    done: list[tuple[Path, Path | None, bool]] = []  # renamed: (target, backup of its old file, it existed)
+    backups: list[Path] = []
     try:
-        with os.fdopen(fd, "w", encoding=encoding, newline="") as handle:
-            handle.write(text)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.chmod(tmp, mode)
-        os.replace(tmp, target)
-    except OSError as exc:
-        Path(tmp).unlink(missing_ok=True)
-        raise input_error("E407", path=target, reason=exc.strerror or str(exc)) from None
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
+        for tmp, target in temps:
+            existed, backup = target.exists(), None
+            if existed and len(temps) > 1:  # one file alone needs no backup: its rename is the commit
+                backup = target.with_name(f".{target.name}.{os.getpid()}.old")
+                try:
+                    backup.unlink(missing_ok=True)
+                    os.link(target, backup)
+                    backups.append(backup)
+                except OSError:
+                    backup = None  # no hard links here: this file cannot be put back, the rest can
+            os.replace(tmp, target)
+            done.append((target, backup, existed))
+    except BaseException as exc:
+        for target, backup, existed in reversed(done):
+            try:
+                if backup is not None:
+                    os.replace(backup, target)
+                elif not existed:
+                    target.unlink(missing_ok=True)
+            except OSError:
+                pass  # nothing more can be done; the error that stopped the writes is what is reported
+        if isinstance(exc, OSError):
+            from kb.messages import input_error
+
+            raise input_error("E407", path=target, reason=exc.strerror or str(exc)) from None
         raise
+    finally:
+        for backup in backups:
+            backup.unlink(missing_ok=True)
+    return target

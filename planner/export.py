@@ -9,7 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from kb.errors import InputError
-from kb.yamlio import atomic_write_text, read_text
+from kb.yamlio import atomic_write_files, read_text
 from planner.plan import Plan
 from planner.state import GroundAtom
 
@@ -42,7 +42,7 @@ def plan_text(plan: Plan) -> str:
 
 
 def write_pddl(plan: Plan, out_dir: Path, domain_path: Path, domain_name: str = "manipulation") -> list[Path]:
-    """Write domain.pddl, problem.pddl and plan.pddl into `out_dir` (created if needed)."""
+    """Write domain.pddl, problem.pddl and plan.pddl into `out_dir` (created if needed), all or none."""
     out = Path(out_dir)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -59,6 +59,5 @@ def write_pddl(plan: Plan, out_dir: Path, domain_path: Path, domain_name: str = 
         out / "problem.pddl": problem_text(plan, domain_name),
         out / "plan.pddl": plan_text(plan),
     }
-    for path, text in files.items():
-        atomic_write_text(path, text)
+    atomic_write_files(files)  # all three or none: never a new problem beside an old plan
     return list(files)

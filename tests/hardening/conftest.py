@@ -29,3 +29,29 @@ def tiny(tmp_path: Path) -> Path:
         "Pick up the banana.\nPut the banana into the plastic box.\nThe sky is blue.\n", encoding="utf-8"
     )
     return root
+
+
+@pytest.fixture(scope="session")
+def built_cache(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A cache with the bundled knowledge base built once per session (spaCy parses once)."""
+    from kb.api import KnowledgeBase
+
+    folder = tmp_path_factory.mktemp("bundled-cache")
+    KnowledgeBase.load(DOMAINS, cache_dir=folder)
+    return folder
+
+
+@pytest.fixture
+def cli(built_cache: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]):  # type: ignore[no-untyped-def]
+    """Run `mimic ARGS...` in-process: (exit code, stdout, stderr)."""
+    from mimic.cli import main
+
+    monkeypatch.setenv("MIMIC_CACHE_DIR", str(built_cache))
+
+    def run(*argv: str) -> tuple[int, str, str]:
+        with pytest.raises(SystemExit) as info:
+            main(list(argv))
+        out, err = capsys.readouterr()
+        return int(info.value.code or 0), out, err
+
+    return run
