@@ -143,12 +143,26 @@ def test_dataset_scenes_splits_resumes_and_keeps_its_manifest(tmp_path: Path) ->
     lost = out / "train" / "00003.truth.json"
     before = (out / "train" / "00003.png").read_bytes()
     lost.unlink()
-    again = mimic("dataset", "scenes", "--n", "12", "--seed", "4", "-o", str(out), "--jobs", "2", "--json")
+    again = mimic("dataset", "scenes", "--n", "11", "--seed", "4", "-o", str(out), "--json")
     assert again.returncode == 0, again.stderr
     report = json.loads(again.stdout)
-    assert report["skipped"] == 9 and report["made"] == 3
+    assert report["skipped"] == 9 and report["made"] == 2
     assert (out / "train" / "00003.png").read_bytes() == before
-    assert len(json.loads((out / "manifest.json").read_text())["images"]) == 12
+    assert len(json.loads((out / "manifest.json").read_text())["images"]) == 11
+
+
+@pytest.mark.slow
+def test_worker_processes_make_the_same_images(tmp_path: Path) -> None:
+    one, two = tmp_path / "one", tmp_path / "two"
+    assert mimic("dataset", "scenes", "--n", "4", "--seed", "7", "-o", str(one)).returncode == 0
+    result = mimic("dataset", "scenes", "--n", "4", "--seed", "7", "-o", str(two), "--jobs", "2")
+    assert result.returncode == 0, result.stderr
+    assert "pybullet build time" not in result.stderr
+    for i in range(4):
+        name = f"train/{i:05d}"
+        assert (one / f"{name}.png").read_bytes() == (two / f"{name}.png").read_bytes()
+        assert (one / f"{name}.masks.png").read_bytes() == (two / f"{name}.masks.png").read_bytes()
+    assert (one / "manifest.json").read_text() == (two / "manifest.json").read_text()
 
 
 @pytest.mark.parametrize(

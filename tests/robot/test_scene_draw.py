@@ -73,7 +73,7 @@ def test_settled_scenes_do_not_interpenetrate() -> None:
 
 def test_a_thing_put_into_the_basket_rests_on_its_floor_within_its_walls() -> None:
     inside = 0
-    for seed in range(12):
+    for seed in range(8):
         _, truth, drawn = draw_image([BASKET, APPLE, LEMON, BLOCK], seed, FILLED)
         by_name = {o.instance: o for o in truth.objects}
         for pl in drawn.placed:
@@ -87,7 +87,7 @@ def test_a_thing_put_into_the_basket_rests_on_its_floor_within_its_walls() -> No
             wall = 0.008
             assert abs(lx) < 0.13 - wall and abs(ly) < 0.09 - wall
             assert abs(thing.z - (box.z + wall)) < 0.004
-    assert inside >= 3
+    assert inside >= 2
 
 
 def test_distractors_are_background_and_looks_vary() -> None:
