@@ -150,3 +150,9 @@ def test_a_rolled_sphere_keeps_its_footprint_centre(world: World) -> None:
 )
 def test_long_axis_angles_wrap_to_a_half_turn(angle: float, wrapped: float) -> None:
     assert wrap_half_turn(angle) == pytest.approx(wrapped)
+
+
+def test_the_default_light_is_what_the_world_renders(world: World) -> None:
+    world.spawn(SPONGE, 0.45, -0.1, 0.5)
+    rgb, _ = render(world)
+    assert np.array_equal(rgb, world.render(TOP_CAMERA))  # `mimic sim render` shows the cell as trials do
