@@ -207,7 +207,14 @@ def _scene_specs(doc: Any, scene: Any, domains: Path) -> list[ObjectSpec]:
     catalog = load_catalog(Path(domains) / "objects.yaml")
     for i, pose in enumerate(scene.objects):
         cls = class_of(pose.cls)
-        if cls not in catalog.classes or cls == "table":
+        if cls == "table":
+            raise doc.error(
+                ("objects", i, "class"),
+                "the table is the cell's own, not an object on it",
+                "leave it out of the scene file",
+                "S010",
+            )
+        if cls not in catalog.classes:
             raise doc.error(
                 ("objects", i, "class"),
                 f"{pose.cls!r} is not an object class of the catalog {Path(domains) / 'objects.yaml'}",

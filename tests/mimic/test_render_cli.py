@@ -87,6 +87,7 @@ def test_render_from_the_side_and_without_truth(tmp_path: Path) -> None:
             (),
             "scene.yaml:4",
         ),
+        ("version: 1\nobjects:\n  - {class: table, x: 0.4, y: 0.1, theta: 0}\n", (), "scene.yaml:3"),
         (SCENE, ("--camera", "front"), "unknown camera"),
         (SCENE, ("-o", "{tmp}/missing/top.png"), "does not exist"),
         (SCENE, ("-o", "{tmp}/top.jpg"), "must end in .png"),
