@@ -218,10 +218,19 @@ def _scene_specs(doc: Any, scene: Any, domains: Path) -> list[ObjectSpec]:
             raise doc.error(
                 ("objects", i, "class"),
                 f"{pose.cls!r} is not an object class of the catalog {Path(domains) / 'objects.yaml'}",
-                "use a class of domains/objects.yaml (`mimic kb query` lists them) or add it there",
+                _class_hint(cls, [c for c in catalog.classes if c != "table"]),
                 "S010",
             )
     return object_specs([pose.cls for pose in scene.objects], domains)
+
+
+def _class_hint(cls: str, known: list[str]) -> str:
+    import difflib
+
+    close = difflib.get_close_matches(cls, known, n=1)
+    if close:
+        return f"did you mean {close[0]!r}? (or add the class to the catalog)"
+    return f"use one of: {', '.join(sorted(known))} (or add the class to the catalog)"
 
 
 # --- mimic dataset scenes ----------------------------------------------------------------------
