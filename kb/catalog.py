@@ -7,10 +7,11 @@ class; `resolve_name` also accepts category nouns ("bottle", "fruits").
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 from kb.messages import source_error
 from kb.yamlio import YamlDoc, load_yaml, loads_yaml
@@ -18,6 +19,8 @@ from kb.yamlio import YamlDoc, load_yaml, loads_yaml
 SHAPES = ("box", "open-box", "cylinder", "sphere", "capsule", "ellipsoid", "bottle", "plate", "bowl", "zone")
 REQUIRED = ("categories", "graspable", "container", "pourable", "shape", "size", "colour", "mass")
 OPTIONAL_NUMBERS = ("cap_diameter", "cap_height", "wall")
+MAX_SIZE = 2.0  # m: no object on a 1.3 m table is bigger (the person's zone is 0.8 m)
+MAX_MASS = 100.0  # kg: far beyond what the UR5 lifts, so a typo (1500 for 0.15) is caught
 _NAME = re.compile(r"^[a-z][a-z0-9]*(-[a-z0-9]+)*$")
 
 
@@ -144,6 +147,8 @@ def loads_catalog(text: str, path: Path | str = "<catalog>") -> Catalog:
 
 def catalog_from_doc(doc: YamlDoc) -> Catalog:
     data = doc.data
+    if isinstance(data, dict) and "classes" in data and not isinstance(data["classes"], dict):
+        raise source_error(doc.where("classes"), "E102", what="`classes`", got=type(data["classes"]).__name__)
     if not isinstance(data, dict) or not isinstance(data.get("classes"), dict):
         raise source_error(doc.where(), "E101")
     parents = _categories(doc, data.get("categories") or {})
@@ -169,7 +174,7 @@ def _categories(doc: YamlDoc, raw: Any) -> dict[str, str | None]:
     for name, spec in raw.items():
         where = doc.where("categories", name)
         if not isinstance(name, str) or not _NAME.match(name):
-            raise source_error(where, "E109", name=name)
+            raise source_error(doc.where_key("categories", name), "E109", name=name)
         spec = spec or {}
         if not isinstance(spec, dict):
             raise source_error(where, "E102", what=f"category {name!r}", got=type(spec).__name__)
@@ -200,7 +205,7 @@ def _categories(doc: YamlDoc, raw: Any) -> dict[str, str | None]:
 
 
 def _object_class(doc: YamlDoc, name: Any, spec: Any, parents: dict[str, str | None]) -> ObjectClass:
-    where = doc.where("classes", name)
+    where = doc.where_key("classes", name)  # the name's line, not its first field's
     if not isinstance(name, str) or not _NAME.match(name):
         raise source_error(where, "E109", name=name)
     if not isinstance(spec, dict):
@@ -215,9 +220,16 @@ def _object_class(doc: YamlDoc, name: Any, spec: Any, parents: dict[str, str | N
         if key not in spec:
             raise source_error(where, "E103", name=name, field=key)
 
-    def bad(key: str, want: str, hint: str) -> None:
+    def bad(key: str, want: str, hint: str) -> NoReturn:
+        # A list's first bad element is blamed where it stands, so `.nan` in a size is found at once.
+        value = spec[key]
+        probe: tuple[Any, ...] = ("classes", name, key)
+        if key in ("size", "colour") and isinstance(value, list):
+            lo, hi = (0.0, 1.0) if key == "colour" else (0.0, MAX_SIZE)
+            wrong = [i for i, v in enumerate(value) if not _number_in(v, lo, hi)]
+            probe = (*probe, wrong[0]) if wrong else probe
         raise source_error(
-            doc.where("classes", name, key), "E104", field=key, name=name, want=want, got=spec[key], hint=hint
+            doc.where(*probe), "E104", field=key, name=name, want=want, got=spec[key], hint=hint
         )
 
     aliases = spec.get("aliases") or []
@@ -240,24 +252,35 @@ def _object_class(doc: YamlDoc, name: Any, spec: Any, parents: dict[str, str | N
             bad(key, "true or false", f"write `{key}: true` or `{key}: false`")
     if spec["shape"] not in SHAPES:
         bad("shape", "one of " + ", ".join(SHAPES), "pick the nearest shape")
-    size = _triple(spec["size"], lo=0.0, hi=None, strict_lo=False)
+    size = _triple(spec["size"], lo=0.0, hi=MAX_SIZE)
     if size is None or max(size) <= 0:
         bad(
-            "size", "three lengths in metres [x, y, z], not all zero", "write e.g. `size: [0.10, 0.05, 0.05]`"
+            "size",
+            f"three finite lengths in metres [x, y, z], each 0..{MAX_SIZE}, not all zero",
+            "write e.g. `size: [0.10, 0.05, 0.05]`",
         )
-    colour = _triple(spec["colour"], lo=0.0, hi=1.0, strict_lo=False)
+    colour = _triple(spec["colour"], lo=0.0, hi=1.0)
     if colour is None:
         bad("colour", "three numbers in 0..1 [r, g, b]", "write e.g. `colour: [0.9, 0.1, 0.1]`")
     mass = spec["mass"]
-    if isinstance(mass, bool) or not isinstance(mass, (int, float)) or mass < 0:
-        bad("mass", "a mass in kg >= 0", "write e.g. `mass: 0.15`")
+    if not _number_in(mass, 0.0, MAX_MASS):
+        bad("mass", f"a finite mass in kg, 0..{MAX_MASS}", "write e.g. `mass: 0.15`")
     extra: dict[str, float] = {}
     for key in OPTIONAL_NUMBERS:
         if key in spec:
             value = spec[key]
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or value <= 0:
-                bad(key, "a length in metres > 0", f"write e.g. `{key}: 0.03`")
+            if not _number_in(value, 0.0, MAX_SIZE) or value <= 0:
+                bad(
+                    key, f"a finite length in metres, > 0 and at most {MAX_SIZE}", f"write e.g. `{key}: 0.03`"
+                )
             extra[key] = float(value)
+    # Parts must fit the body they belong to, or the simulation builds an impossible shape.
+    if extra.get("cap_diameter", 0.0) > min(size[0], size[1]):
+        bad("cap_diameter", f"at most the body's width {min(size[0], size[1])} m", "make the cap narrower")
+    if extra.get("cap_height", 0.0) >= size[2] > 0:
+        bad("cap_height", f"less than the body's height {size[2]} m", "make the cap lower")
+    if extra.get("wall", 0.0) * 2 >= min(size[0], size[1]):
+        bad("wall", f"less than half the body's width {min(size[0], size[1])} m", "make the wall thinner")
     return ObjectClass(
         name=name,
         aliases=tuple(aliases),
@@ -273,11 +296,14 @@ def _object_class(doc: YamlDoc, name: Any, spec: Any, parents: dict[str, str | N
     )
 
 
-def _triple(raw: Any, lo: float, hi: float | None, strict_lo: bool) -> tuple[float, float, float] | None:
-    if not isinstance(raw, list) or len(raw) != 3:
-        return None
-    if any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in raw):
-        return None
-    if any(v < lo or (hi is not None and v > hi) for v in raw):
+def _number_in(v: Any, lo: float, hi: float) -> bool:
+    """A real number (not a bool), finite, within [lo, hi]: `.nan` and `.inf` are not lengths."""
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return False
+    return math.isfinite(v) and lo <= v <= hi
+
+
+def _triple(raw: Any, lo: float, hi: float) -> tuple[float, float, float] | None:
+    if not isinstance(raw, list) or len(raw) != 3 or not all(_number_in(v, lo, hi) for v in raw):
         return None
     return (float(raw[0]), float(raw[1]), float(raw[2]))

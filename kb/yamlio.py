@@ -31,6 +31,7 @@ class YamlDoc:
     data: Any
     path: Path | str
     marks: dict[tuple[Key, ...], Location] = field(default_factory=dict)
+    key_marks: dict[tuple[Key, ...], Location] = field(default_factory=dict)  # where each key is written
 
     def where(self, *keys: Key) -> Location:
         """The location of the value at `keys` (or of its nearest located parent)."""
@@ -38,6 +39,10 @@ class YamlDoc:
         while probe not in self.marks and probe:
             probe = probe[:-1]
         return self.marks.get(probe, Location(self.path))
+
+    def where_key(self, *keys: Key) -> Location:
+        """Where the mapping key at `keys` is written (a block mapping's value starts a line below)."""
+        return self.key_marks.get(tuple(keys)) or self.where(*keys)
 
     def error(
         self, keys: tuple[Key, ...], message: str, hint: str | None = None, code: str | None = None
@@ -154,9 +159,48 @@ def load_yaml(path: Path | str) -> YamlDoc:
     return loads_yaml(read_text(path), path)
 
 
+MAX_YAML_BYTES = 16_000_000  # a data file is kilobytes; a bigger text is not one a person wrote
+MAX_YAML_DEPTH = 64  # mappings and lists nested in each other; the data files nest five deep
+MAX_YAML_VALUES = 200_000  # values after expanding aliases: bounds a "billion laughs" file
+
+
+class _BoundedLoader(yaml.SafeLoader):
+    """SafeLoader whose composer refuses nesting deeper than MAX_YAML_DEPTH, where it stands
+    (PyYAML composes recursively: 3,000 levels would end in a RecursionError)."""
+
+    def __init__(self, stream: str) -> None:
+        super().__init__(stream)
+        self.depth = 0
+        self.path: Path | str = "<string>"
+
+    def compose_node(self, parent: yaml.Node | None, index: Any) -> yaml.Node | None:
+        self.depth += 1
+        try:
+            if self.depth > MAX_YAML_DEPTH:
+                mark = self.peek_event().start_mark
+                raise SourceError(
+                    Location(self.path, mark.line + 1, mark.column + 1),
+                    f"mappings and lists nested deeper than {MAX_YAML_DEPTH} levels",
+                    "flatten the file: mimic's data files nest a few levels only",
+                    "E005",
+                )
+            return super().compose_node(parent, index)  # type: ignore[no-any-return]
+        finally:
+            self.depth -= 1
+
+
 def loads_yaml(text: str, path: Path | str = "<string>") -> YamlDoc:
+    if len(text) > MAX_YAML_BYTES:
+        raise SourceError(
+            Location(path),
+            f"larger than {MAX_YAML_BYTES:,} characters: not a data file mimic reads",
+            "give the YAML file a person edits",
+            "E005",
+        )
+    loader = _BoundedLoader(text)
+    loader.path = path
     try:
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
+        root = loader.get_single_node()
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         loc = Location(path, mark.line + 1, mark.column + 1) if mark else Location(path)
@@ -166,29 +210,76 @@ def loads_yaml(text: str, path: Path | str = "<string>") -> YamlDoc:
         ) from None
     except yaml.YAMLError as exc:
         raise SourceError(Location(path), f"invalid YAML: {exc}", None, "E003") from None
+    finally:
+        loader.dispose()
     doc = YamlDoc(None, path)
     if root is None:
         return doc
-    doc.data = _convert(root, (), doc)
+    doc.data = _Converter(doc).convert(root, ())
     return doc
 
 
-def _convert(node: yaml.Node, keys: tuple[Key, ...], doc: YamlDoc) -> Any:
-    doc.marks[keys] = Location(doc.path, node.start_mark.line + 1, node.start_mark.column + 1)
-    if isinstance(node, yaml.MappingNode):
-        out: dict[Any, Any] = {}
-        for key_node, value_node in node.value:
-            key = _scalar(key_node, doc)
-            if key in out:
-                loc = Location(doc.path, key_node.start_mark.line + 1, key_node.start_mark.column + 1)
+class _Converter:
+    """Nodes → plain values with their places; aliases expand, within bounds, and never into a cycle."""
+
+    def __init__(self, doc: YamlDoc) -> None:
+        self.doc = doc
+        self.values = 0
+        self.open: set[int] = set()  # ids of the collections being converted: an alias to one is a cycle
+
+    def where(self, node: yaml.Node) -> Location:
+        return Location(self.doc.path, node.start_mark.line + 1, node.start_mark.column + 1)
+
+    def convert(self, node: yaml.Node, keys: tuple[Key, ...]) -> Any:
+        doc = self.doc
+        self.values += 1
+        if self.values > MAX_YAML_VALUES:
+            raise SourceError(
+                self.where(node),
+                f"more than {MAX_YAML_VALUES:,} values once its aliases are expanded",
+                "use fewer aliases (*name): each one copies the whole value it names",
+                "E005",
+            )
+        if len(keys) > MAX_YAML_DEPTH:  # aliases can nest what the composer saw shallow
+            raise SourceError(
+                self.where(node),
+                f"mappings and lists nested deeper than {MAX_YAML_DEPTH} levels (aliases expanded)",
+                "flatten the file: mimic's data files nest a few levels only",
+                "E005",
+            )
+        doc.marks[keys] = self.where(node)
+        if isinstance(node, (yaml.MappingNode, yaml.SequenceNode)):
+            if id(node) in self.open:
                 raise SourceError(
-                    loc, f"duplicate key {key!r}", "each key may appear once in a mapping", "E004"
+                    self.where(node),
+                    "an alias names a value that contains itself",
+                    "an alias (*name) may only name a value that is complete where it is used",
+                    "E005",
                 )
-            out[key] = _convert(value_node, (*keys, key), doc)
-        return out
-    if isinstance(node, yaml.SequenceNode):
-        return [_convert(child, (*keys, i), doc) for i, child in enumerate(node.value)]
-    return _scalar(node, doc)
+            self.open.add(id(node))
+            try:
+                return self._collection(node, keys)
+            finally:
+                self.open.discard(id(node))
+        return _scalar(node, doc)
+
+    def _collection(self, node: yaml.Node, keys: tuple[Key, ...]) -> Any:
+        doc = self.doc
+        if isinstance(node, yaml.MappingNode):
+            out: dict[Any, Any] = {}
+            for key_node, value_node in node.value:
+                key = _scalar(key_node, doc)
+                if key in out:
+                    raise SourceError(
+                        self.where(key_node),
+                        f"duplicate key {key!r}",
+                        "each key may appear once in a mapping",
+                        "E004",
+                    )
+                doc.key_marks[(*keys, key)] = self.where(key_node)
+                out[key] = self.convert(value_node, (*keys, key))
+            return out
+        return [self.convert(child, (*keys, i)) for i, child in enumerate(node.value)]
 
 
 def _scalar(node: yaml.Node, doc: YamlDoc) -> Any:

@@ -34,13 +34,24 @@ class SList:
 
 Node = Atom | SList
 
+MAX_DEPTH = 100  # lists nested in lists: a real domain nests about ten deep; the checks recurse
+MAX_CHARS = 16_000_000  # a PDDL file a person or a planner writes is far smaller
+
 
 def where(path: Path | str, node: Node) -> Location:
     return Location(path, node.line, node.col)
 
 
 def read(text: str, path: Path | str = "<string>") -> list[Node]:
-    """All top-level expressions of `text`; unbalanced parentheses are a located SourceError."""
+    """All top-level expressions of `text`; unbalanced parentheses, nesting deeper than MAX_DEPTH and
+    a text over MAX_CHARS are a located SourceError (what reads the nodes may then recurse safely)."""
+    if len(text) > MAX_CHARS:
+        raise SourceError(
+            Location(path),
+            f"larger than {MAX_CHARS:,} characters: not a PDDL file mimic reads",
+            "give the domain or problem file itself",
+            "P003",
+        )
     stack: list[tuple[list[Node], int, int]] = []
     top: list[Node] = []
     line, col, i, n = 1, 1, 0, len(text)
@@ -57,6 +68,13 @@ def read(text: str, path: Path | str = "<string>") -> list[Node]:
                 i += 1
             continue
         if ch == "(":
+            if len(stack) >= MAX_DEPTH:
+                raise SourceError(
+                    Location(path, line, col),
+                    f"expressions nested deeper than {MAX_DEPTH} levels",
+                    "flatten the formula (an `and` takes many arguments)",
+                    "P003",
+                )
             stack.append(([], line, col))
         elif ch == ")":
             if not stack:
