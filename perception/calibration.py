@@ -465,15 +465,16 @@ def _apply_h(h: np.ndarray, px: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class BoardSpec:
-    """A ChArUco board lying flat on the table: its origin corner at (x, y) in the base frame, its
-    x axis at `yaw` from the base x axis (rad)."""
+    """A ChArUco board lying face up on the table: its origin corner at (x, y) in the base frame, its
+    x axis (along the printed rows) at `yaw` from the base x axis (rad). OpenCV's board frame has y
+    down the printed page and z into it, so seen from above its y axis lies to the right of x."""
 
     squares_x: int = 7
     squares_y: int = 5
-    square_m: float = 0.04
-    marker_m: float = 0.03
+    square_m: float = 0.06
+    marker_m: float = 0.045
     dictionary: str = "DICT_4X4_50"
-    origin: tuple[float, float] = (0.3, -0.14)
+    origin: tuple[float, float] = (0.29, 0.15)
     yaw: float = 0.0
 
     def board(self) -> Any:
@@ -490,9 +491,9 @@ class BoardSpec:
         )
 
     def to_base(self, pts: np.ndarray) -> np.ndarray:
-        """Board-frame points (N, 3) into the base frame (the board's z is the table's up)."""
+        """Board-frame points (N, 3) into the base frame (the board's z is the table's down)."""
         c, s = math.cos(self.yaw), math.sin(self.yaw)
-        rot = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+        rot = np.array([[c, s, 0], [s, -c, 0], [0, 0, -1]])
         return pts @ rot.T + np.array([self.origin[0], self.origin[1], 0.0])
 
 

@@ -83,6 +83,17 @@ def build_network(cfg: SegmenterConfig) -> Any:
             nn.ReLU(inplace=True),
         )
 
+    def fuse(cin: int, cout: int) -> nn.Sequential:
+        """Decoder step: a 1x1 to mix the skip in (cheap), then one 3x3."""
+        return nn.Sequential(
+            nn.Conv2d(cin, cout, 1, bias=False),
+            nn.BatchNorm2d(cout),
+            nn.ReLU(inplace=True),
+            nn.Conv2d(cout, cout, 3, 1, 1, bias=False),
+            nn.BatchNorm2d(cout),
+            nn.ReLU(inplace=True),
+        )
+
     w = cfg.widths
     n_sem = len(cfg.classes) + 1
 
@@ -100,7 +111,7 @@ def build_network(cfg: SegmenterConfig) -> Any:
                 nn.Conv2d(w[1] + w[0], w[0], 1, bias=False), nn.BatchNorm2d(w[0]), nn.ReLU(True)
             )
             self.sem = nn.Conv2d(w[0], n_sem, 1)
-            self.inst = nn.Sequential(nn.Conv2d(w[1], w[1], 3, 1, 1), nn.ReLU(True), nn.Conv2d(w[1], 3, 1))
+            self.inst = nn.Sequential(nn.Conv2d(w[1], 16, 3, 1, 1), nn.ReLU(True), nn.Conv2d(16, 3, 1))
 
         def forward(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
             f0 = self.stem(x)

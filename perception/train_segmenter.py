@@ -29,7 +29,10 @@ from perception.errors import PerceptionInputError
 from perception.segmenter import MODEL_VERSION, SegmenterConfig, build_network
 
 CACHE_VERSION = 1
-BATCH = 8
+BATCH = 16
+CROP = 128  # px of the network input: training crops (the network is fully convolutional)
+CROPS_PER_IMAGE = 2  # crops of each training image per epoch
+MAX_VAL = 64  # validation images per epoch (whole images)
 
 
 @dataclass(frozen=True)
@@ -247,17 +250,51 @@ def losses(net: Any, batch: dict[str, Any]) -> Any:
     return l_sem + l_heat + l_off
 
 
-def _tensors(arrays: dict[str, np.ndarray], idx: np.ndarray) -> dict[str, Any]:
+def _tensors(
+    arrays: dict[str, np.ndarray], idx: np.ndarray, crops: list[tuple[int, int]] | None = None, crop: int = 0
+) -> dict[str, Any]:
+    """A batch as tensors; with `crops`, each image's crop x crop window at (row, col) (even)."""
     import torch
 
-    idx = np.sort(idx)
-    return {
-        "images": torch.from_numpy(np.asarray(arrays["images"][idx], np.float32)),
-        "sem": torch.from_numpy(np.asarray(arrays["sem"][idx])),
-        "heat": torch.from_numpy(np.asarray(arrays["heat"][idx], np.float32)),
-        "off": torch.from_numpy(np.asarray(arrays["off"][idx], np.float32)),
-        "fg": torch.from_numpy(np.asarray(arrays["fg"][idx])),
-    }
+    def take(name: str, k: int, j: int, scale: int) -> np.ndarray:
+        a = arrays[name][j]
+        if crops is None:
+            return np.asarray(a)
+        r, c = crops[k][0] // scale, crops[k][1] // scale
+        n = crop // scale
+        return np.asarray(a[..., r : r + n, c : c + n])
+
+    out: dict[str, list[np.ndarray]] = {n: [] for n in ("images", "sem", "heat", "off", "fg")}
+    for k, j in enumerate(idx):
+        out["images"].append(take("images", k, int(j), 1).astype(np.float32))
+        out["sem"].append(take("sem", k, int(j), 1))
+        out["heat"].append(take("heat", k, int(j), 2).astype(np.float32))
+        out["off"].append(take("off", k, int(j), 2).astype(np.float32))
+        out["fg"].append(take("fg", k, int(j), 2))
+    return {n: torch.from_numpy(np.stack(v)) for n, v in out.items()}
+
+
+def crop_origins(
+    arrays: dict[str, np.ndarray], idx: np.ndarray, crop: int, rng: np.random.Generator
+) -> list[tuple[int, int]]:
+    """A crop window per image around a random object pixel (objects cover a fifth of the image:
+    crops spend the training time on them), jittered, kept inside the image, at even offsets."""
+    size = arrays["sem"].shape[-1]
+    out = []
+    for j in idx:
+        fg = np.asarray(arrays["fg"][int(j)])
+        vs, us = np.nonzero(fg)
+        if us.size and rng.random() < 0.9:
+            pick = int(rng.integers(us.size))
+            cv, cu = 2 * int(vs[pick]), 2 * int(us[pick])
+        else:
+            cv, cu = (int(v) for v in rng.integers(0, size, 2))
+        cv += int(rng.integers(-crop // 3, crop // 3 + 1))
+        cu += int(rng.integers(-crop // 3, crop // 3 + 1))
+        r = int(np.clip(cv - crop // 2, 0, size - crop)) // 2 * 2
+        c = int(np.clip(cu - crop // 2, 0, size - crop)) // 2 * 2
+        out.append((r, c))
+    return out
 
 
 def train_segmenter(
@@ -272,6 +309,8 @@ def train_segmenter(
     lr: float = 3e-3,
     patience: int = 4,
     max_train: int | None = None,
+    crop: int = CROP,
+    crops_per_image: int = CROPS_PER_IMAGE,
     progress: bool = True,
     threads: int = 2,
     calibration_of: Callable[[Path], Any] | None = None,
@@ -284,6 +323,7 @@ def train_segmenter(
     from perception.training import FitConfig, fit
 
     t0 = time.perf_counter()
+    crop = min(crop, size)
     say = message or (lambda s: None)
     torch.set_num_threads(threads)
     torch.manual_seed(seed)
@@ -315,22 +355,24 @@ def train_segmenter(
         for group in opt.param_groups:  # cosine schedule by epoch: a resumed run gets the same rate
             group["lr"] = lr * 0.5 * (1 + math.cos(math.pi * (epoch - 1) / max(1, epochs)))
         rng = np.random.default_rng(seed * 1000 + epoch)
-        order = rng.permutation(len(train))
+        order = np.concatenate([rng.permutation(len(train)) for _ in range(crops_per_image)])
         chunks = [order[i : i + BATCH] for i in range(0, len(order), BATCH)]
-        return [{"idx": c, "k": int(rng.integers(8))} for c in chunks]
+        return [
+            {"idx": c, "k": int(rng.integers(8)), "crops": crop_origins(tr, c, crop, rng)} for c in chunks
+        ]
 
     def step(b: dict[str, Any]) -> float:
-        batch = _augment(_tensors(tr, b["idx"]), b["k"], gen)
+        batch = _augment(_tensors(tr, b["idx"], b["crops"], crop), b["k"], gen)
         loss = losses(net, batch)
         opt.zero_grad()
         loss.backward()
         opt.step()
-        return float(loss)
+        return loss.item()
 
     def validate() -> float:
         total, n = 0.0, 0
-        for i in range(0, len(val), BATCH):
-            idx = np.arange(i, min(len(val), i + BATCH))
+        for i in range(0, min(len(val), MAX_VAL), BATCH):
+            idx = np.arange(i, min(len(val), MAX_VAL, i + BATCH))
             total += float(losses(net, _tensors(va, idx))) * len(idx)
             n += len(idx)
         return total / max(1, n)
@@ -341,7 +383,8 @@ def train_segmenter(
         "val": len(val),
         "seed": seed,
         "lr": lr,
-        "epochs": epochs,
+        "crop": crop,
+        "crops_per_image": crops_per_image,
         **cfg.to_doc(),
     }
     result = fit(

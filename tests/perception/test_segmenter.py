@@ -1,0 +1,183 @@
+"""The instance segmenter: training targets, decoding touching instances, a tiny training that learns."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+import torch
+
+from perception.errors import PerceptionInputError
+from perception.segmenter import LearnedDetector, SegmenterConfig, build_network, decode
+from perception.train_segmenter import read_manifest, targets, train_segmenter
+
+COLOURS = {"red-disc": (200, 30, 30), "blue-bar": (30, 60, 210)}
+
+
+def two_touching_discs() -> np.ndarray:
+    masks = np.zeros((128, 128), np.uint16)
+    layer = np.zeros_like(masks, dtype=np.uint8)
+    cv2.circle(layer, (50, 64), 14, 1, -1)
+    masks[layer > 0] = 1
+    layer[:] = 0
+    cv2.circle(layer, (77, 64), 14, 1, -1)
+    masks[(layer > 0) & (masks == 0)] = 2
+    return masks
+
+
+def test_targets_put_one_peak_per_instance_and_offsets_to_it() -> None:
+    masks = two_touching_discs()
+    t = targets(masks, [1, 2], [0, 0], size=64, sigma=1.5)
+    assert t["sem"].shape == (64, 64) and set(np.unique(t["sem"])) == {0, 1}
+    heat = t["heat"].astype(np.float32)
+    peaks = np.argwhere((heat == cv2.dilate(heat, np.ones((3, 3)))) & (heat > 0.5))
+    assert len(peaks) == 2
+    fg = t["fg"].astype(bool)
+    off = t["off"].astype(np.float32)
+    yy, xx = np.mgrid[0:32, 0:32]
+    tu, tv = (xx + off[0])[fg], (yy + off[1])[fg]
+    assert set(np.round(tu).astype(int)) <= {12, 13, 19, 20}  # every pixel points at one of two centres
+    assert np.allclose(tv, tv.mean(), atol=0.6)
+
+
+def test_decode_splits_touching_objects_of_one_class() -> None:
+    # Perfect network outputs built from the targets: decode must give two instances, not one blob.
+    cfg = SegmenterConfig(("red-disc",), size=64)
+    t = targets(two_touching_discs(), [1, 2], [0, 0], size=64, sigma=cfg.sigma)
+    sem = torch.zeros(2, 64, 64)
+    sem[0] = torch.from_numpy((t["sem"] == 0).astype(np.float32) * 10)
+    sem[1] = torch.from_numpy((t["sem"] == 1).astype(np.float32) * 10)
+    heat = torch.logit(torch.from_numpy(t["heat"].astype(np.float32)).clamp(1e-4, 1 - 1e-4))
+    off = torch.from_numpy(t["off"].astype(np.float32))
+    found = decode(sem, heat, off, (128, 128), cfg, min_pixels=5)
+    assert [d.cls for d in found] == ["red-disc", "red-disc"]
+    left, right = sorted(found, key=lambda d: np.nonzero(d.mask)[1].mean())
+    truth = two_touching_discs()
+    for det, k in ((left, 1), (right, 2)):
+        inter = (det.mask & (truth == k)).sum()
+        assert inter / (det.mask | (truth == k)).sum() > 0.85
+
+
+def write_dataset(folder: Path, n: int, seed: int = 0) -> None:
+    """Images like the scene data set's: discs and bars on a grey table, masks PNG, truth.json, manifest."""
+    rng = np.random.default_rng(seed)
+    entries = []
+    for i in range(n):
+        split = "val" if i % 5 == 4 else "train"
+        (folder / split).mkdir(parents=True, exist_ok=True)
+        image = np.full((128, 128, 3), 120, np.uint8)
+        masks = np.zeros((128, 128), np.uint16)
+        objects = []
+        for k in range(1, 4):
+            cls = "red-disc" if rng.random() < 0.5 else "blue-bar"
+            cu, cv = (int(v) for v in rng.integers(20, 108, 2))
+            layer = np.zeros((128, 128), np.uint8)
+            if cls == "red-disc":
+                cv2.circle(layer, (cu, cv), 9, 1, -1)
+            else:
+                cv2.ellipse(layer, (cu, cv), (16, 5), float(rng.uniform(0, 180)), 0, 360, 1, -1)
+            sel = (layer > 0) & (masks == 0)
+            if sel.sum() < 20:
+                continue
+            masks[sel] = k
+            image[sel] = COLOURS[cls]
+            vs, us = np.nonzero(sel)
+            objects.append(
+                {
+                    "id": k,
+                    "class": cls,
+                    "instance": cls,
+                    "x": 0.5,
+                    "y": 0.0,
+                    "z": 0.0,
+                    "theta": 0.0,
+                    "height": 0.03,
+                    "pixels": int(sel.sum()),
+                    "pixel": [float(us.mean()), float(vs.mean())],
+                    "bbox": [0, 0, 1, 1],
+                }
+            )
+        name = f"{i:05d}"
+        cv2.imwrite(str(folder / split / f"{name}.png"), image[:, :, ::-1])
+        cv2.imwrite(str(folder / split / f"{name}.masks.png"), masks)
+        doc = {
+            "version": 1,
+            "image": f"{name}.png",
+            "masks": f"{name}.masks.png",
+            "camera": "top",
+            "width": 128,
+            "height": 128,
+            "objects": objects,
+        }
+        (folder / split / f"{name}.truth.json").write_text(json.dumps(doc))
+        entries.append(
+            {
+                "id": name,
+                "split": split,
+                "image": f"{split}/{name}.png",
+                "truth": f"{split}/{name}.truth.json",
+                "seed": i,
+                "classes": sorted({str(o["class"]) for o in objects}),
+            }
+        )
+    (folder / "manifest.json").write_text(json.dumps({"version": 1, "images": entries}))
+
+
+@pytest.mark.slow
+def test_tiny_training_learns_and_the_model_file_loads(tmp_path: Path) -> None:
+    write_dataset(tmp_path / "data", 20)
+    assert len(read_manifest(tmp_path / "data")) == 20
+    out = tmp_path / "seg.pt"
+    report = train_segmenter(
+        tmp_path / "data",
+        out,
+        epochs=8,
+        size=64,
+        widths=(8, 16, 16, 24, 24),
+        lr=1e-2,
+        patience=0,
+        crops_per_image=2,
+        progress=False,
+    )
+    assert report.classes == ("blue-bar", "red-disc")
+    history = json.loads((tmp_path / "data" / "runs" / "segmenter" / "metrics.json").read_text())["epochs"]
+    assert history[-1]["metric"] < 0.6 * history[0]["metric"]  # the validation loss fell
+    assert (tmp_path / "data" / "cache" / "segmenter-64" / "train" / "images.npy").is_file()
+    det = LearnedDetector.from_file(out)
+    assert det.classes == ("blue-bar", "red-disc")
+    raw = cv2.imread(str(tmp_path / "data" / "train" / "00000.png"))
+    assert raw is not None
+    image = raw[:, :, ::-1]
+    truth = json.loads((tmp_path / "data" / "train" / "00000.truth.json").read_text())
+    found = det.detect(np.ascontiguousarray(image))
+    assert {d.cls for d in found} & {o["class"] for o in truth["objects"]}
+
+
+def test_resume_continues_from_the_checkpoint(tmp_path: Path) -> None:
+    write_dataset(tmp_path / "data", 10)
+    kw = dict(size=64, widths=(8, 8, 8, 8, 8), patience=0, progress=False)
+    train_segmenter(tmp_path / "data", tmp_path / "a.pt", epochs=1, **kw)  # type: ignore[arg-type]
+    report = train_segmenter(tmp_path / "data", tmp_path / "a.pt", epochs=2, resume=True, **kw)  # type: ignore[arg-type]
+    assert report.epochs_run == 2
+    with pytest.raises(PerceptionInputError, match="other training settings"):
+        train_segmenter(tmp_path / "data", tmp_path / "a.pt", epochs=3, resume=True, seed=4, **kw)  # type: ignore[arg-type]
+
+
+def test_corrupt_and_foreign_model_files(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.pt"
+    bad.write_bytes(b"not a model")
+    with pytest.raises(PerceptionInputError, match="not a readable model file") as info:
+        LearnedDetector.from_file(bad)
+    assert info.value.exit_code == 2
+    from perception.model_file import save_model
+
+    cfg = SegmenterConfig(("a",), size=64, widths=(8, 8, 8, 8, 8))
+    save_model(tmp_path / "odd.pt", "segmenter", 1, cfg.to_doc(), {"nothing": torch.zeros(1)})
+    with pytest.raises(PerceptionInputError, match="do not fit"):
+        LearnedDetector.from_file(tmp_path / "odd.pt")
+    net = build_network(cfg)
+    save_model(tmp_path / "ok.pt", "segmenter", 1, cfg.to_doc(), net.state_dict())
+    assert LearnedDetector.from_file(tmp_path / "ok.pt").detect(np.zeros((64, 64, 3), np.uint8)) is not None
