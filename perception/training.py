@@ -23,6 +23,9 @@ Files in `run_dir`:
 - `config.json`: the settings and the FitConfig; `metrics.json`: per-epoch loss, metric, seconds,
   and the best epoch, rewritten every epoch.
 
+`FitConfig.max_seconds` is a wall-time budget: once spent, no new epoch starts (reported as stopping
+early).
+
 Resumes reproduce a fresh run only when `batches(epoch)` seeds its own draws from the epoch number.
 The progress bar (rich) goes to stderr with the running loss and the last validation metric;
 `FitConfig.progress=False` silences it (tests).
@@ -57,6 +60,7 @@ class FitConfig:
     higher_is_better: bool = True
     resume: bool = False
     progress: bool = True
+    max_seconds: float | None = None  # wall-time budget: no new epoch starts once it is spent
 
 
 @dataclass(frozen=True)
@@ -110,6 +114,7 @@ def fit(
 
     start = len(result.history) + 1
     stop = config.patience > 0 and bad_epochs >= config.patience
+    began = time.perf_counter()
     with _Progress(config) as bar:
         for epoch in range(start, config.epochs + 1):
             if stop:
@@ -135,6 +140,8 @@ def fit(
             else:
                 bad_epochs += 1
             stop = config.patience > 0 and bad_epochs >= config.patience
+            if config.max_seconds is not None and time.perf_counter() - began >= config.max_seconds:
+                stop = True
             bar.end_epoch(record, result.best_metric)
             _save_checkpoint(ckpt_path, model, optimizer, best_state, result, bad_epochs, settings)
             _write_json(run_dir / "metrics.json", _metrics(result, config))

@@ -122,3 +122,12 @@ def test_weights_that_do_not_fit_are_input_errors(tmp_path: Path) -> None:
     save_model(path, "recognizer", 1, {}, torch.nn.Linear(3, 2).state_dict())
     with pytest.raises(PerceptionInputError, match="do not fit"):
         load_weights(torch.nn.Linear(4, 2), load_model(path, "recognizer", max_version=1))
+
+
+def test_a_spent_time_budget_starts_no_new_epoch(tmp_path: Path) -> None:
+    torch.manual_seed(0)
+    model = torch.nn.Linear(1, 1)
+    opt = torch.optim.SGD(model.parameters(), lr=0.0)
+    cfg = FitConfig(epochs=10, run_dir=tmp_path, patience=0, progress=False, max_seconds=0.0)
+    result = fit(model, opt, lambda e: [0], lambda b: 0.0, lambda: 1.0, cfg)
+    assert len(result.history) == 1 and result.stopped_early
