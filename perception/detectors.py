@@ -176,7 +176,8 @@ class OracleDetector:
 
 # --- colour: the OpenCV baseline --------------------------------------------------------------------
 
-L_WEIGHT = 0.5  # shading changes lightness far more than hue: weigh L less
+L_WEIGHT = 0.3  # shading changes lightness far more than hue: weigh L less
+COLOUR_SCALE = 12.0  # Lab units of colour mismatch that cost as much as a factor e in area
 MERGE_LAB = 14.0  # classes whose colours are this close (Lab units) share pixels; size tells them apart
 MIN_BLOB_PIXELS = 40
 BACKGROUND_SHARE = 0.06  # a k-means cluster holding this share of the image is table, not object
@@ -223,34 +224,39 @@ class ColourDetector:
         weight = np.array([L_WEIGHT, 1.0, 1.0], np.float32)
         d = (((flat[:, None, :] - protos[None, :, :]) * weight) ** 2).sum(-1)
         nearest = d.argmin(axis=1).reshape(h, w)
-        kernel = np.ones((3, 3), np.uint8)
+        # thin marks (the hand zone's outline) and speckles go; then blobs of any object colour
+        kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (5, 5))
+        fg = cv2.morphologyEx((nearest < len(self.groups)).astype(np.uint8), cv2.MORPH_OPEN, kernel)
+        n, comp, stats, _ = cv2.connectedComponentsWithStats(fg, connectivity=8)
         out = []
-        for gi, group in enumerate(self.groups):
-            blob = cv2.morphologyEx((nearest == gi).astype(np.uint8), cv2.MORPH_OPEN, kernel)
-            n, comp, stats, _ = cv2.connectedComponentsWithStats(blob, connectivity=8)
-            for j in range(1, n):
-                area = int(stats[j, cv2.CC_STAT_AREA])
-                if area < MIN_BLOB_PIXELS:
-                    continue
-                mask = comp == j
-                best, fit = self._best_size(group, mask, area)
-                if fit > 0.15:
-                    out.append(Detection(self.classes[best].name, mask, fit))
+        for j in range(1, n):
+            x0, y0, bw, bh, area = (int(v) for v in stats[j])
+            if area < MIN_BLOB_PIXELS or x0 == 0 or y0 == 0 or x0 + bw == w or y0 + bh == h:
+                continue  # too small, or cut by the image border (the arm, the floor beyond the table)
+            mask = comp == j
+            best, fit = self._best_class(mask, lab)  # touching objects stay one blob: the baseline's limit
+            if fit > 0.1:
+                out.append(Detection(self.classes[best].name, mask, round(fit, 4)))
         return out
 
-    def _best_size(self, group: list[int], mask: np.ndarray, area: int) -> tuple[int, float]:
-        """The class in `group` whose expected area and elongation fit the blob best, and a fit 0..1."""
+    def _best_class(self, mask: np.ndarray, lab: np.ndarray) -> tuple[int, float]:
+        """The class whose colour (the blob's median), expected area and elongation fit best; a fit 0..1."""
         vs, us = np.nonzero(mask)
+        area = us.size
         cov = np.cov(np.stack([us, vs]).astype(float)) if us.size > 2 else np.eye(2)
         ev = np.sort(np.linalg.eigvalsh(cov))
         elong = math.sqrt(max(ev[1], 1e-6) / max(ev[0], 1e-6))
-        best, best_cost = group[0], math.inf
-        for i in group:
-            c = self.classes[i]
+        colour = np.median(lab[vs, us], axis=0)
+        best, best_cost = 0, math.inf
+        for i, c in enumerate(self.classes):
             sx, sy, sz = c.size
             scale = self.ppm / max(1e-3, 1.0 - 0.5 * sz)  # nearer the camera looks bigger (1 m camera)
             expected = max(1.0, sx * sy * scale * scale * (math.pi / 4 if c.shape != "box" else 1.0))
-            cost = abs(math.log(area / expected)) + 0.5 * abs(math.log(elong / max(1.0, sx / max(sy, 1e-3))))
+            cost = (
+                _lab_distance(colour, self.lab[i]) / COLOUR_SCALE
+                + abs(math.log(area / expected))
+                + 0.5 * abs(math.log(elong / max(1.0, sx / max(sy, 1e-3))))
+            )
             if cost < best_cost:
                 best, best_cost = i, cost
         return best, math.exp(-best_cost)

@@ -3,8 +3,8 @@
     train_segmenter(data_dir, out_path, epochs=12, seed=0, resume=False) -> TrainReport
 
 The images and their truth (masks PNG, truth.json) are shrunk once to the network's input size and
-cached as .npy under DATA/cache/segmenter-<size>/ (images, semantic labels, centre heat maps,
-offsets), keyed by the manifest's listing so a grown data set is cached afresh. Training runs
+cached under DATA/cache/segmenter-<size>-v<version>/, one .npz per image (image, semantic labels,
+centre heat map, offsets), so a data set that grows is cached only for its new images. Training runs
 perception.training.fit (progress on stderr, early stopping on the validation loss, checkpoint and
 resume in DATA/runs/segmenter/, config.json and metrics.json there). Augmentation: the eight flips
 and quarter turns of the square image (the top camera looks straight down) and a little
@@ -148,27 +148,9 @@ def build_cache(
     folder: Path,
     progress: Callable[[int, int], None] | None = None,
 ) -> dict[str, np.ndarray]:
-    """The split's images and targets as arrays, read from `folder` when cached for this listing."""
-    import cv2
-
-    from perception.segmenter import to_input
-
-    key = {
-        "version": CACHE_VERSION,
-        "size": size,
-        "sigma": sigma,
-        "classes": list(classes),
-        "items": [i.id for i in items],
-    }
+    """The images and targets of `items` as arrays; each item is cached once, as it arrives, in
+    folder/<id>.npz (its own class list inside, so a data set that grows new classes reuses it)."""
     folder.mkdir(parents=True, exist_ok=True)
-    names = ("images", "sem", "heat", "off", "fg")
-    key_file = folder / "key.json"
-    if (
-        key_file.is_file()
-        and json.loads(key_file.read_text()) == key
-        and all((folder / f"{n}.npy").is_file() for n in names)
-    ):
-        return {n: np.load(folder / f"{n}.npy", mmap_mode="r") for n in names}
     n, g = len(items), size // 2
     arrays: dict[str, np.ndarray] = {
         "images": np.zeros((n, 3, size, size), np.float16),
@@ -179,24 +161,46 @@ def build_cache(
     }
     index = {c: i for i, c in enumerate(classes)}
     for j, item in enumerate(items):
-        image = cv2.imread(str(item.image), cv2.IMREAD_COLOR)
-        masks_path, objects = _truth_objects(item.truth)
-        masks = cv2.imread(str(masks_path), cv2.IMREAD_UNCHANGED)
-        if image is None or masks is None:
-            raise PerceptionInputError(
-                "cannot read an image or its masks", "re-render the item", "G012", str(item.image)
-            )
-        arrays["images"][j] = to_input(cv2.cvtColor(image, cv2.COLOR_BGR2RGB), size)
-        known = [o for o in objects if o["class"] in index]
-        t = targets(masks, [int(o["id"]) for o in known], [index[o["class"]] for o in known], size, sigma)
-        for name in ("sem", "heat", "off", "fg"):
-            arrays[name][j] = t[name]
+        path = folder / f"{item.split}-{item.id}.npz"
+        if not path.is_file():
+            _cache_item(item, size, sigma, path)
+        with np.load(path) as z:
+            local = [str(c) for c in z["classes"]]
+            lut = np.array([0] + [index[c] + 1 if c in index else 0 for c in local], np.uint8)
+            arrays["sem"][j] = lut[z["sem"]]
+            for name in ("images", "heat", "off", "fg"):
+                arrays[name][j] = z[name]
         if progress:
             progress(j + 1, n)
-    for name, arr in arrays.items():
-        np.save(folder / f"{name}.npy", arr)
-    key_file.write_text(json.dumps(key))
     return arrays
+
+
+def _cache_item(item: SceneItem, size: int, sigma: float, path: Path) -> None:
+    import os
+
+    import cv2
+
+    from perception.segmenter import to_input
+
+    image = cv2.imread(str(item.image), cv2.IMREAD_COLOR)
+    masks_path, objects = _truth_objects(item.truth)
+    masks = cv2.imread(str(masks_path), cv2.IMREAD_UNCHANGED)
+    if image is None or masks is None:
+        raise PerceptionInputError(
+            "cannot read an image or its masks", "re-render the item", "G012", str(item.image)
+        )
+    local = sorted({str(o["class"]) for o in objects})
+    t = targets(
+        masks, [int(o["id"]) for o in objects], [local.index(o["class"]) for o in objects], size, sigma
+    )
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp.npz")
+    np.savez(
+        tmp,
+        images=to_input(cv2.cvtColor(image, cv2.COLOR_BGR2RGB), size).astype(np.float16),
+        classes=np.array(local),
+        **t,
+    )
+    os.replace(tmp, path)
 
 
 # --- training ------------------------------------------------------------------------------------
@@ -343,10 +347,10 @@ def train_segmenter(
         seen.update(o["class"] for o in _truth_objects(item.truth)[1])
     classes = tuple(sorted(seen))
     cfg = SegmenterConfig(classes, size, tuple(widths))
-    cache = data_dir / "cache" / f"segmenter-{size}"
+    cache = data_dir / "cache" / f"segmenter-{size}-v{CACHE_VERSION}"
     say(f"caching {len(train)} training and {len(val)} validation images at {size}x{size} in {cache}")
-    tr = build_cache(train, classes, size, cfg.sigma, cache / "train")
-    va = build_cache(val, classes, size, cfg.sigma, cache / "val")
+    tr = build_cache(train, classes, size, cfg.sigma, cache)
+    va = build_cache(val, classes, size, cfg.sigma, cache)
     net = build_network(cfg)
     opt = torch.optim.Adam(net.parameters(), lr=lr, weight_decay=1e-5)
     gen = torch.Generator().manual_seed(seed)

@@ -145,7 +145,7 @@ def test_tiny_training_learns_and_the_model_file_loads(tmp_path: Path) -> None:
     assert report.classes == ("blue-bar", "red-disc")
     history = json.loads((tmp_path / "data" / "runs" / "segmenter" / "metrics.json").read_text())["epochs"]
     assert history[-1]["metric"] < 0.6 * history[0]["metric"]  # the validation loss fell
-    assert (tmp_path / "data" / "cache" / "segmenter-64" / "train" / "images.npy").is_file()
+    assert len(list((tmp_path / "data" / "cache" / "segmenter-64-v1").glob("*.npz"))) == 20
     det = LearnedDetector.from_file(out)
     assert det.classes == ("blue-bar", "red-disc")
     raw = cv2.imread(str(tmp_path / "data" / "train" / "00000.png"))

@@ -1,0 +1,182 @@
+"""`mimic sense` as a user meets it: a rendered scene sensed back, the JSON shape, scene files, errors."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+BUNDLED_MODEL = REPO / "perception" / "models" / "segmenter.pt"
+CAMERA = REPO / "domains" / "cameras" / "top.yaml"
+SCENE = """version: 1
+seed: null
+objects:
+  - {class: apple, x: 0.42, y: 0.12, theta: 0.0}
+  - {class: apple#2, x: 0.42, y: 0.191, theta: 0.0}
+  - {class: banana, x: 0.60, y: -0.15, theta: 0.5}
+  - {class: blue-bottle, x: 0.62, y: 0.20, theta: 0.0}
+  - {class: plastic-box, x: 0.38, y: -0.16, theta: -0.3}
+"""
+
+
+def mimic(*args: str, cwd: Path = REPO) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "mimic", *args], capture_output=True, text=True, timeout=300, cwd=cwd
+    )
+
+
+@pytest.fixture(scope="module")
+def rendered(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    folder = tmp_path_factory.mktemp("sense")
+    scene = folder / "scene.yaml"
+    scene.write_text(SCENE)
+    image, truth = folder / "top.png", folder / "top.truth.json"
+    made = mimic("sim", "render", "--scene", str(scene), "-o", str(image), "--truth", str(truth))
+    assert made.returncode == 0, made.stderr
+    return {"folder": folder, "scene": scene, "image": image, "truth": truth}
+
+
+def sense(*args: str) -> tuple[subprocess.CompletedProcess[str], dict | None]:
+    result = mimic("sense", *args)
+    doc = json.loads(result.stdout) if result.returncode == 0 and "--json" in args else None
+    return result, doc
+
+
+def check_shape(doc: dict) -> None:
+    assert set(doc) <= {"image", "detector", "objects", "unknown_classes"}
+    assert {"image", "detector", "objects"} <= set(doc)
+    for o in doc["objects"]:
+        assert set(o) == {"class", "instance", "x", "y", "theta", "score", "pixel"}
+        assert isinstance(o["x"], float) and isinstance(o["y"], float) and 0 <= o["score"] <= 1
+        assert o["theta"] is None or -math.pi / 2 < o["theta"] <= math.pi / 2
+        assert len(o["pixel"]) == 2
+
+
+def test_oracle_senses_the_scene_back(rendered: dict[str, Path]) -> None:
+    out = rendered["folder"] / "sensed.yaml"
+    result, doc = sense(
+        str(rendered["image"]),
+        "--detector",
+        "oracle",
+        "--truth",
+        str(rendered["truth"]),
+        "--scene-out",
+        str(out),
+        "--show",
+        str(rendered["folder"] / "fig4.png"),
+        "--json",
+    )
+    assert result.returncode == 0, result.stderr
+    assert doc is not None
+    check_shape(doc)
+    assert doc["detector"] == "oracle"
+    by_instance = {o["instance"]: o for o in doc["objects"]}
+    assert set(by_instance) == {"apple", "apple#2", "banana", "blue-bottle", "plastic-box"}
+    assert by_instance["apple"]["theta"] is None and by_instance["blue-bottle"]["theta"] is None
+    truth = {
+        "apple": (0.42, 0.12),
+        "banana": (0.60, -0.15),
+        "blue-bottle": (0.62, 0.20),
+        "plastic-box": (0.38, -0.16),
+    }
+    for name, (x, y) in truth.items():
+        if name == "apple":  # which apple is `apple` follows the scores: either may be first
+            got = min(
+                math.hypot(by_instance[a]["x"] - x, by_instance[a]["y"] - y) for a in ("apple", "apple#2")
+            )
+        else:
+            got = math.hypot(by_instance[name]["x"] - x, by_instance[name]["y"] - y)
+        assert got < 0.008, (name, got)
+    assert abs(by_instance["banana"]["theta"] - 0.5) < math.radians(3)
+    from mimic.scenes import read_scene
+
+    scene, _ = read_scene(out)
+    assert sorted(scene.names) == sorted(by_instance)
+    assert scene.get("apple").theta == 0.0  # no axis: theta 0 in a scene file
+    assert (rendered["folder"] / "fig4.png").stat().st_size > 1000
+
+
+def test_colour_detector_gives_the_same_shape(rendered: dict[str, Path]) -> None:
+    result, doc = sense(str(rendered["image"]), "--detector", "colour", "--json")
+    assert result.returncode == 0, result.stderr
+    assert doc is not None
+    check_shape(doc)
+    assert doc["detector"] == "colour"
+    assert {"apple", "plastic-box"} <= {o["class"] for o in doc["objects"]}
+
+
+@pytest.mark.skipif(not BUNDLED_MODEL.exists(), reason="no bundled segmenter yet")
+def test_learned_detector_is_the_default(rendered: dict[str, Path]) -> None:
+    result, doc = sense(str(rendered["image"]), "--json")
+    assert result.returncode == 0, result.stderr
+    assert doc is not None
+    check_shape(doc)
+    assert doc["detector"] == "learned"
+    assert {o["class"] for o in doc["objects"]} >= {"apple", "banana", "blue-bottle", "plastic-box"}
+
+
+def test_one_colour_image_has_no_objects(tmp_path: Path) -> None:
+    import cv2
+
+    blank = tmp_path / "blank.png"
+    cv2.imwrite(str(blank), np.full((600, 600, 3), 90, np.uint8))
+    for detector in ("colour",) + (("learned",) if BUNDLED_MODEL.exists() else ()):
+        result, doc = sense(str(blank), "--detector", detector, "--json")
+        assert result.returncode == 0, result.stderr
+        assert doc is not None and doc["objects"] == []
+
+
+@pytest.mark.parametrize(
+    ("make", "args", "words"),
+    [
+        (lambda d: (d / "x.png").write_text("hello"), ["x.png"], "not an image"),
+        (lambda d: None, ["missing.png"], "image not found"),
+        (
+            lambda d: (d / "m.pt").write_bytes(b"junk"),
+            ["IMG", "--model", "m.pt"],
+            "not a readable model file",
+        ),
+        (
+            lambda d: (d / "c.yaml").write_text(CAMERA.read_text().replace("height: 600", "height: x")),
+            ["IMG", "--calibration", "c.yaml"],
+            "c.yaml:4: error[C003]: height must be a positive whole number",
+        ),
+        (lambda d: None, ["IMG", "--detector", "sift"], "unknown detector"),
+        (lambda d: None, ["IMG", "--detector", "oracle"], "needs --truth"),
+        (lambda d: None, ["IMG", "--scene-out", "nowhere/s.yaml"], "does not exist"),
+    ],
+)
+def test_bad_input_is_exit_2_with_a_clear_message(
+    rendered: dict[str, Path], tmp_path: Path, make, args, words
+) -> None:  # type: ignore[no-untyped-def]
+    make(tmp_path)
+    argv = [
+        str(rendered["image"])
+        if a == "IMG"
+        else (str(tmp_path / a) if not a.startswith("-") and a not in ("sift", "oracle") else a)
+        for a in args
+    ]
+    result = (
+        mimic("sense", *argv, "--detector", "colour", "--json")
+        if "--detector" not in args and "--model" not in args
+        else mimic("sense", *argv, "--json")
+    )
+    assert result.returncode == 2, (result.stdout, result.stderr)
+    assert words in result.stderr
+    assert "Traceback" not in result.stderr
+    if result.stdout.strip():  # with --json a script gets one document: the error
+        assert "error" in json.loads(result.stdout)
+
+
+def test_bundled_top_camera_file_matches_the_simulated_camera(tmp_path: Path) -> None:
+    from mimic.sense import TOP_CAMERA_FILE, write_top_camera
+
+    fresh = tmp_path / "top.yaml"
+    write_top_camera(fresh)
+    assert fresh.read_text() == TOP_CAMERA_FILE.read_text(), "regenerate with mimic.sense.write_top_camera()"
