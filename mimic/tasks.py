@@ -26,7 +26,7 @@ TABLE = "table"
 INSTANCE_RE = re.compile(r"^[a-z0-9][a-z0-9-]*(#[1-9][0-9]*)?$")
 
 _TOP_KEYS = {"name", "description", "demonstration", "workspace", "expected", "success"}
-_DEMO_KEYS = {"objects", "primitives"}
+_DEMO_KEYS = {"objects", "primitives", "steps"}
 _WORKSPACE_KEYS = {"objects"}
 # Success parameters that name an object of the workspace (checked against it).
 _OBJECT_PARAMS = {"object", "container", "target", "destination"}
@@ -61,6 +61,9 @@ class Task:
     workspace_objects: list[str]
     expected: list[GroundStep]
     success: list[SuccessSpec]
+    # What the demonstration shows, step by step (`pick apple`, bare `idle`); empty when the file
+    # gives only `primitives`. `primitives` is derived from it.
+    demo_steps: list[GroundStep] = field(default_factory=list)
 
 
 def task_path(name_or_path: str | Path, domains: Path = BUNDLED_DOMAINS) -> Path:
@@ -92,15 +95,79 @@ def parse_task(doc: YamlDoc, path: Path) -> Task:
     top = _mapping(doc, (), _TOP_KEYS, required=("name", "demonstration", "workspace"))
     name = _string(doc, ("name",))
     description = _string(doc, ("description",)) if "description" in top else ""
-    _mapping(doc, ("demonstration",), _DEMO_KEYS, required=("primitives",))
+    demo = _mapping(doc, ("demonstration",), _DEMO_KEYS, required=())
     _mapping(doc, ("workspace",), _WORKSPACE_KEYS, required=("objects",))
     demo_objects = _objects(doc, ("demonstration", "objects"), allow_empty=True)
-    primitives = _primitives(doc, ("demonstration", "primitives"))
+    demo_steps, primitives = _demonstration(doc, demo, demo_objects)
     workspace = _objects(doc, ("workspace", "objects"), allow_empty=False)
     known = set(workspace) | {TABLE}
     expected = _expected(doc, known) if "expected" in top else []
     success = _success(doc, known) if "success" in top else []
-    return Task(name, description, Path(path), demo_objects, primitives, workspace, expected, success)
+    return Task(
+        name, description, Path(path), demo_objects, primitives, workspace, expected, success, demo_steps
+    )
+
+
+def _demonstration(
+    doc: YamlDoc, demo: dict[str, Any], objects: list[str]
+) -> tuple[list[GroundStep], list[str]]:
+    """The demonstration's steps (the source of truth) and its primitives (derived, or given alone)."""
+    if "steps" not in demo and "primitives" not in demo:
+        raise doc.error(
+            ("demonstration",),
+            "missing field 'steps' in demonstration",
+            "add `steps: [idle, move, pick apple, move, place apple plate]`",
+            "T004",
+        )
+    if "steps" not in demo:
+        return [], _primitives(doc, ("demonstration", "primitives"))
+    steps = parse_steps(doc, ("demonstration", "steps"), set(objects) | {TABLE})
+    derived = [s.action for s in steps]
+    if "primitives" in demo:
+        given = _primitives(doc, ("demonstration", "primitives"))
+        if given != derived:
+            raise doc.error(
+                ("demonstration", "primitives"),
+                f"primitives [{', '.join(given)}] disagree with the steps, which show [{', '.join(derived)}]",
+                "drop `primitives:` (the steps are the source of truth) or make it match them",
+                "T013",
+            )
+    return steps, derived
+
+
+def parse_steps(doc: YamlDoc, keys: tuple[Any, ...], known: set[str] | None) -> list[GroundStep]:
+    """Demonstration steps: `idle`, `move`, `pick O`, `place O DEST`, `push O DEST`, `tilt O DEST`,
+    `rotate O`; each object (when `known` is given) one of `known`."""
+    steps = []
+    for i, value in enumerate(_list(doc, keys, allow_empty=False)):
+        words = value.split() if isinstance(value, str) else []
+        if not words:
+            raise doc.error(
+                (*keys, i), f"a step must be a string like `pick banana`, got {_kind(value)}", None, "T010"
+            )
+        action, args = words[0], tuple(words[1:])
+        if action not in PRIMITIVES:
+            raise doc.error(
+                (*keys, i), f"unknown primitive {action!r}", f"use one of: {', '.join(PRIMITIVES)}", "T009"
+            )
+        arity = ACTION_ARITY.get(action, 0)
+        if len(args) != arity:
+            example = {0: action, 1: f"{action} banana", 2: f"{action} banana plastic-box"}[arity]
+            raise doc.error(
+                (*keys, i), f"{action} takes {arity} object(s), got {len(args)}", f"write `{example}`", "T011"
+            )
+        for arg in args:
+            if known is not None and arg not in known:
+                raise doc.error(
+                    (*keys, i),
+                    f"{arg!r} is not one of the demonstration's objects",
+                    f"add it to `objects:` or use one of: {', '.join(sorted(known))}",
+                    "T012",
+                )
+            if known is None and not INSTANCE_RE.match(arg):
+                raise doc.error((*keys, i), f"bad object name {arg!r}", "use a catalog class", "T007")
+        steps.append(GroundStep(action, args))
+    return steps
 
 
 def _mapping(

@@ -4,8 +4,10 @@ name: complex-1
 description: Put every item into the box, then hand the box to the person.
 demonstration:
   objects: [carambola, croissant, cake, paper-box, human-hand]
-  primitives: [idle, move, pick, move, place, move, pick, move, place, move, pick, move, place,
-               move, pick, move, place]
+  # What the video shows, step by step (the source of truth; the primitives follow from it).
+  steps: [idle, move, pick carambola, move, place carambola paper-box, move, pick croissant, move,
+         place croissant paper-box, move, pick cake, move, place cake paper-box, move, pick paper-box,
+         move, place paper-box human-hand]
 workspace:
   objects: [plastic-box, apple, toy-train, corn, human-hand]
 # The three items may come in any order; each exactly once, before the box is delivered.

@@ -3,7 +3,9 @@ name: complex-2
 description: Open the bottle, pour it into the box, then hand the box to the person.
 demonstration:
   objects: [black-bottle, paper-box, human-hand]
-  primitives: [idle, move, rotate, move, pick, move, tilt, move, place, move, pick, move, place]
+  # What the video shows, step by step (the source of truth; the primitives follow from it).
+  steps: [idle, move, rotate black-bottle, move, pick black-bottle, move, tilt black-bottle paper-box,
+         move, place black-bottle table, move, pick paper-box, move, place paper-box human-hand]
 workspace:
   objects: [blue-bottle, paper-box, human-hand]
 expected:

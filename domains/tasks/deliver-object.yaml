@@ -3,7 +3,8 @@ name: deliver-object
 description: Give an object to the person.
 demonstration:
   objects: [ginger, human-hand]
-  primitives: [idle, move, pick, move, place]
+  # What the video shows, step by step (the source of truth; the primitives follow from it).
+  steps: [idle, move, pick ginger, move, place ginger human-hand]
 workspace:
   objects: [grape, human-hand]
 expected:

@@ -3,7 +3,8 @@ name: open-bottle
 description: Unscrew the cap of a bottle.
 demonstration:
   objects: [black-bottle, plastic-box]
-  primitives: [idle, move, rotate]
+  # What the video shows, step by step (the source of truth; the primitives follow from it).
+  steps: [idle, move, rotate black-bottle]
 workspace:
   objects: [paper-box, blue-bottle]
 expected:

@@ -3,7 +3,8 @@ name: pick-place
 description: Pick an object up and put it into a container.
 demonstration:
   objects: [plate, apple]
-  primitives: [idle, move, pick, move, place]
+  # What the video shows, step by step (the source of truth; the primitives follow from it).
+  steps: [idle, move, pick apple, move, place apple plate]
 workspace:
   objects: [plastic-box, banana]
 # What a person expects the plan to be (tests compare against it; `mimic sim run` falls back on it).

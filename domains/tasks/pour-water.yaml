@@ -3,7 +3,8 @@ name: pour-water
 description: Pick up a bottle, pour its content into a container, put the bottle down.
 demonstration:
   objects: [paper-box, banana, black-bottle]
-  primitives: [idle, move, pick, move, tilt, move, place]
+  # What the video shows, step by step (the source of truth; the primitives follow from it).
+  steps: [idle, move, pick black-bottle, move, tilt black-bottle paper-box, move, place black-bottle table]
 workspace:
   objects: [paper-box, blue-bottle]
 expected:

@@ -3,7 +3,8 @@ name: push-away
 description: Push an object away along the table.
 demonstration:
   objects: [carrot]
-  primitives: [idle, move, push]
+  # What the video shows, step by step (the source of truth; the primitives follow from it).
+  steps: [idle, move, push carrot table]
 workspace:
   objects: [grape, croissant]
 expected:
