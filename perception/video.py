@@ -70,8 +70,13 @@ def _resize(rgb: Any, size: tuple[int, int] | None) -> Any:
 
 
 def _read_file(path: Path, size: tuple[int, int] | None) -> tuple[list[Any], float, tuple[int, int]]:
+    import os
+
     import cv2
 
+    # FFmpeg's own complaints ("moov atom not found") would precede our error; a user may turn them
+    # back on by setting the variable.
+    os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "-8")
     cap = cv2.VideoCapture(str(path))
     try:
         if not cap.isOpened():
