@@ -198,7 +198,7 @@ def _cache_item(item: SceneItem, size: int, sigma: float, path: Path) -> None:
         tmp,
         images=to_input(cv2.cvtColor(image, cv2.COLOR_BGR2RGB), size).astype(np.float16),
         classes=np.array(local),
-        **t,
+        **t,  # type: ignore[arg-type]
     )
     os.replace(tmp, path)
 
@@ -315,6 +315,7 @@ def train_segmenter(
     max_train: int | None = None,
     crop: int = CROP,
     crops_per_image: int = CROPS_PER_IMAGE,
+    max_minutes: float | None = None,
     progress: bool = True,
     threads: int = 2,
     calibration_of: Callable[[Path], Any] | None = None,
@@ -355,17 +356,31 @@ def train_segmenter(
     opt = torch.optim.Adam(net.parameters(), lr=lr, weight_decay=1e-5)
     gen = torch.Generator().manual_seed(seed)
 
+    budget = 60.0 * max_minutes if max_minutes else math.inf
+    clock = {"start": time.perf_counter(), "last": math.inf, "skip": False}
+
     def batches(epoch: int) -> list[dict[str, Any]]:
-        for group in opt.param_groups:  # cosine schedule by epoch: a resumed run gets the same rate
-            group["lr"] = lr * 0.5 * (1 + math.cos(math.pi * (epoch - 1) / max(1, epochs)))
+        clock["skip"] = time.perf_counter() - clock["start"] > budget
+        if clock["skip"]:  # out of time: the remaining epochs pass empty and early stopping ends the run
+            return []
         rng = np.random.default_rng(seed * 1000 + epoch)
         order = np.concatenate([rng.permutation(len(train)) for _ in range(crops_per_image)])
         chunks = [order[i : i + BATCH] for i in range(0, len(order), BATCH)]
         return [
-            {"idx": c, "k": int(rng.integers(8)), "crops": crop_origins(tr, c, crop, rng)} for c in chunks
+            {
+                "idx": c,
+                "k": int(rng.integers(8)),
+                "crops": crop_origins(tr, c, crop, rng),
+                "progress": (epoch - 1 + j / len(chunks)) / epochs,
+            }
+            for j, c in enumerate(chunks)
         ]
 
     def step(b: dict[str, Any]) -> float:
+        # cosine learning rate over the run: by batches, or by the time budget when that runs out first
+        done = max(b["progress"], (time.perf_counter() - clock["start"]) / budget)
+        for group in opt.param_groups:
+            group["lr"] = lr * 0.5 * (1 + math.cos(math.pi * min(1.0, done)))
         batch = _augment(_tensors(tr, b["idx"], b["crops"], crop), b["k"], gen)
         loss = losses(net, batch)
         opt.zero_grad()
@@ -374,12 +389,15 @@ def train_segmenter(
         return loss.item()
 
     def validate() -> float:
+        if clock["skip"]:
+            return float(clock["last"])
         total, n = 0.0, 0
         for i in range(0, min(len(val), MAX_VAL), BATCH):
             idx = np.arange(i, min(len(val), MAX_VAL, i + BATCH))
             total += float(losses(net, _tensors(va, idx))) * len(idx)
             n += len(idx)
-        return total / max(1, n)
+        clock["last"] = total / max(1, n)
+        return clock["last"]
 
     settings = {
         "data": str(data_dir.resolve()),

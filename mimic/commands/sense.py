@@ -158,6 +158,10 @@ def train_segmenter_cmd(
         4, "--patience", help="Stop after this many epochs without a better val loss."
     ),
     max_train: int = typer.Option(0, "--max-train", help="Use at most this many training images (0: all)."),
+    crops: int = typer.Option(2, "--crops", help="Training crops of each image per epoch."),
+    max_minutes: float = typer.Option(
+        0, "--max-minutes", help="Stop after this much training (0: no limit)."
+    ),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON document on stdout."),
 ) -> None:
     """Train the instance segmenter on a scene data set; writes the model and MODEL.json beside it."""
@@ -186,6 +190,8 @@ def train_segmenter_cmd(
         size=size,
         patience=patience,
         max_train=max_train or None,
+        crops_per_image=crops,
+        max_minutes=max_minutes or None,
         calibration_of=calibration_of_truth,
         message=message,
     )
