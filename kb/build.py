@@ -8,6 +8,7 @@ its `file:line:col`.
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -20,7 +21,7 @@ from kb import cache, codec
 from kb.catalog import Catalog, loads_catalog
 from kb.corpus import Line, corpus_files, split_lines
 from kb.counts import Counts, count_facts
-from kb.errors import Location
+from kb.errors import Location, SourceError
 from kb.extract import Extractor
 from kb.facts import SentenceFacts
 from kb.graph import build_graph
@@ -108,6 +109,16 @@ class Sources:
 
 
 def locate(domains: Path, corpus: Sequence[Path] | Path | None) -> Sources:
+    if not domains.is_dir():
+        named = os.environ.get("MIMIC_DOMAINS")
+        by = " (named by $MIMIC_DOMAINS)" if named and Path(named) == domains else ""
+        what = "is a file, not a folder" if domains.exists() else "does not exist"
+        raise SourceError(
+            Location(domains),
+            f"the domains folder{by} {what}",
+            "give --domains DIR, or set MIMIC_DOMAINS to a folder with objects.yaml, lexicon.yaml, corpus/",
+            "E406",
+        )
     catalog, lexicon = domains / "objects.yaml", domains / "lexicon.yaml"
     for path in (catalog, lexicon):
         if not path.is_file():

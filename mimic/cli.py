@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import os
 import sys
+from typing import Any
 
 import typer
 
@@ -19,7 +20,16 @@ from mimic.commands import plan as plan_commands
 from mimic.commands import render as render_commands
 from mimic.commands import sense as sense_commands
 from mimic.commands import sim as sim_commands
-from mimic.output import EXIT_BAD_INPUT, exit_code_of, message, render
+from mimic.output import (
+    EXIT_BAD_INPUT,
+    emit_json,
+    emitted,
+    error_document,
+    exit_code_of,
+    message,
+    render,
+    wants_json,
+)
 
 app = typer.Typer(
     name="mimic",
@@ -36,6 +46,28 @@ dataset_app = typer.Typer(help="Make data sets: demonstration videos, scene imag
 train_app = typer.Typer(help="Train the perception models on a data set.", no_args_is_help=True)
 app.add_typer(dataset_app, name="dataset")
 app.add_typer(train_app, name="train")
+
+
+def _version(value: bool) -> None:
+    if value:
+        from importlib.metadata import PackageNotFoundError, version
+
+        try:
+            typer.echo(f"mimic {version('mimic')}")
+        except PackageNotFoundError:
+            typer.echo("mimic (not installed: version unknown)")
+        raise typer.Exit(0)
+
+
+@app.callback()
+def _root(
+    show_version: bool = typer.Option(
+        False, "--version", callback=_version, is_eager=True, help="Print mimic's version and exit."
+    ),
+) -> None:
+    """A UR5 repeats a tabletop task a person demonstrated once."""
+
+
 plan_commands.register(app)
 demonstrate_commands.register(sim=sim_commands.app, dataset=dataset_app)
 render_commands.register(sim=sim_commands.app, dataset=dataset_app)
@@ -44,35 +76,64 @@ sense_commands.register(app, train=train_app)
 
 
 def main(argv: list[str] | None = None) -> None:
-    """Entry point: run the app, turn our errors into their exit codes, keep tracebacks away."""
+    """Entry point: run the app, turn our errors into their exit codes, keep tracebacks away.
+
+    Under `--json` a failure that leaves stdout empty prints one error document there (see
+    mimic.output.error_document), as well as the message on stderr, so a script always reads JSON.
+    """
+    click_error, usage_error = _click_errors()
+    args = list(sys.argv[1:] if argv is None else argv)
+    as_json = wants_json(args)
     code = 0
+    failure: BaseException | None = None
+    failure_code: str | None = None
     try:
-        result = app(args=argv, standalone_mode=False)
+        result = app(args=args, standalone_mode=False)
         if isinstance(result, int):  # without standalone mode click returns typer.Exit's code
             code = result
+            if code == 130:  # typer turns Ctrl-C into a silent Exit(130); no command exits 130 itself
+                code, failure, failure_code = _interrupted(KeyboardInterrupt())
     except SystemExit as exc:  # typer.Exit and click's own exits
         code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
-    except KeyboardInterrupt:
-        message("interrupted")
-        code = 130
+    except KeyboardInterrupt as exc:
+        code, failure, failure_code = _interrupted(exc)
     except Exception as exc:  # noqa: BLE001 - the one place where every error is reported
-        import click
-
-        if isinstance(exc, click.exceptions.Exit):
+        if isinstance(exc, typer.Exit):
             code = exc.exit_code
-        elif isinstance(exc, click.ClickException):
+        elif isinstance(exc, click_error):
             exc.show()
-            code = EXIT_BAD_INPUT if isinstance(exc, click.UsageError) else exc.exit_code
-        elif isinstance(exc, click.exceptions.Abort):
+            code = EXIT_BAD_INPUT if isinstance(exc, usage_error) else exc.exit_code
+            failure, failure_code = exc, "usage"
+        elif isinstance(exc, typer.Abort):
             message("aborted")
-            code = 1
+            code, failure, failure_code = 1, exc, "aborted"
         else:
             known = exit_code_of(exc)
             if known is None:
                 raise
             message(render(exc))
-            code = known
+            code, failure = known, exc
+    if as_json and failure is not None and not emitted():
+        try:
+            emit_json(error_document(failure, failure_code))
+        except OSError:
+            pass  # stdout is gone (a closed pipe): the message on stderr is all that can be said
     _exit(code)
+
+
+def _click_errors() -> tuple[Any, Any]:
+    """(ClickException, UsageError) of the click that typer runs on: typer >= 0.20 vendors its own."""
+    try:
+        from typer._click import exceptions
+    except ImportError:
+        from click import exceptions  # type: ignore[no-redef]
+    return exceptions.ClickException, exceptions.UsageError
+
+
+def _interrupted(exc: KeyboardInterrupt) -> tuple[int, BaseException, str]:
+    message("interrupted (Ctrl-C): stopped before the command finished")
+    exc.args = exc.args or ("interrupted",)
+    return 130, exc, "interrupted"
 
 
 def _exit(code: int) -> None:

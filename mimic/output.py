@@ -6,6 +6,7 @@ Exit codes are public: 0 success, 1 the task failed, 2 bad input.
 from __future__ import annotations
 
 import json
+import re
 import sys
 from typing import Any
 
@@ -14,10 +15,61 @@ EXIT_TASK_FAILED = 1
 EXIT_BAD_INPUT = 2
 
 
+_emitted = False  # a document is on stdout already: an error after it must not print a second one
+
+
 def emit_json(doc: Any) -> None:
     """Print one JSON document on stdout, nothing else."""
+    global _emitted
     sys.stdout.write(json.dumps(doc, indent=2, ensure_ascii=False) + "\n")
     sys.stdout.flush()
+    _emitted = True
+
+
+def emitted() -> bool:
+    return _emitted
+
+
+def wants_json(argv: list[str]) -> bool:
+    """`--json` among the options (not after `--`, where it would be an argument)."""
+    head = argv[: argv.index("--")] if "--" in argv else argv
+    return "--json" in head
+
+
+_WHERE = re.compile(r"^(?P<file>.+?)(?::(?P<line>\d+)(?::(?P<col>\d+))?)?(?: frame \d+)?$")
+
+
+def error_document(exc: BaseException, code: str | None = None) -> dict[str, Any]:
+    """`{"error": {"code", "message", "file", "line", "col", "hint"}}` for a failure under --json.
+
+    kb/planner errors carry a `location` (file, line, col); perception's a `where` string; others
+    neither (file, line and col are then null). `code` is the error's own code (E104, S012, ...).
+    """
+    file: str | None = None
+    line: int | None = None
+    col: int | None = None
+    location = getattr(exc, "location", None)
+    if location is not None and hasattr(location, "path"):
+        file, line, col = str(location.path), location.line or None, location.col or None
+    else:
+        where = getattr(exc, "where", None)
+        match = _WHERE.match(where) if isinstance(where, str) else None
+        if match:
+            file = match["file"]
+            line = int(match["line"]) if match["line"] else None
+            col = int(match["col"]) if match["col"] else None
+    formatted = getattr(exc, "format_message", None)  # click's usage errors build their text
+    message = formatted() if callable(formatted) else getattr(exc, "message", None)
+    return {
+        "error": {
+            "code": code or getattr(exc, "code", None),
+            "message": message if isinstance(message, str) else str(exc),
+            "file": file,
+            "line": line,
+            "col": col,
+            "hint": getattr(exc, "hint", None),
+        }
+    }
 
 
 def message(text: str) -> None:

@@ -16,12 +16,15 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import yaml
 
 from kb.yamlio import YamlDoc, atomic_write_text, load_yaml
 from robot.scenes import ObjectPose, Scene
+
+if TYPE_CHECKING:
+    from kb.catalog import Catalog
 
 VERSION = 1
 TABLE_X = (-0.30, 1.00)  # m: the table top in the robot's frame (robot.world)
@@ -46,9 +49,107 @@ def write_scene(path: Path | str, scene: Scene, task: str | None = None) -> None
     atomic_write_text(path, scene_to_text(scene, task))
 
 
-def read_scene(path: Path | str) -> tuple[Scene, str | None]:
-    """The scene in a file and the task it names (if any)."""
-    return parse_scene(load_yaml(path))
+def read_scene(path: Path | str, domains: Path | None = None) -> tuple[Scene, str | None]:
+    """The scene in a file and the task it names (if any).
+
+    With `domains`, every class is checked against its catalog and the layout against the bodies'
+    footprints (no two objects overlap, none stands in the robot's base), each at its line.
+    """
+    doc = load_yaml(path)
+    scene, task = parse_scene(doc)
+    if domains is not None:
+        from kb.catalog import load_catalog
+
+        check_layout(doc, scene, load_catalog(Path(domains) / "objects.yaml"))
+    return scene, task
+
+
+BASE_RADIUS = 0.09  # m: the UR5's base (149 mm across) and a little room around it
+OVERLAP = 0.002  # m: footprints may touch, not interpenetrate
+
+
+def check_layout(doc: YamlDoc, scene: Scene, catalog: Catalog) -> None:
+    """Refuse unknown classes and impossible layouts where they stand, naming the objects."""
+    boxes: list[tuple[str, list[tuple[float, float]], bool, bool]] = []  # name, corners, container, zone
+    for i, pose in enumerate(scene.objects):
+        cls = catalog.classes.get(pose.cls.split("#", 1)[0])
+        if cls is None:
+            raise doc.error(
+                ("objects", i, "class"),
+                f"unknown object class {pose.cls!r}",
+                f"use a class of {catalog.path} (e.g. {', '.join(list(catalog.classes)[:4])})",
+                "S010",
+            )
+        corners = _footprint(pose, cls.size[0], cls.size[1])
+        zone = cls.shape == "zone"
+        if not zone and min(math.hypot(x, y) for x, y in _edge_points(corners)) < BASE_RADIUS:
+            raise doc.error(
+                ("objects", i, "x"),
+                f"{pose.cls} at ({pose.x}, {pose.y}) stands inside the robot's base",
+                f"keep objects more than {BASE_RADIUS} m from the origin (work area x 0.3..0.7)",
+                "S011",
+            )
+        for name, other, container, other_zone in boxes:
+            if zone or other_zone:
+                continue  # a zone is a mark on the table, not a body
+            stands_in = (container and _inside(corners, other)) or (cls.container and _inside(other, corners))
+            if _overlap(corners, other) > OVERLAP and not stands_in:
+                raise doc.error(
+                    ("objects", i, "class"),
+                    f"{pose.cls} overlaps {name}",
+                    "move one of them: their footprints (size x, y turned by theta) must not intersect",
+                    "S012",
+                )
+        boxes.append((pose.cls, corners, cls.container, zone))
+
+
+def _footprint(pose: ObjectPose, sx: float, sy: float) -> list[tuple[float, float]]:
+    c, s = math.cos(pose.theta), math.sin(pose.theta)
+    out = []
+    for dx, dy in ((sx / 2, sy / 2), (-sx / 2, sy / 2), (-sx / 2, -sy / 2), (sx / 2, -sy / 2)):
+        out.append((pose.x + c * dx - s * dy, pose.y + s * dx + c * dy))
+    return out
+
+
+def _edge_points(corners: list[tuple[float, float]]) -> list[tuple[float, float]]:
+    """Points along the rectangle's edges and its centre: enough to find its nearest point to the base."""
+    pts: list[tuple[float, float]] = []
+    for k in range(4):
+        (x0, y0), (x1, y1) = corners[k], corners[(k + 1) % 4]
+        pts.extend((x0 + (x1 - x0) * t / 8, y0 + (y1 - y0) * t / 8) for t in range(8))
+    cx = sum(x for x, _ in corners) / 4
+    cy = sum(y for _, y in corners) / 4
+    return [*pts, (cx, cy)]
+
+
+def _overlap(a: list[tuple[float, float]], b: list[tuple[float, float]]) -> float:
+    """How deep two convex footprints interpenetrate (separating axes); <= 0 when apart."""
+    depth = math.inf
+    for poly in (a, b):
+        for k in range(4):
+            (x0, y0), (x1, y1) = poly[k], poly[(k + 1) % 4]
+            nx, ny = y0 - y1, x1 - x0
+            norm = math.hypot(nx, ny)
+            if norm == 0:
+                continue
+            nx, ny = nx / norm, ny / norm
+            pa = [x * nx + y * ny for x, y in a]
+            pb = [x * nx + y * ny for x, y in b]
+            depth = min(depth, min(max(pa), max(pb)) - max(min(pa), min(pb)))
+    return depth
+
+
+def _inside(inner: list[tuple[float, float]], outer: list[tuple[float, float]]) -> bool:
+    """Every corner of `inner` within `outer`: an object standing in a container."""
+
+    def within(px: float, py: float) -> bool:
+        signs = []
+        for k in range(4):
+            (x0, y0), (x1, y1) = outer[k], outer[(k + 1) % 4]
+            signs.append((x1 - x0) * (py - y0) - (y1 - y0) * (px - x0) >= -1e-9)
+        return all(signs) or not any(signs)
+
+    return all(within(x, y) for x, y in inner)
 
 
 def parse_scene(doc: YamlDoc) -> tuple[Scene, str | None]:

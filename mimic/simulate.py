@@ -223,7 +223,7 @@ def simulate(
     specs = object_specs(task.workspace_objects, domains)
     fixed = None
     if scene_file is not None:
-        fixed, _ = read_scene(scene_file)
+        fixed, _ = read_scene(scene_file, domains)  # classes and layout checked at their lines
         check_scene_objects(task, fixed, str(scene_file))
     checks = [Check(s.predicate, dict(s.params)) for s in task.success]
     objects = [o.cls for o in fixed.objects] if fixed is not None else task.workspace_objects

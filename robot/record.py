@@ -6,6 +6,8 @@ so the video runs at real time whatever the wall-clock speed of the simulation.
 
 from __future__ import annotations
 
+import os
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -26,6 +28,19 @@ def check_output(path: Path) -> None:
     folder = path.parent if str(path.parent) else Path(".")
     if not folder.is_dir():
         raise RecordError(f"cannot record to {path}: folder {folder} does not exist")
+    if path.is_dir():
+        raise RecordError(f"cannot record to {path}: it is a folder")
+    if path.exists() and not os.access(path, os.W_OK):
+        raise RecordError(f"cannot record to {path}: the file is not writable")
+    # Writability of the folder is tried, not inferred from mode bits (root, ACLs, read-only mounts).
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".mimic-record-", dir=folder)
+    except OSError as exc:
+        raise RecordError(
+            f"cannot record to {path}: folder {folder} is not writable ({exc.strerror})"
+        ) from None
+    os.close(fd)
+    os.unlink(probe)
 
 
 class Recorder:
@@ -48,6 +63,12 @@ class Recorder:
         check_output(path)
         if not self.frames:
             raise RecordError("no frames were recorded")
+        try:
+            return self._write(path)
+        except OSError as exc:  # a disk that filled during the trial
+            raise RecordError(f"cannot record to {path}: {exc.strerror or exc}") from None
+
+    def _write(self, path: Path) -> Path:
         if path.suffix.lower() == ".gif":
             from PIL import Image
 

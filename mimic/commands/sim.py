@@ -37,13 +37,24 @@ def run(
     as_json: bool = JSON,
 ) -> None:
     """Run a task's trials; exit 1 when any trial fails."""
-    from mimic.simulate import simulate
+    from mimic.simulate import SimReport, simulate
     from planner.errors import NoPlanError
 
+    finished = SimReport(task)  # the trials so far, for a document even when Ctrl-C stops the run
+
     def progress(i: int, result: object) -> None:
+        finished.trials.append(result)  # type: ignore[arg-type]
         ok = "ok" if result.success else "FAILED"  # type: ignore[attr-defined]
         message(f"trial {i + 1}/{trials} (seed {result.seed}): {ok}: {result.reason}")  # type: ignore[attr-defined]
 
+    if record is not None:  # before the imports and the plan: an unwritable video costs no trial
+        from kb.errors import InputError
+        from robot.record import RecordError, check_output
+
+        try:
+            check_output(record)
+        except RecordError as exc:
+            raise InputError(str(exc), "give a .mp4 or .gif path in a folder you can write", "M107") from None
     try:
         report = simulate(
             task,
@@ -61,7 +72,12 @@ def run(
         )
     except NoPlanError as exc:
         if as_json:  # a script still gets its one document: no trial ran, and why
-            emit_json({"task": task, "trials": [], "success_rate": 0.0, "error": exc.message})
+            emit_json({"task": task, "trials": [], "success_rate": 0.0, "reason": exc.message})
+        raise
+    except KeyboardInterrupt:
+        if as_json:  # the trials that finished are kept, and the document says the run was cut short
+            emit_json({**finished.to_json(), "interrupted": True, "trials_asked": trials})
+        message(f"interrupted after {len(finished.trials)}/{trials} trials")
         raise
     if as_json:
         emit_json(report.to_json())

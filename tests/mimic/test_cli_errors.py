@@ -27,7 +27,9 @@ def test_a_negative_seed_is_bad_input() -> None:
     for argv in (["sim", "run", "--task", "pick-place"], ["sim", "scene", "-o", "/tmp/never.yaml"]):
         result = mimic(*argv, "--seed", "-1", "--json")
         assert result.returncode == 2, result.stderr
-        assert "--seed must be 0 or more" in result.stderr and result.stdout == ""
+        assert "--seed must be 0 or more" in result.stderr
+        error = json.loads(result.stdout)["error"]  # under --json, one error document on stdout
+        assert error["code"] == "M105" and "--seed must be 0 or more" in error["message"]
 
 
 def test_sim_run_json_reports_a_task_with_no_valid_plan(tmp_path: Path) -> None:
@@ -39,7 +41,7 @@ def test_sim_run_json_reports_a_task_with_no_valid_plan(tmp_path: Path) -> None:
     assert result.returncode == 1
     doc = json.loads(result.stdout)
     assert doc["trials"] == [] and doc["success_rate"] == 0.0
-    assert "no pourable" in doc["error"]
+    assert "no pourable" in doc["reason"] and "error" not in doc
 
 
 def test_plan_with_an_unwritable_pddl_folder_prints_no_success_document() -> None:
@@ -54,5 +56,5 @@ def test_plan_with_an_unwritable_pddl_folder_prints_no_success_document() -> Non
         "--json",
     )
     assert result.returncode == 2
-    assert result.stdout == ""
+    assert list(json.loads(result.stdout)) == ["error"]  # an error document, never a plan's
     assert "cannot create /proc/no/such" in result.stderr
