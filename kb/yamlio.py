@@ -197,10 +197,20 @@ def loads_yaml(text: str, path: Path | str = "<string>") -> YamlDoc:
             "give the YAML file a person edits",
             "E005",
         )
-    loader = _BoundedLoader(text)
-    loader.path = path
+    loader: _BoundedLoader | None = None
     try:
+        loader = _BoundedLoader(text)  # its reader refuses control characters already here
+        loader.path = path
         root = loader.get_single_node()
+    except yaml.reader.ReaderError as exc:
+        line = text.count("\n", 0, exc.position) + 1
+        col = exc.position - (text.rfind("\n", 0, exc.position) + 1) + 1
+        raise SourceError(
+            Location(path, line, col),
+            f"invalid YAML: character {exc.character!r} is not allowed",
+            "remove the control character (or save the file as UTF-8 text)",
+            "E003",
+        ) from None
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         loc = Location(path, mark.line + 1, mark.column + 1) if mark else Location(path)
@@ -211,7 +221,8 @@ def loads_yaml(text: str, path: Path | str = "<string>") -> YamlDoc:
     except yaml.YAMLError as exc:
         raise SourceError(Location(path), f"invalid YAML: {exc}", None, "E003") from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
     doc = YamlDoc(None, path)
     if root is None:
         return doc
