@@ -140,11 +140,15 @@ def to_input(image: np.ndarray, size: int) -> np.ndarray:
 
 
 class LearnedDetector:
-    """The segmenter behind the detector interface."""
+    """The segmenter behind the detector interface.
+
+    One torch thread by default: one 256x256 image gains little from two, and on a machine busy with
+    other work two threads spin-wait (measured: 0.07 CPU s per image with one thread, 0.56 with two).
+    """
 
     name = "learned"
 
-    def __init__(self, net: Any, cfg: SegmenterConfig, path: Path | None = None, threads: int = 2) -> None:
+    def __init__(self, net: Any, cfg: SegmenterConfig, path: Path | None = None, threads: int = 1) -> None:
         import torch
 
         torch.set_num_threads(threads)
@@ -155,7 +159,7 @@ class LearnedDetector:
         self.min_pixels = 30
 
     @classmethod
-    def from_file(cls, path: Path | str | None = None, threads: int = 2) -> LearnedDetector:
+    def from_file(cls, path: Path | str | None = None, threads: int = 1) -> LearnedDetector:
         from perception.model_file import load_model, load_weights
 
         path = Path(path) if path is not None else BUNDLED_MODEL
@@ -209,31 +213,37 @@ def decode(
     if pv.numel() == 0:
         return []
     gh, gw = hm.shape
+    sh, sw = sem.shape[-2:]
     # centres in full-resolution pixel coordinates (pixel centres at integers)
     cu = (pu.float() + 0.5) * (w / gw) - 0.5
     cv = (pv.float() + 0.5) * (h / gh) - 0.5
-    prob = torch.softmax(F.interpolate(sem[None], size=(h, w), mode="bilinear", align_corners=False)[0], 0)
-    fg = prob[0] < 0.5
+    # Only the object-vs-background margin is upsampled to full resolution (one channel: cheap);
+    # the class of a pixel is read from the network's own grid.
+    margin = torch.logsumexp(sem[1:], 0) - sem[0]
+    fg = F.interpolate(margin[None, None], size=(h, w), mode="bilinear", align_corners=False)[0, 0] > 0
     ys, xs = torch.nonzero(fg, as_tuple=True)
     if ys.numel() == 0:
         return []
     offs = F.interpolate(off[None], size=(h, w), mode="bilinear", align_corners=False)[0]
     tu = xs.float() + offs[0, ys, xs] * (w / gw)
     tv = ys.float() + offs[1, ys, xs] * (h / gh)
-    d = (tu[:, None] - cu[None, :]) ** 2 + (tv[:, None] - cv[None, :]) ** 2
-    owner = d.argmin(1)
+    owner = ((tu[:, None] - cu[None, :]) ** 2 + (tv[:, None] - cv[None, :]) ** 2).argmin(1)
+    prob = torch.softmax(sem, 0)[1:]  # (classes, sh, sw)
+    cell = prob[:, (ys * sh) // h, (xs * sw) // w]  # each pixel's class probabilities, (classes, n)
+    k_all = pv.numel()
+    totals = torch.zeros(k_all, prob.shape[0]).index_add_(0, owner, cell.T)
+    counts = torch.bincount(owner, minlength=k_all)
+    ys_np, xs_np, owner_np = ys.numpy(), xs.numpy(), owner.numpy()
     out = []
-    for k in range(pv.numel()):
-        sel = owner == k
-        n = int(sel.sum())
+    for k in range(k_all):
+        n = int(counts[k])
         if n < min_pixels:
             continue
-        yk, xk = ys[sel], xs[sel]
-        p = prob[1:, yk, xk]  # (classes, n)
-        total = p.sum(1)
-        c = int(total.argmax())
+        c = int(totals[k].argmax())
+        sel = owner_np == k
         mask = np.zeros((h, w), bool)
-        mask[yk.numpy(), xk.numpy()] = True
-        score = float(total[c] / n) * float(hm[pv[k], pu[k]].clamp(max=1.0)) ** 0.25
-        out.append(Detection(cfg.classes[c], mask, round(score, 4), {"centre_heat": float(hm[pv[k], pu[k]])}))
+        mask[ys_np[sel], xs_np[sel]] = True
+        heat_k = float(hm[pv[k], pu[k]])
+        score = float(totals[k, c] / n) * min(1.0, heat_k) ** 0.25
+        out.append(Detection(cfg.classes[c], mask, round(score, 4), {"centre_heat": heat_k}))
     return out

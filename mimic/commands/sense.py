@@ -159,6 +159,9 @@ def train_segmenter_cmd(
     ),
     max_train: int = typer.Option(0, "--max-train", help="Use at most this many training images (0: all)."),
     crops: int = typer.Option(2, "--crops", help="Training crops of each image per epoch."),
+    threads: int = typer.Option(
+        2, "--threads", help="torch threads (1 is faster on a machine busy with other work)."
+    ),
     max_minutes: float = typer.Option(
         0, "--max-minutes", help="Stop after this much training (0: no limit)."
     ),
@@ -192,6 +195,7 @@ def train_segmenter_cmd(
         max_train=max_train or None,
         crops_per_image=crops,
         max_minutes=max_minutes or None,
+        threads=max(1, threads),
         calibration_of=calibration_of_truth,
         message=message,
     )
