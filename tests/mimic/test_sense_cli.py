@@ -180,3 +180,56 @@ def test_bundled_top_camera_file_matches_the_simulated_camera(tmp_path: Path) ->
     fresh = tmp_path / "top.yaml"
     write_top_camera(fresh)
     assert fresh.read_text() == TOP_CAMERA_FILE.read_text(), "regenerate with mimic.sense.write_top_camera()"
+
+
+def test_a_model_that_never_saw_a_catalog_class_says_so(rendered: dict[str, Path], tmp_path: Path) -> None:
+    from perception.model_file import save_model
+    from perception.segmenter import SegmenterConfig, build_network
+
+    cfg = SegmenterConfig(("apple", "banana"), size=64, widths=(8, 8, 8, 8, 8))
+    save_model(tmp_path / "two.pt", "segmenter", 1, cfg.to_doc(), build_network(cfg).state_dict())
+    result, doc = sense(str(rendered["image"]), "--model", str(tmp_path / "two.pt"), "--json")
+    assert result.returncode == 0, result.stderr
+    assert doc is not None
+    check_shape(doc)
+    assert "tomato" in doc["unknown_classes"] and "apple" not in doc["unknown_classes"]
+    assert "never learned" in result.stderr and "tomato" in result.stderr
+
+
+def test_train_segmenter_bad_input(tmp_path: Path) -> None:
+    result = mimic("train", "segmenter", "--data", str(tmp_path / "none"), "-o", str(tmp_path / "m.pt"))
+    assert result.returncode == 2 and "does not exist" in result.stderr
+    result = mimic("train", "segmenter", "--data", str(tmp_path), "-o", str(tmp_path / "m.bin"))
+    assert result.returncode == 2 and "must end in .pt" in result.stderr
+    result = mimic("train", "segmenter", "--data", str(tmp_path), "-o", str(tmp_path / "m.pt"))
+    assert result.returncode == 2 and "no manifest.json" in result.stderr
+
+
+@pytest.mark.slow
+def test_train_segmenter_cli_writes_model_and_metrics(tmp_path: Path) -> None:
+    sys.path.insert(0, str(REPO / "tests" / "perception"))
+    from test_segmenter import write_dataset
+
+    write_dataset(tmp_path / "data", 10)
+    out = tmp_path / "seg.pt"
+    result = mimic(
+        "train",
+        "segmenter",
+        "--data",
+        str(tmp_path / "data"),
+        "-o",
+        str(out),
+        "--epochs",
+        "2",
+        "--size",
+        "64",
+        "--threads",
+        "1",
+        "--json",
+    )
+    assert result.returncode == 0, result.stderr
+    doc = json.loads(result.stdout)
+    assert doc["classes"] == ["blue-bar", "red-disc"] and doc["epochs_run"] == 2
+    assert out.is_file() and json.loads(out.with_suffix(".json").read_text())["model"] == str(out)
+    metrics = json.loads((tmp_path / "data" / "runs" / "segmenter" / "metrics.json").read_text())
+    assert len(metrics["epochs"]) == 2
