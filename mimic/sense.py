@@ -272,15 +272,25 @@ def sense(image_path: Path, sensor: Sensor) -> SenseResult:
 # --- outputs -------------------------------------------------------------------------------------------
 
 
-def write_sensed_scene(path: Path, result: SenseResult) -> None:
-    """The scene file format mimic/scenes.py reads (theta 0 where there is no axis), atomically."""
-    from mimic.scenes import write_scene
+def write_sensed_scene(path: Path, result: SenseResult) -> list[str]:
+    """The scene format mimic/scenes.py reads (theta 0 where there is no axis), atomically.
+
+    Returns the warnings: objects sensed off the table are left out (a scene file cannot hold them),
+    and with nothing left no file is written (a scene needs one object at least).
+    """
+    from mimic.scenes import TABLE_X, TABLE_Y, write_scene
     from robot.scenes import ObjectPose, Scene
 
-    objs = tuple(
-        ObjectPose(o.instance, o.x, o.y, 0.0 if o.theta is None else o.theta) for o in result.objects
-    )
-    write_scene(path, Scene(objs, None))
+    warnings, objs = [], []
+    for o in result.objects:
+        if TABLE_X[0] <= o.x <= TABLE_X[1] and TABLE_Y[0] <= o.y <= TABLE_Y[1]:
+            objs.append(ObjectPose(o.instance, o.x, o.y, 0.0 if o.theta is None else o.theta))
+        else:
+            warnings.append(f"{o.instance} at x {o.x:.3f}, y {o.y:.3f} is off the table: left out of {path}")
+    if not objs:
+        return [*warnings, f"no objects on the table: {path} not written"]
+    write_scene(path, Scene(tuple(objs), None))
+    return warnings
 
 
 def draw_figure(image: np.ndarray, result: SenseResult, path: Path) -> None:

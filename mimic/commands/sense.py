@@ -87,7 +87,8 @@ def sense_cmd(
     if show is not None:
         draw_figure(pixels, result, show)
     if scene_out is not None:
-        write_sensed_scene(scene_out, result)
+        for warning in write_sensed_scene(scene_out, result):
+            message(f"warning: {warning}")
     if as_json:
         emit_json(result.to_json())
         return

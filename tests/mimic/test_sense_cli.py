@@ -130,6 +130,9 @@ def test_one_colour_image_has_no_objects(tmp_path: Path) -> None:
         result, doc = sense(str(blank), "--detector", detector, "--json")
         assert result.returncode == 0, result.stderr
         assert doc is not None and doc["objects"] == []
+    result, _ = sense(str(blank), "--detector", "colour", "--scene-out", str(tmp_path / "s.yaml"))
+    assert result.returncode == 0 and "not written" in result.stderr
+    assert not (tmp_path / "s.yaml").exists()
 
 
 @pytest.mark.parametrize(
