@@ -31,7 +31,10 @@ def corpus_files(folder: Path) -> list[Path]:
 def split_lines(text: str, path: Path | str) -> list[Line]:
     """The sentences of a corpus text with their places; comments and blank lines dropped."""
     out = []
-    for number, raw in enumerate(text.splitlines(), start=1):
+    # Lines end at "\n" (and a "\r" before it) only, as in an editor: str.splitlines would also
+    # break at \v, \f, \x1c-\x1e, \x85, \u2028, and shift every later line number.
+    for number, raw in enumerate(text.split("\n"), start=1):
+        raw = raw.removesuffix("\r")
         body = _strip_comment(raw)
         stripped = body.strip()
         if stripped:

@@ -60,7 +60,7 @@ def lexicon_from_doc(doc: YamlDoc) -> Lexicon:
     for prim, entries in data["verbs"].items():
         if prim not in OBJECT_PRIMITIVES:
             raise source_error(
-                doc.where("verbs", prim), "E202", name=prim, known=", ".join(OBJECT_PRIMITIVES)
+                doc.where_key("verbs", prim), "E202", name=prim, known=", ".join(OBJECT_PRIMITIVES)
             )
         if not isinstance(entries, list):
             raise source_error(
@@ -91,7 +91,7 @@ def lexicon_from_doc(doc: YamlDoc) -> Lexicon:
         )
     for verb, prim in shifts.items():
         if verb not in verbs:
-            raise source_error(doc.where("with_destination", verb), "E206", verb=verb)
+            raise source_error(doc.where_key("with_destination", verb), "E206", verb=verb)
         if prim not in OBJECT_PRIMITIVES:
             raise source_error(
                 doc.where("with_destination", verb), "E202", name=prim, known=", ".join(OBJECT_PRIMITIVES)

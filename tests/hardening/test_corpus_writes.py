@@ -159,3 +159,14 @@ def test_a_200kb_line_is_not_echoed_whole(tmp_path: Path) -> None:
     assert run.returncode == 0, run.stderr
     (warning,) = [ln for ln in run.stderr.splitlines() if "W301" in ln]
     assert len(warning) < 400 and "199,999 characters" in warning and f"{corpus}:2:1" in warning
+
+
+def test_line_numbers_count_newlines_only(tmp_path: Path) -> None:
+    from kb.corpus import split_lines
+
+    text = "Grab the pear.\x0bstill line one\nDrop\x1ethe pear.\x85\nPick up the apple.\r\n"
+    assert [(ln.text, ln.location.line) for ln in split_lines(text, "c.txt")] == [
+        ("Grab the pear.\x0bstill line one", 1),
+        ("Drop\x1ethe pear.", 2),
+        ("Pick up the apple.", 3),
+    ]

@@ -117,3 +117,11 @@ def test_an_infinite_size_is_exit_2_on_the_command_line(tmp_path: Path) -> None:
         [sys.executable, "-m", "mimic", *argv], capture_output=True, text=True, cwd=ROOT, timeout=120
     )
     assert run.returncode == 2 and f"{catalog}:" in run.stderr and "E104" in run.stderr
+
+
+def test_an_unknown_primitive_in_the_lexicon_is_blamed_on_its_key() -> None:
+    from kb.lexicon import loads_lexicon
+
+    with pytest.raises(SourceError) as err:
+        loads_lexicon("verbs:\n  pick:\n    - grab\n  fly:\n    - soar\n", "lexicon.yaml")
+    assert (err.value.code, err.value.location.line, err.value.location.col) == ("E202", 4, 3)

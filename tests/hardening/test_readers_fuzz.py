@@ -163,7 +163,11 @@ def read_corpus(data: bytes) -> None:
         target.write_bytes(data)
         where = append_sentence(target, "Grab the pear.")
         again, _ = decode_text(target.read_bytes(), target)
-        assert again.replace("\r\n", "\n").splitlines()[where.line - 1] == "Grab the pear."
+        assert again.replace("\r\n", "\n").split("\n")[where.line - 1] == "Grab the pear."
+        # kb build finds it at the same line that kb add reported
+        assert [ln.location.line for ln in split_lines(again, "c.txt") if ln.text == "Grab the pear."][
+            -1
+        ] == where.line
 
 
 def read_scene_text(text: str) -> None:
