@@ -33,6 +33,7 @@ class ClassStats:
     iou: list[float] = field(default_factory=list)
     centre_mm: list[float] = field(default_factory=list)
     theta_deg: list[float] = field(default_factory=list)
+    confused: dict[str, int] = field(default_factory=dict)  # true objects of this class taken for another
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -46,6 +47,7 @@ class ClassStats:
             "centre_mm_median": _q(self.centre_mm, 0.5, 2),
             "centre_mm_p95": _q(self.centre_mm, 0.95, 2),
             "theta_deg_median": _q(self.theta_deg, 0.5, 2),
+            "taken_for": dict(sorted(self.confused.items(), key=lambda kv: -kv[1])),
         }
 
     def add(self, other: ClassStats) -> None:
@@ -55,6 +57,8 @@ class ClassStats:
         self.iou += other.iou
         self.centre_mm += other.centre_mm
         self.theta_deg += other.theta_deg
+        for k, v in other.confused.items():
+            self.confused[k] = self.confused.get(k, 0) + v
 
 
 def _ratio(a: int, b: int) -> float | None:
@@ -145,6 +149,7 @@ def score_image(sensed: Sequence[Any], truth: Any, has_axis: dict[str, bool]) ->
         if s.cls != t.cls:
             of(s.cls).fp += 1
             of(t.cls).fn += 1
+            of(t.cls).confused[s.cls] = of(t.cls).confused.get(s.cls, 0) + 1
             continue
         st = of(t.cls)
         st.tp += 1
