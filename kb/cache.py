@@ -9,6 +9,7 @@ an unwritable cache folder only costs speed, and says so once.
 
 from __future__ import annotations
 
+import gc
 import hashlib
 import json
 import os
@@ -83,6 +84,10 @@ def read(path: Path, kind: str, decode: Callable[[Any], T]) -> T | None:
     except OSError as exc:
         warn(f"cannot read cache entry {path} ({exc.strerror or exc}); rebuilding it", str(path))
         return None
+    # Parsing makes tens of thousands of small lists; the cyclic GC would walk the whole heap many
+    # times over meanwhile (a warm load went from 10 to 100 ms). None of them can form a cycle.
+    collecting = gc.isenabled()
+    gc.disable()
     try:
         doc = json.loads(raw)
         if not isinstance(doc, dict) or doc.get("format") != FORMAT or doc.get("kind") != kind:
@@ -92,6 +97,9 @@ def read(path: Path, kind: str, decode: Callable[[Any], T]) -> T | None:
         why = "not JSON" if isinstance(exc, UnicodeDecodeError | json.JSONDecodeError) else str(exc)
         warn(f"ignoring cache entry {path} ({why[:200]}); rebuilding it", str(path))
         return None
+    finally:
+        if collecting:
+            gc.enable()
 
 
 def write(path: Path, kind: str, data: Any) -> bool:

@@ -62,64 +62,69 @@ def _dict(v: Any) -> dict[str, Any]:
 # -- locations, facts, sentences -------------------------------------------------------------
 
 
-def location_to_json(loc: Location | None) -> list[Any] | None:
-    return None if loc is None else [str(loc.path), loc.line, loc.col]
+# Sentences are the bulk of a build (thousands): their locations name a path by its index in a
+# table, and the decoder checks each field inline; this keeps a warm load in milliseconds.
 
 
-def location_from_json(raw: Any) -> Location | None:
-    if raw is None:
-        return None
-    path, line, col = _list(raw)
-    return Location(_str(path), _int(line), _int(col))
+def sentences_to_json(sentences: list[SentenceFacts]) -> dict[str, Any]:
+    paths: dict[str, int] = {}
 
+    def loc(where: Location | None) -> list[int] | None:
+        if where is None:
+            return None
+        index = paths.setdefault(str(where.path), len(paths))
+        return [index, where.line, where.col]
 
-def fact_to_json(f: Fact) -> list[Any]:
-    return [
-        f.primitive,
-        f.verb,
-        f.object,
-        f.target,
-        f.preposition,
-        list(f.attributes),
-        location_to_json(f.source),
-    ]
-
-
-def fact_from_json(raw: Any) -> Fact:
-    prim, verb, obj, target, prep, attrs, source = _list(raw)
-    return Fact(
-        _str(prim),
-        _str(verb),
-        _opt_str(obj),
-        _opt_str(target),
-        _opt_str(prep),
-        tuple(_str(a) for a in _list(attrs)),
-        location_from_json(source),
-    )
-
-
-def sentences_to_json(sentences: list[SentenceFacts]) -> list[Any]:
-    return [
-        [s.text, [fact_to_json(f) for f in s.facts], s.reason, location_to_json(s.source), s.retried]
+    rows = [
+        [
+            s.text,
+            [
+                [f.primitive, f.verb, f.object, f.target, f.preposition, list(f.attributes), loc(f.source)]
+                for f in s.facts
+            ],
+            s.reason,
+            loc(s.source),
+            s.retried,
+        ]
         for s in sentences
     ]
+    return {"paths": list(paths), "rows": rows}
+
+
+def _loc(raw: Any, paths: list[str]) -> Location | None:
+    if raw is None:
+        return None
+    index, line, col = raw
+    if type(index) is not int or type(line) is not int or type(col) is not int or not 0 <= index < len(paths):
+        raise BadEntry("a location must be [path index, line, col]")
+    return Location(paths[index], line, col)
+
+
+def _opt(v: Any) -> str | None:
+    if v is not None and type(v) is not str:
+        raise BadEntry(f"expected a string or null, got {type(v).__name__}")
+    return v
 
 
 def sentences_from_json(raw: Any) -> list[SentenceFacts]:
+    data = _dict(raw)
+    paths = [_str(p) for p in _list(data["paths"])]
     out = []
-    for item in _list(raw):
-        text, facts, reason, source, retried = _list(item)
-        if not isinstance(retried, bool):
-            raise BadEntry("expected true or false")
-        out.append(
-            SentenceFacts(
-                _str(text),
-                [fact_from_json(f) for f in _list(facts)],
-                _opt_str(reason),
-                location_from_json(source),
-                retried,
+    for text, facts, reason, where, retried in _list(data["rows"]):
+        if type(text) is not str or type(retried) is not bool or type(facts) is not list:
+            raise BadEntry("a sentence must be [text, facts, reason, location, retried]")
+        parsed = []
+        for prim, verb, obj, target, prep, attrs, source in facts:
+            if type(prim) is not str or type(verb) is not str or type(attrs) is not list:
+                raise BadEntry(
+                    "a fact must be [primitive, verb, object, target, preposition, attributes, where]"
+                )
+            if any(type(a) is not str for a in attrs):
+                raise BadEntry("attributes must be strings")
+            parsed.append(
+                Fact(prim, verb, _opt(obj), _opt(target), _opt(prep), tuple(attrs), _loc(source, paths))
             )
-        )
+        out.append(SentenceFacts(text, parsed, _opt(reason), _loc(where, paths), retried))
     return out
 
 

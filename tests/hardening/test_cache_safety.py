@@ -89,7 +89,7 @@ def test_a_wrong_type_facts_entry_is_reparsed(
         built.unlink()
     (facts,) = (cache_dir / "facts").glob("*.json")
     doc = json.loads(facts.read_text(encoding="utf-8"))
-    doc["data"][0][1] = [["pick", "pick up", 7, None, None, [], None]]  # an object that is a number
+    doc["data"]["rows"][0][1] = [["pick", "pick up", 7, None, None, [], None]]  # an object that is a number
     facts.write_text(json.dumps(doc), encoding="utf-8")
     kb = KnowledgeBase.load(tiny, cache_dir=cache_dir)
     assert {Path(f.path).name: f.origin for f in kb.report.files} == {"a.txt": Origin.BUILT}
