@@ -21,6 +21,7 @@ from __future__ import annotations
 import json
 import multiprocessing
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -237,6 +238,30 @@ def draw_script(
 # --- one video -------------------------------------------------------------------------------
 
 
+@dataclass(frozen=True)
+class VideoPlan:
+    """What video i of a data set shows, before it is rendered."""
+
+    split: str
+    camera: str
+    objects: list[str]
+    steps: list[str]
+    distractors: list[str]
+    render_seed: int
+
+
+def plan_video(seed: int, i: int, attempt: int = 0) -> VideoPlan:
+    """Video i's split, camera family, script and render seed (attempt > 0: a redraw)."""
+    split = split_of(i)
+    pools = TEST_POOLS if split == "test" else TRAIN_POOLS
+    cameras = TEST_CAMERAS if split == "test" else TRAIN_CAMERAS
+    base = video_seed(seed, i)
+    rng = np.random.default_rng([base, attempt])
+    objects, steps, distractors = draw_script(rng, pools)
+    camera = cameras[int(rng.integers(0, len(cameras)))]
+    return VideoPlan(split, camera, objects, steps, distractors, base * ATTEMPTS + attempt)
+
+
 def _make_one(job: dict[str, Any]) -> dict[str, Any]:
     """Render video `job['index']` and write its files; returns its manifest entry."""
     from mimic.demonstrations import (
@@ -253,15 +278,12 @@ def _make_one(job: dict[str, Any]) -> dict[str, Any]:
     out, i, seed, fps = Path(job["out"]), job["index"], job["seed"], job["fps"]
     domains = Path(job["domains"])
     split = split_of(i)
-    pools = TEST_POOLS if split == "test" else TRAIN_POOLS
-    cameras = TEST_CAMERAS if split == "test" else TRAIN_CAMERAS
     base = video_seed(seed, i)
     last: Exception | None = None
     for attempt in range(ATTEMPTS):
-        rng = np.random.default_rng([base, attempt])
-        objects, steps, distractors = draw_script(rng, pools)
-        camera = cameras[int(rng.integers(0, len(cameras)))]
-        render_seed = base * ATTEMPTS + attempt
+        plan = plan_video(seed, i, attempt)
+        objects, steps, distractors, camera = plan.objects, plan.steps, plan.distractors, plan.camera
+        render_seed = plan.render_seed
         script = DemoScript(
             [ScriptObject(o) for o in objects],
             [(s.split()[0], tuple(s.split()[1:])) for s in steps],
