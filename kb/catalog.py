@@ -275,12 +275,13 @@ def _object_class(doc: YamlDoc, name: Any, spec: Any, parents: dict[str, str | N
                 )
             extra[key] = float(value)
     # Parts must fit the body they belong to, or the simulation builds an impossible shape.
-    if extra.get("cap_diameter", 0.0) > min(size[0], size[1]):
-        bad("cap_diameter", f"at most the body's width {min(size[0], size[1])} m", "make the cap narrower")
-    if extra.get("cap_height", 0.0) >= size[2] > 0:
+    width = min(size[0], size[1])
+    if "cap_diameter" in extra and extra["cap_diameter"] > width:
+        bad("cap_diameter", f"at most the body's width {width} m", "make the cap narrower")
+    if "cap_height" in extra and extra["cap_height"] >= size[2]:
         bad("cap_height", f"less than the body's height {size[2]} m", "make the cap lower")
-    if extra.get("wall", 0.0) * 2 >= min(size[0], size[1]):
-        bad("wall", f"less than half the body's width {min(size[0], size[1])} m", "make the wall thinner")
+    if "wall" in extra and extra["wall"] * 2 >= width:
+        bad("wall", f"less than half the body's width {width} m", "make the wall thinner")
     return ObjectClass(
         name=name,
         aliases=tuple(aliases),

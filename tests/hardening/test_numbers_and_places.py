@@ -125,3 +125,9 @@ def test_an_unknown_primitive_in_the_lexicon_is_blamed_on_its_key() -> None:
     with pytest.raises(SourceError) as err:
         loads_lexicon("verbs:\n  pick:\n    - grab\n  fly:\n    - soar\n", "lexicon.yaml")
     assert (err.value.code, err.value.location.line, err.value.location.col) == ("E202", 4, 3)
+
+
+def test_a_flat_class_without_parts_is_not_blamed_for_them() -> None:
+    # found by the property test: a zero width with no `wall` must not be refused for its wall
+    catalog = loads_catalog(_cls(size="[0.0, 0.07, 0.07]"), "objects.yaml")
+    assert catalog.classes["apple"].size == (0.0, 0.07, 0.07)

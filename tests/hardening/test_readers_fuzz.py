@@ -53,7 +53,8 @@ PROBLEM_TEXT = """(define (problem p) (:domain manipulation)
 """
 CATALOG = load_catalog(DOMAINS / "objects.yaml")
 DOMAIN = load_domain(DOMAINS / "manipulation.pddl")
-HANG_SECONDS = 20  # one case on a loaded machine takes milliseconds; this long is a hang
+HANG_CPU_SECONDS = 10  # one case costs milliseconds of CPU; this much is a loop that does not end
+HANG_WALL_SECONDS = 180  # and this much waiting (on a machine shared with other jobs) is a block
 
 FAST = settings(
     max_examples=40,
@@ -70,16 +71,23 @@ class Hang(Exception):
 
 @contextmanager
 def no_hang() -> Iterator[None]:
-    def alarm(signum: int, frame: object) -> None:
-        raise Hang(f"a reader ran for more than {HANG_SECONDS} s")
+    """Raise Hang in the reader after HANG_CPU_SECONDS of its CPU time (immune to a busy machine)
+    or HANG_WALL_SECONDS of wall time."""
 
-    old = signal.signal(signal.SIGALRM, alarm)
-    signal.alarm(HANG_SECONDS)
+    def alarm(signum: int, frame: object) -> None:
+        raise Hang(f"a reader ran for more than {HANG_CPU_SECONDS} s of CPU or {HANG_WALL_SECONDS} s")
+
+    old_cpu = signal.signal(signal.SIGVTALRM, alarm)
+    old_wall = signal.signal(signal.SIGALRM, alarm)
+    signal.setitimer(signal.ITIMER_VIRTUAL, HANG_CPU_SECONDS)
+    signal.alarm(HANG_WALL_SECONDS)
     try:
         yield
     finally:
+        signal.setitimer(signal.ITIMER_VIRTUAL, 0)
         signal.alarm(0)
-        signal.signal(signal.SIGALRM, old)
+        signal.signal(signal.SIGVTALRM, old_cpu)
+        signal.signal(signal.SIGALRM, old_wall)
 
 
 def reads_or_refuses(read: Callable[[], object]) -> None:
