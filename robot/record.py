@@ -9,10 +9,12 @@ from __future__ import annotations
 import os
 import tempfile
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from robot.world import PHYSICS_HZ, Camera, World
+if TYPE_CHECKING:  # robot.world imports pybullet: check_output must not (it runs before any trial)
+    from robot.world import Camera, World
 
 FORMATS = (".mp4", ".gif")
 
@@ -45,6 +47,8 @@ def check_output(path: Path) -> None:
 
 class Recorder:
     def __init__(self, camera: Camera, fps: int = 12) -> None:
+        from robot.world import PHYSICS_HZ
+
         self.camera = camera
         self.fps = fps
         self.every = max(1, PHYSICS_HZ // fps)

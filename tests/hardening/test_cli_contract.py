@@ -104,6 +104,7 @@ def test_record_to_an_unwritable_path_is_refused_before_any_trial(tmp_path: Path
     run = mimic("sim", "run", "--task", "pick-place", "--record", target, "--json")
     assert run.returncode == 2, run.stderr
     assert "cannot record to" in run.stderr and "trial" not in run.stderr
+    assert "pybullet" not in run.stderr  # checked before pybullet is even imported
     assert json.loads(run.stdout)["error"]["code"] == "M107"
     assert time.perf_counter() - start < 30  # refused before pybullet, OMPL and the plan
 
