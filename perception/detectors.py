@@ -222,8 +222,9 @@ class ColourDetector:
             np.float32
         )
         weight = np.array([L_WEIGHT, 1.0, 1.0], np.float32)
-        d = (((flat[:, None, :] - protos[None, :, :]) * weight) ** 2).sum(-1)
-        nearest = d.argmin(axis=1).reshape(h, w)
+        x, q = flat * weight, protos * weight
+        # |x - q|^2 = |x|^2 - 2 x.q + |q|^2; |x|^2 is the same for every prototype: one matrix product
+        nearest = ((q * q).sum(1)[None, :] - 2.0 * (x @ q.T)).argmin(axis=1).reshape(h, w)
         # thin marks (the hand zone's outline) and speckles go; then blobs of any object colour
         kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (5, 5))
         fg = cv2.morphologyEx((nearest < len(self.groups)).astype(np.uint8), cv2.MORPH_OPEN, kernel)
