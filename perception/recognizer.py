@@ -1,6 +1,6 @@
 """The primitive recogniser: the paper's AP-CNN (a CNN per frame → LSTM → dropout → FC + ReLU → softmax).
 
-Ours is trained from scratch on a CPU, so it is small: four strided conv blocks encode each
+Ours is trained from scratch on a CPU, so it is small: four strided conv + BatchNorm blocks encode each
 downsampled frame (default 64 × 96, cv2.INTER_AREA) into a feature vector, a bidirectional LSTM
 reads the sequence (offline video: the future of a frame is known), then dropout, a fully
 connected layer with ReLU and a linear layer give the seven primitives' scores (softmax at use).
@@ -86,7 +86,7 @@ class APCNN(nn.Module):
         for c_out in config.channels:
             layers += [
                 nn.Conv2d(c_in, c_out, 3, stride=2, padding=1, bias=False),
-                nn.GroupNorm(4, c_out),
+                nn.BatchNorm2d(c_out),
                 nn.ReLU(),
             ]
             c_in = c_out

@@ -11,7 +11,7 @@ under `DIR/.cache/recognizer-HxW-FPS/`, so epochs after the first decode nothing
 
 Training (`train`) draws random windows of `clip` frames (default 64: about 4 s at 15 fps) in
 batches, augments them (per window: colour gain and bias, a small shift and zoom) and minimises a
-class-weighted cross-entropy with Adam (1e-3: from scratch, not the paper's fine-tuning 1e-4).
+class-weighted cross-entropy with Adam (2e-3: from scratch, not the paper's fine-tuning 1e-4).
 Validation labels each whole val video, as `mimic perceive` does; the metric is per-frame accuracy.
 The loop is perception.training.fit: progress bar, early stopping, checkpoint and resume in the run
 folder (default `DIR/runs/recognizer-seedS`), config.json and metrics.json there.
@@ -171,7 +171,7 @@ class TrainOptions:
     patience: int = 6
     batch: int = 8
     clip: int = 64
-    lr: float = 1e-3
+    lr: float = 2e-3
     motion: str = "diff"
     height: int = 64
     width: int = 96
@@ -219,18 +219,31 @@ def class_weights(clips: Sequence[Clip], n_classes: int) -> torch.Tensor:
 
 
 def augment(x: torch.Tensor, gen: torch.Generator) -> torch.Tensor:
-    """(batch, time, 3, h, w) in [0, 1]: per window one colour gain/bias, one shift and zoom."""
+    """(batch, time, 3, h, w) in [0, 1]: per window one colour change and one geometric warp.
+
+    The test split is filmed from a camera the training never shows, so the views vary: a mirror
+    image half the time, zoom 0.85-1.15, vertical squash 0.8-1.05 (a steeper or flatter view),
+    rotation up to 8 degrees, shift up to 8 % (the same for every frame of the window).
+    """
     b = x.shape[0]
-    gain = 1.0 + 0.25 * (torch.rand(b, 1, 3, 1, 1, generator=gen) - 0.5)
-    bias = 0.16 * (torch.rand(b, 1, 1, 1, 1, generator=gen) - 0.5) + 0.04 * (
-        torch.rand(b, 1, 3, 1, 1, generator=gen) - 0.5
-    )
+
+    def u(*shape: int) -> torch.Tensor:
+        return torch.rand(*shape, generator=gen)
+
+    gain = 1.0 + 0.25 * (u(b, 1, 3, 1, 1) - 0.5)
+    bias = 0.16 * (u(b, 1, 1, 1, 1) - 0.5) + 0.04 * (u(b, 1, 3, 1, 1) - 0.5)
     x = (x * gain + bias).clamp_(0.0, 1.0)
-    zoom = 1.0 + 0.15 * (torch.rand(b, generator=gen) - 0.5)
-    shift = 0.12 * (torch.rand(b, 2, generator=gen) - 0.5)
-    theta = torch.zeros(b, 2, 3)
-    theta[:, 0, 0] = theta[:, 1, 1] = 1.0 / zoom
-    theta[:, :, 2] = shift
+    zoom = 0.85 + 0.3 * u(b)
+    squash = 0.8 + 0.25 * u(b)
+    angle = (u(b) - 0.5) * 2 * 0.14
+    flip = torch.where(u(b) < 0.5, -1.0, 1.0)
+    cos, sin = torch.cos(angle), torch.sin(angle)
+    theta = torch.zeros(b, 2, 3)  # output → input sampling: (flip · rotate · scale)^-1, roughly
+    theta[:, 0, 0] = cos / zoom * flip
+    theta[:, 0, 1] = -sin / zoom
+    theta[:, 1, 0] = sin / (zoom * squash) * flip
+    theta[:, 1, 1] = cos / (zoom * squash)
+    theta[:, :, 2] = 0.16 * (u(b, 2) - 0.5)
     t, c, h, w = x.shape[1:]
     grid = F.affine_grid(theta, [b, c, h, w], align_corners=False)
     grid = grid.repeat_interleave(t, dim=0)

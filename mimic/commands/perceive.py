@@ -33,8 +33,11 @@ RUN_DIR_OPT = typer.Option(None, "--run-dir", help="Checkpoint, config and metri
 PATIENCE_OPT = typer.Option(6, "--patience", help="Stop after this many epochs without a better val score.")
 MOTION_OPT = typer.Option("diff", "--motion", help="diff (frame + its difference) or none (RGB only).")
 SIZE_OPT = typer.Option("64x96", "--size", help="Network input HEIGHTxWIDTH.")
-LR_OPT = typer.Option(1e-3, "--lr", help="Adam's learning rate.")
+LR_OPT = typer.Option(2e-3, "--lr", help="Adam's learning rate.")
 MAX_MINUTES_OPT = typer.Option(None, "--max-minutes", help="Start no new epoch after this long.")
+CLIP_OPT = typer.Option(64, "--clip", help="Frames in each training window.")
+BATCH_OPT = typer.Option(8, "--batch", help="Windows per training step.")
+CHANNELS_OPT = typer.Option("16,32,64,96", "--channels", help="Output channels of the four conv blocks.")
 THREADS_OPT = typer.Option(2, "--threads", help="torch CPU threads (1 on a busy machine).")
 
 
@@ -101,6 +104,9 @@ def register(app: typer.Typer, train: typer.Typer) -> None:
         lr: float = LR_OPT,
         max_minutes: float = MAX_MINUTES_OPT,
         threads: int = THREADS_OPT,
+        clip: int = CLIP_OPT,
+        batch: int = BATCH_OPT,
+        channels: str = CHANNELS_OPT,
         as_json: bool = JSON,
     ) -> None:
         """Train the primitive recogniser (CNN + LSTM) on labelled demonstration videos."""
@@ -114,10 +120,18 @@ def register(app: typer.Typer, train: typer.Typer) -> None:
             height, width = (int(v) for v in size.lower().split("x"))
         except ValueError:
             raise PerceptionInputError(f"--size must be HEIGHTxWIDTH, like 64x96, not {size!r}") from None
-        if epochs < 1 or threads < 1 or patience < 0 or height < 16 or width < 16:
+        try:
+            convs = tuple(int(c) for c in channels.split(","))
+        except ValueError:
             raise PerceptionInputError(
-                "--epochs and --threads must be >= 1, --patience >= 0, --size at least 16x16"
+                f"--channels must be whole numbers like 16,32,64,96, not {channels!r}"
+            ) from None
+        if min(epochs, threads, clip, batch) < 1 or patience < 0 or height < 16 or width < 16:
+            raise PerceptionInputError(
+                "--epochs, --threads, --clip and --batch must be >= 1, --patience >= 0, --size at least 16x16"
             )
+        if min(convs) < 4 or any(c % 4 for c in convs):
+            raise PerceptionInputError("--channels: one or more numbers, each a multiple of 4")
         _check_parent(output)
         report = train(
             TrainOptions(
@@ -135,6 +149,9 @@ def register(app: typer.Typer, train: typer.Typer) -> None:
                 lr=lr,
                 max_minutes=max_minutes,
                 threads=threads,
+                clip=clip,
+                batch=batch,
+                channels=convs,
             ),
             log=message,
         )
