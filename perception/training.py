@@ -239,27 +239,35 @@ def _write_json(path: Path, doc: Any) -> None:
 
 
 class _Progress:
-    """A rich progress bar on stderr: one task per epoch, loss and validation metric in its text."""
+    """A rich progress bar on stderr: one task per epoch, loss and validation metric in its text.
+
+    When stderr is no terminal (a log file, CI), rich draws nothing until the end, so each epoch
+    also writes one plain line there.
+    """
 
     def __init__(self, config: FitConfig) -> None:
         self.config = config
         self.progress: Any = None
         self.task: Any = None
         self.last = "-"
+        self.plain = False
 
     def __enter__(self) -> _Progress:
         if self.config.progress:
             from rich.console import Console
             from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
+            console = Console(file=sys.stderr)
+            self.plain = not console.is_terminal
             self.progress = Progress(
                 TextColumn("epoch {task.fields[epoch]}/{task.fields[epochs]}"),
                 BarColumn(),
                 MofNCompleteColumn(),
                 TextColumn("loss {task.fields[loss]}  {task.fields[name]} {task.fields[metric]}"),
                 TimeElapsedColumn(),
-                console=Console(file=sys.stderr),
+                console=console,
                 transient=False,
+                disable=self.plain,
             )
             self.progress.__enter__()
         return self
@@ -285,6 +293,12 @@ class _Progress:
         self.last = f"{record.metric:.4f} (best {best:.4f})"
         if self.progress is not None:
             self.progress.update(self.task, loss=f"{record.loss:.4f}", metric=self.last)
+        if self.plain:
+            sys.stderr.write(
+                f"epoch {record.epoch}/{self.config.epochs} loss {record.loss:.4f} "
+                f"{self.config.metric} {self.last} {record.seconds:.0f} s\n"
+            )
+            sys.stderr.flush()
 
     def __exit__(self, *exc: object) -> None:
         if self.progress is not None:
