@@ -208,18 +208,22 @@ def decode(
 
     h, w = int(shape[0]), int(shape[1])
     hm = torch.sigmoid(heat)
-    peaks = (hm == F.max_pool2d(hm[None, None], 5, 1, 2)[0, 0]) & (hm > min_heat)
+    gh, gw = hm.shape
+    sh, sw = sem.shape[-2:]
+    margin = torch.logsumexp(sem[1:], 0) - sem[0]
+    # a centre lies on an object: peaks over background are spurious
+    on_object = (
+        F.interpolate(margin[None, None], size=(gh, gw), mode="bilinear", align_corners=False)[0, 0] > 0
+    )
+    peaks = (hm == F.max_pool2d(hm[None, None], 5, 1, 2)[0, 0]) & (hm > min_heat) & on_object
     pv, pu = torch.nonzero(peaks, as_tuple=True)
     if pv.numel() == 0:
         return []
-    gh, gw = hm.shape
-    sh, sw = sem.shape[-2:]
     # centres in full-resolution pixel coordinates (pixel centres at integers)
     cu = (pu.float() + 0.5) * (w / gw) - 0.5
     cv = (pv.float() + 0.5) * (h / gh) - 0.5
     # Only the object-vs-background margin is upsampled to full resolution (one channel: cheap);
     # the class of a pixel is read from the network's own grid.
-    margin = torch.logsumexp(sem[1:], 0) - sem[0]
     fg = F.interpolate(margin[None, None], size=(h, w), mode="bilinear", align_corners=False)[0, 0] > 0
     ys, xs = torch.nonzero(fg, as_tuple=True)
     if ys.numel() == 0:
