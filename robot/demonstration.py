@@ -263,7 +263,7 @@ def slerp(a: np.ndarray, b: np.ndarray, u: float) -> np.ndarray:
     return (math.sin((1 - u) * th) * a + math.sin(u * th) * b) / math.sin(th)
 
 
-def axis_angle_quat(axis: Sequence[float], angle: float) -> np.ndarray:
+def axis_angle_quat(axis: Sequence[float] | np.ndarray, angle: float) -> np.ndarray:
     ax = np.asarray(axis, dtype=float)
     ax = ax / np.linalg.norm(ax)
     return np.array([*(ax * math.sin(angle / 2)), math.cos(angle / 2)])
@@ -416,7 +416,7 @@ class _Run:
             obj = self.objects[self.push_target]
             touching = bool(p.getContactPoints(self.hand.body, obj.body, physicsClientId=self.client))
             speed = np.linalg.norm(p.getBaseVelocity(obj.body, physicsClientId=self.client)[0])
-            contact = touching and speed > 0.015
+            contact = touching and bool(speed > 0.015)
         self.frames.append(rgb)
         self.records.append(
             FrameRecord(
@@ -1050,7 +1050,7 @@ class _Person:
                     line(grip, grip),
                     (r.closure, 0.7),
                     on_start=start if k == 0 else None,
-                    on_end=lambda n=name: r.grip_cap(n),
+                    on_end=lambda: r.grip_cap(name),
                 )
             )
             turn_fn = self._turn_path(name, a0, a0 + sweep)

@@ -7,6 +7,7 @@ import json
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -22,11 +23,11 @@ def mimic(*args: str, cwd: Path = REPO) -> subprocess.CompletedProcess[str]:
     )
 
 
-def read_video(path: Path) -> list[object]:
+def read_video(path: Path) -> list[Any]:
     import cv2
 
     cap = cv2.VideoCapture(str(path))
-    frames = []
+    frames: list[Any] = []
     while True:
         ok, frame = cap.read()
         if not ok:
@@ -65,7 +66,7 @@ def test_a_task_demonstration_renders_a_video_and_its_labels(tmp_path: Path) -> 
     assert doc["steps"] == ["idle", "move", "push carrot table"]
     frames = read_video(video)
     assert len(frames) == doc["frames"] == len(read_labels(labels))
-    assert frames[0].shape == (240, 360, 3)  # type: ignore[attr-defined]
+    assert frames[0].shape == (240, 360, 3)
     assert read_labels(labels)[0] == "idle"
     assert sum(doc["label_counts"].values()) == doc["frames"]
     assert "pybullet build time" not in run.stderr
