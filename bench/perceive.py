@@ -35,7 +35,7 @@ def synthetic_video(path: Path, seconds: float, fps: float = 30.0) -> None:
         x, y = int(180 + 120 * np.cos(phase)), int(120 + 60 * np.sin(2 * phase))
         cv2.circle(img, (x, y), 18, (90, 120, 170), -1)
         cv2.rectangle(img, (x, y - 10), (min(w - 1, x + 200), y + 10), (110, 110, 60), -1)
-        img = cv2.add(img, rng.integers(0, 6, img.shape, dtype=np.uint8))
+        img = cv2.add(img, rng.integers(0, 6, img.shape, dtype=np.uint8))  # type: ignore[assignment]
         writer.write(img)
     writer.release()
 

@@ -58,7 +58,7 @@ def demo_frames(seed: int) -> tuple[list[np.ndarray], list[str]]:
 
 def write_demo(video: Path, seed: int, fps: float = 15.0, labels: Path | None = None) -> list[str]:
     frames, names = demo_frames(seed)
-    writer = cv2.VideoWriter(str(video), cv2.VideoWriter_fourcc(*"mp4v"), fps, (SIZE[1], SIZE[0]))
+    writer = cv2.VideoWriter(str(video), cv2.VideoWriter_fourcc(*"mp4v"), fps, (SIZE[1], SIZE[0]))  # type: ignore[attr-defined]
     for rgb in frames:
         writer.write(cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR))
     writer.release()
