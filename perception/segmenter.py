@@ -29,6 +29,7 @@ from perception.errors import PerceptionInputError
 MODEL_VERSION = 1
 BUNDLED_MODEL = Path(__file__).resolve().parent / "models" / "segmenter.pt"
 MEAN, STD = 0.5, 0.25
+MAX_VOTE_PX = 40.0  # full-resolution px (of a 600 px image) between a pixel's vote and its centre
 
 
 @dataclass(frozen=True)
@@ -231,7 +232,9 @@ def decode(
     offs = F.interpolate(off[None], size=(h, w), mode="bilinear", align_corners=False)[0]
     tu = xs.float() + offs[0, ys, xs] * (w / gw)
     tv = ys.float() + offs[1, ys, xs] * (h / gh)
-    owner = ((tu[:, None] - cu[None, :]) ** 2 + (tv[:, None] - cv[None, :]) ** 2).argmin(1)
+    dist2, owner = ((tu[:, None] - cu[None, :]) ** 2 + (tv[:, None] - cv[None, :]) ** 2).min(1)
+    near = dist2 < (MAX_VOTE_PX * w / 600.0) ** 2  # a pixel whose vote lands near no centre is no one's
+    ys, xs, owner = ys[near], xs[near], owner[near]
     prob = torch.softmax(sem, 0)[1:]  # (classes, sh, sw)
     cell = prob[:, (ys * sh) // h, (xs * sw) // w]  # each pixel's class probabilities, (classes, n)
     k_all = pv.numel()
@@ -245,9 +248,30 @@ def decode(
             continue
         c = int(totals[k].argmax())
         sel = owner_np == k
-        mask = np.zeros((h, w), bool)
-        mask[ys_np[sel], xs_np[sel]] = True
+        mask = _main_part(ys_np[sel], xs_np[sel], h, w)
+        if mask is None:
+            continue
         heat_k = float(hm[pv[k], pu[k]])
         score = float(totals[k, c] / n) * min(1.0, heat_k) ** 0.25
         out.append(Detection(cfg.classes[c], mask, round(score, 4), {"centre_heat": heat_k}))
     return out
+
+
+def _main_part(ys: np.ndarray, xs: np.ndarray, h: int, w: int) -> np.ndarray | None:
+    """An instance's largest connected part as a full-size mask; None when it touches the image
+    border (the arm, the floor beyond the table: an object cut by the border cannot be placed)."""
+    import cv2
+
+    if ys.size == 0:
+        return None
+    v0, v1, u0, u1 = int(ys.min()), int(ys.max()) + 1, int(xs.min()), int(xs.max()) + 1
+    if v0 == 0 or u0 == 0 or v1 == h or u1 == w:
+        return None
+    crop = np.zeros((v1 - v0, u1 - u0), np.uint8)
+    crop[ys - v0, xs - u0] = 1
+    n, comp, stats, _ = cv2.connectedComponentsWithStats(crop, connectivity=8)
+    if n > 2:
+        crop = (comp == 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))).astype(np.uint8)
+    mask = np.zeros((h, w), bool)
+    mask[v0:v1, u0:u1] = crop > 0
+    return mask

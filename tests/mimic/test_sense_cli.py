@@ -118,7 +118,12 @@ def test_learned_detector_is_the_default(rendered: dict[str, Path]) -> None:
     assert doc is not None
     check_shape(doc)
     assert doc["detector"] == "learned"
-    assert {o["class"] for o in doc["objects"]} >= {"apple", "banana", "blue-bottle", "plastic-box"}
+    classes = [o["class"] for o in doc["objects"]]
+    assert {"apple", "blue-bottle", "plastic-box"} <= set(classes)
+    assert classes.count("apple") == 2  # two touching apples are two instances
+    apples = [(o["x"], o["y"]) for o in doc["objects"] if o["class"] == "apple"]
+    for x, y in ((0.42, 0.12), (0.42, 0.191)):
+        assert min(math.hypot(x - ax, y - ay) for ax, ay in apples) < 0.005
 
 
 def test_one_colour_image_has_no_objects(tmp_path: Path) -> None:
