@@ -161,7 +161,7 @@ def load_yaml(path: Path | str) -> YamlDoc:
 
 MAX_YAML_BYTES = 16_000_000  # a data file is kilobytes; a bigger text is not one a person wrote
 MAX_YAML_DEPTH = 64  # mappings and lists nested in each other; the data files nest five deep
-MAX_YAML_VALUES = 200_000  # values after expanding aliases: bounds a "billion laughs" file
+MAX_YAML_VALUES = 50_000  # values after expanding aliases (the catalog has ~700): bounds a "billion laughs"
 
 
 class _BoundedLoader(yaml.SafeLoader):

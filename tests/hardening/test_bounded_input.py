@@ -29,10 +29,10 @@ i: &i [*h,*h,*h,*h,*h,*h,*h,*h,*h]
 
 
 def _refused(text: str, path: str = "f.yaml") -> SourceError:
-    start = time.perf_counter()
+    start = time.process_time()  # CPU time: the machine may be shared with other jobs
     with pytest.raises(SourceError) as err:
         loads_yaml(text, path)
-    assert time.perf_counter() - start < 5
+    assert time.process_time() - start < 3
     return err.value
 
 
