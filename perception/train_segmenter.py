@@ -316,6 +316,7 @@ def train_segmenter(
     crop: int = CROP,
     crops_per_image: int = CROPS_PER_IMAGE,
     max_minutes: float | None = None,
+    init: Path | None = None,
     progress: bool = True,
     threads: int = 2,
     calibration_of: Callable[[Path], Any] | None = None,
@@ -353,6 +354,18 @@ def train_segmenter(
     tr = build_cache(train, classes, size, cfg.sigma, cache)
     va = build_cache(val, classes, size, cfg.sigma, cache)
     net = build_network(cfg)
+    if init is not None:  # fine-tune: start from a trained model's weights (the same classes and sizes)
+        from perception.model_file import load_model, load_weights
+
+        start = load_model(Path(init), "segmenter", MODEL_VERSION)
+        if SegmenterConfig.from_doc(start.config, str(init)).classes != classes:
+            raise PerceptionInputError(
+                "the --init model knows other classes than this data set's training split",
+                "train from scratch (drop --init)",
+                "G014",
+                str(init),
+            )
+        load_weights(net, start)
     opt = torch.optim.Adam(net.parameters(), lr=lr, weight_decay=1e-5)
     gen = torch.Generator().manual_seed(seed)
 
@@ -407,6 +420,7 @@ def train_segmenter(
         "lr": lr,
         "crop": crop,
         "crops_per_image": crops_per_image,
+        "init": str(init) if init else None,
         **cfg.to_doc(),
     }
     result = fit(

@@ -28,6 +28,7 @@ EVALUATE = typer.Option(
 DOMAINS = typer.Option(default_domains(), "--domains", help="Folder with objects.yaml.")
 DATA = typer.Option(..., "--data", help="A scene data set (from `mimic dataset scenes`).")
 OUTPUT = typer.Option(..., "-o", "--output", help="Model file to write (.pt).")
+INIT = typer.Option(None, "--init", help="Start from this model's weights (fine-tuning).")
 
 
 def register(app: typer.Typer, train: typer.Typer) -> None:
@@ -160,6 +161,8 @@ def train_segmenter_cmd(
     ),
     max_train: int = typer.Option(0, "--max-train", help="Use at most this many training images (0: all)."),
     crops: int = typer.Option(2, "--crops", help="Training crops of each image per epoch."),
+    lr: float = typer.Option(3e-3, "--lr", help="Peak learning rate (Adam, cosine schedule)."),
+    init: Path = INIT,
     threads: int = typer.Option(
         2, "--threads", help="torch threads (1 is faster on a machine busy with other work)."
     ),
@@ -196,6 +199,8 @@ def train_segmenter_cmd(
         max_train=max_train or None,
         crops_per_image=crops,
         max_minutes=max_minutes or None,
+        lr=lr,
+        init=init,
         threads=max(1, threads),
         calibration_of=calibration_of_truth,
         message=message,
