@@ -8,6 +8,7 @@ belongs to the planner, which keeps unknown classes with a back-off prior.
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -18,6 +19,7 @@ from kb.yamlio import YamlDoc, load_yaml
 from mimic.config import BUNDLED_DOMAINS
 from planner.domain import ACTING_PARAMS
 from planner.plan import PRIMITIVES
+from robot.predicates import SIGNATURES
 
 # The primitives and each acting one's arity come from the planner, whose domain check enforces them.
 ACTION_ARITY = {name: len(params) for name, params in ACTING_PARAMS.items()}
@@ -289,6 +291,12 @@ def _expected(doc: YamlDoc, known: set[str]) -> list[GroundStep]:
     return steps
 
 
+def _in_range(value: Any, low: float, high: float) -> bool:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return False
+    return math.isfinite(value) and low <= value <= high
+
+
 def _success(doc: YamlDoc, known: set[str]) -> list[SuccessSpec]:
     specs = []
     for i, value in enumerate(_list(doc, ("success",), allow_empty=True)):
@@ -307,7 +315,24 @@ def _success(doc: YamlDoc, known: set[str]) -> list[SuccessSpec]:
                 "T004",
             )
         predicate = _string(doc, ("success", i, "predicate"))
+        signature = SIGNATURES.get(predicate)
+        if signature is None:
+            raise doc.error(
+                ("success", i, "predicate"),
+                f"unknown success predicate {predicate!r}",
+                f"use one of: {', '.join(SIGNATURES)}",
+                "T014",
+            )
         params = {k: v for k, v in value.items() if k != "predicate"}
+        for key in signature.objects:
+            example = ", ".join(f"{k}: ..." for k in signature.objects)
+            if key not in params:
+                raise doc.error(
+                    ("success", i),
+                    f"the {predicate} check needs a {key!r} parameter",
+                    f"write `{{predicate: {predicate}, {example}}}`",
+                    "T015",
+                )
         for key, param in params.items():
             if not isinstance(key, str):
                 raise doc.error(
@@ -319,6 +344,22 @@ def _success(doc: YamlDoc, known: set[str]) -> list[SuccessSpec]:
                     f"success parameter {key!r} must be a plain value, got {_kind(param)}",
                     None,
                     "T005",
+                )
+            if key not in signature.keys:
+                raise doc.error(
+                    ("success", i, key),
+                    f"the {predicate} check has no parameter {key!r}",
+                    f"its parameters are: {', '.join(signature.keys)}",
+                    "T016",
+                )
+            number = signature.numbers.get(key)
+            if number is not None and not _in_range(param, number.low, number.high):
+                raise doc.error(
+                    ("success", i, key),
+                    f"{key} must be a number from {number.low:g} to {number.high:g} ({number.unit}), "
+                    f"got {param!r}",
+                    f"write e.g. `{key}: {number.default:g}`",
+                    "T017",
                 )
             if key in _OBJECT_PARAMS and param not in known:
                 raise doc.error(

@@ -21,6 +21,7 @@ import numpy as np
 import pybullet as p
 
 from robot.objects import SimObject, cap_angle
+from robot.predicates import SIGNATURES
 from robot.scenes import push_direction
 from robot.world import World
 
@@ -129,7 +130,7 @@ def inside(world: World, params: Mapping[str, Any], start: Snapshot) -> tuple[bo
 
 def pushed(world: World, params: Mapping[str, Any], start: Snapshot) -> tuple[bool, str]:
     obj = _obj(world, params, "object")
-    need = float(params.get("min_distance", 0.08))
+    need = float(params.get("min_distance", SIGNATURES["pushed"].numbers["min_distance"].default))
     p0 = start.positions[obj.name]
     if params.get("target") not in (None, "table"):
         goal = start.positions[_obj(world, params, "target").name]
@@ -148,7 +149,7 @@ def pushed(world: World, params: Mapping[str, Any], start: Snapshot) -> tuple[bo
 
 def poured(world: World, params: Mapping[str, Any], start: Snapshot) -> tuple[bool, str]:
     bottle, box = _obj(world, params, "object"), _obj(world, params, "container")
-    need = float(params.get("min_fraction", 0.5))
+    need = float(params.get("min_fraction", SIGNATURES["poured"].numbers["min_fraction"].default))
     if not bottle.content:
         return False, f"{bottle.name} holds no content"
     landed = 0
@@ -165,7 +166,7 @@ def poured(world: World, params: Mapping[str, Any], start: Snapshot) -> tuple[bo
 
 def cap_turned(world: World, params: Mapping[str, Any], start: Snapshot) -> tuple[bool, str]:
     bottle = _obj(world, params, "object")
-    need = float(params.get("min_degrees", 180.0))
+    need = float(params.get("min_degrees", SIGNATURES["cap-turned"].numbers["min_degrees"].default))
     if bottle.cap_joint is None:
         return False, f"{bottle.name} has no cap"
     turned = math.degrees(cap_angle(world.client, bottle) - start.caps.get(bottle.name, 0.0))
