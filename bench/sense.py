@@ -88,7 +88,8 @@ def main(argv: list[str]) -> int:
     load_avg = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"sense benchmark: {len(paths)} images 600x600 from {data}, load average {load_avg:.1f}")
     print(
-        f"{'detector':9} {'images/s':>8} {'ms med':>7} {'ms max':>7} {'CPU ms':>7} {'load s':>7} {'objects':>7}"
+        f"{'detector':9} {'images/s':>8} {'ms med':>7} {'ms max':>7} {'CPU ms':>7} {'load s':>7}"
+        f" {'objects':>7}"
     )
     for name, rate, med, mx, cpu, load, objs in rows:
         print(f"{name:9} {rate:>8.2f} {med:>7.1f} {mx:>7.1f} {cpu:>7.1f} {load:>7.2f} {objs:>7.1f}")
