@@ -152,5 +152,9 @@ def viterbi(labels: Sequence[str], window: int, probs: Probs = None) -> FilterRe
 
 
 FILTERS: dict[str, Filter] = {"window": window_filter, "runs": run_length, "viterbi": viterbi}
-DEFAULT_FILTER = "window"
-DEFAULT_WINDOW = 8  # frames at the model's 15 fps: about half a second
+# Chosen on the validation split (seen cameras) of the shipped model's data set: viterbi at w = 6
+# (0.4 s at 15 fps) got the most key sequences exactly right (72 % against 68 % for Algorithm 1's
+# best w, 40 % for the raw runs), because it weighs each frame by the network's confidence instead
+# of counting votes. bench/README.md has the whole sweep.
+DEFAULT_FILTER = "viterbi"
+DEFAULT_WINDOW = 6  # frames at the model's 15 fps

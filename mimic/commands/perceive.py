@@ -15,8 +15,10 @@ from mimic.output import emit_json, message
 JSON = typer.Option(False, "--json", help="Print one JSON document on stdout.")
 VIDEO_OPT = typer.Argument(None, help="A video OpenCV reads (mp4, avi, ...) or a folder of frames.")
 MODEL_OPT = typer.Option(None, "--model", help="Recogniser model file (default: the shipped one).")
-FILTER_NAME_OPT = typer.Option("window", "--filter", help="window (the paper's), runs or viterbi.")
-WINDOW_OPT = typer.Option(None, "--window", help="Filter width w in video frames (default ~0.5 s).")
+FILTER_NAME_OPT = typer.Option(
+    "viterbi", "--filter", help="viterbi (default), window (the paper's Algorithm 1) or runs."
+)
+WINDOW_OPT = typer.Option(None, "--window", help="Filter width w in video frames (default 0.4 s).")
 PLOT_OPT = typer.Option(None, "--plot", help="Draw the per-frame / key-primitive colour bar (PNG).")
 LABELS_OPT = typer.Option(None, "--labels", help="True labels (CSV frame,primitive): adds scores.")
 FPS_OPT = typer.Option(None, "--fps", help="Frame rate of a folder of frames (default 15).")

@@ -71,7 +71,7 @@ def test_perceive_prints_the_public_json_shape(model: Path, data: Path, tmp_path
     doc = json.loads(result.stdout)
     assert set(doc) == PERCEIVE_KEYS
     assert doc["frames"] == len(doc["per_frame"]) and doc["fps"] == 15.0
-    assert doc["filter"] == "window" and doc["model"] == str(model) and doc["window"] >= 1
+    assert doc["filter"] == "viterbi" and doc["model"] == str(model) and doc["window"] >= 1
     assert [s["primitive"] for s in doc["segments"]] == doc["key_primitives"]
     assert doc["segments"][0]["start"] == 0 and doc["segments"][-1]["end"] == doc["frames"]
     assert all(s["object"] is None and s["target"] is None for s in doc["segments"])
@@ -88,7 +88,7 @@ def test_labels_add_scores_without_changing_the_rest(model: Path, data: Path) ->
         "--labels",
         str(video.with_suffix(".labels.csv")),
         "--filter",
-        "viterbi",
+        "window",
         "--window",
         "4",
         "--json",
@@ -96,7 +96,7 @@ def test_labels_add_scores_without_changing_the_rest(model: Path, data: Path) ->
     assert result.returncode == 0, result.stderr
     doc = json.loads(result.stdout)
     assert set(doc) == PERCEIVE_KEYS | {"evaluation"}
-    assert doc["filter"] == "viterbi" and doc["window"] == 4
+    assert doc["filter"] == "window" and doc["window"] == 4
     scores = doc["evaluation"]
     assert scores["truth_key_primitives"] == ["idle", "move", "pick", "move", "idle"]
     assert set(scores["raw"]) >= {"accuracy", "edit", "F1@10", "F1@25", "F1@50"}
