@@ -194,6 +194,9 @@ def test_a_model_that_never_saw_a_catalog_class_says_so(rendered: dict[str, Path
     from perception.model_file import save_model
     from perception.segmenter import SegmenterConfig, build_network
 
+    import torch
+
+    torch.manual_seed(0)  # an untrained network: its weights drawn the same way every run
     cfg = SegmenterConfig(("apple", "banana"), size=64, widths=(8, 8, 8, 8, 8))
     save_model(tmp_path / "two.pt", "segmenter", 1, cfg.to_doc(), build_network(cfg).state_dict())
     result, doc = sense(str(rendered["image"]), "--model", str(tmp_path / "two.pt"), "--json")
