@@ -191,10 +191,10 @@ def test_bundled_top_camera_file_matches_the_simulated_camera(tmp_path: Path) ->
 
 
 def test_a_model_that_never_saw_a_catalog_class_says_so(rendered: dict[str, Path], tmp_path: Path) -> None:
+    import torch
+
     from perception.model_file import save_model
     from perception.segmenter import SegmenterConfig, build_network
-
-    import torch
 
     torch.manual_seed(0)  # an untrained network: its weights drawn the same way every run
     cfg = SegmenterConfig(("apple", "banana"), size=64, widths=(8, 8, 8, 8, 8))
