@@ -4,7 +4,7 @@ VENV    := .venv
 BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 
-.PHONY: setup demo test test-slow test-all bench lint clean recipe-recognizer recipe-segmenter
+.PHONY: setup demo test test-slow test-all bench lint clean recipe-recognizer recipe-recognizer-ablation recipe-segmenter
 
 # Idempotent: the venv is rebuilt only when the project's dependency files change.
 setup: $(STAMP)
@@ -14,8 +14,12 @@ $(STAMP): pyproject.toml constraints.txt
 	$(BIN)/pip install -q -c constraints.txt -e '.[dev]'
 	touch $(STAMP)
 
-# The main job on the bundled defaults: corpus → knowledge base → plan → simulated UR5.
+# The main job on the bundled defaults: a person demonstrates → key primitives; corpus → knowledge
+# base → plan → simulated UR5.
 demo: setup
+	mkdir -p out
+	$(BIN)/mimic sim demonstrate --task pick-place -o out/demo.mp4 --labels out/demo.labels.csv
+	$(BIN)/mimic perceive out/demo.mp4 --labels out/demo.labels.csv --plot out/demo-primitives.png
 	$(BIN)/mimic kb build
 	$(BIN)/mimic kb query pick --objects plastic-box,banana
 	$(BIN)/mimic kb query place --objects plastic-box,banana --given banana
@@ -38,12 +42,20 @@ bench: setup
 DATA ?= data
 
 recipe-recognizer: setup
-	$(BIN)/mimic dataset demos --n 360 --seed 0 -o $(DATA)/demos --jobs 2 --fps 15
-	$(BIN)/mimic train recognizer --data $(DATA)/demos -o perception/models/recognizer.pt
+	$(BIN)/mimic dataset demos --n 250 --seed 0 -o $(DATA)/demos --jobs 2 --fps 15
+	$(BIN)/mimic train recognizer --data $(DATA)/demos -o $(DATA)/recognizer-stage1.pt --size 40x60 --channels 16,32,48,64 --clip 32 --batch 6 --lr 3e-3 --epochs 60 --patience 60 --max-minutes 24 --threads 1
+	$(BIN)/mimic train recognizer --data $(DATA)/demos --init $(DATA)/recognizer-stage1.pt -o perception/models/recognizer.pt --clip 32 --batch 6 --lr 1e-3 --epochs 60 --patience 60 --max-minutes 7 --threads 1 --run-dir $(DATA)/demos/runs/recognizer-finetune
+	$(BIN)/mimic perceive --evaluate $(DATA)/demos --split test --confusion bench/figures/recognizer_confusion.png --json > $(DATA)/recognizer-test.json
+
+# The single-frame ablation (no frame differences), measured beside the shipped model.
+recipe-recognizer-ablation: setup
+	$(BIN)/mimic train recognizer --data $(DATA)/demos -o $(DATA)/recognizer-single-frame.pt --motion none --size 40x60 --channels 16,32,48,64 --clip 32 --batch 6 --lr 3e-3 --epochs 60 --patience 60 --max-minutes 24 --threads 1 --run-dir $(DATA)/demos/runs/recognizer-single-frame
+	$(BIN)/mimic perceive --evaluate $(DATA)/demos --split test --model $(DATA)/recognizer-single-frame.pt --json > $(DATA)/recognizer-single-frame-test.json
 
 recipe-segmenter: setup
 	$(BIN)/mimic dataset scenes --n 1500 --seed 0 -o $(DATA)/scenes --jobs 2
-	$(BIN)/mimic train segmenter --data $(DATA)/scenes -o perception/models/segmenter.pt
+	$(BIN)/mimic train segmenter --data $(DATA)/scenes -o perception/models/segmenter.pt --epochs 30 --patience 8 --threads 1 --max-minutes 75
+	$(BIN)/mimic sense --evaluate $(DATA)/scenes --split test --json > $(DATA)/segmenter-test.json
 
 lint: setup
 	$(BIN)/ruff check .
