@@ -183,18 +183,10 @@ def calibration_to_text(cal: Calibration) -> str:
 
 def write_calibration(path: Path | str, cal: Calibration) -> None:
     """Replace the file atomically."""
-    import os
-    import tempfile
+    from perception.files import atomic_write
 
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(calibration_to_text(cal))
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    text = calibration_to_text(cal)
+    atomic_write(path, lambda f: f.write(text), binary=False)
 
 
 def load_calibration(path: Path | str) -> Calibration:

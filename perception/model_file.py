@@ -18,13 +18,12 @@ API:
 
 from __future__ import annotations
 
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from perception.errors import PerceptionInputError
+from perception.files import atomic_write
 
 KINDS = ("recognizer", "segmenter")
 
@@ -56,14 +55,7 @@ def save_model(
             where=str(path),
         )
     doc = {"kind": kind, "version": int(version), "config": config, "state_dict": dict(state_dict)}
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or Path("."))
-    try:
-        with os.fdopen(fd, "wb") as f:
-            torch.save(doc, f)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    atomic_write(path, lambda f: torch.save(doc, f))
 
 
 def load_model(path: Path, kind: str, max_version: int) -> ModelFile:

@@ -20,8 +20,6 @@ folder (default `DIR/runs/recognizer-seedS`), config.json and metrics.json there
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
@@ -33,6 +31,7 @@ import torch
 import torch.nn.functional as F
 
 from perception.errors import PerceptionInputError
+from perception.files import atomic_write
 from perception.labels import read_labels
 from perception.recognizer import APCNN, Recognizer, RecognizerConfig, add_motion, resample_indices, to_tensor
 from perception.training import FitConfig, fit
@@ -153,10 +152,7 @@ def load_clip(item: Item, config: RecognizerConfig, cache_root: Path) -> Clip:
 
 
 def _save_npy(path: Path, array: np.ndarray) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    with os.fdopen(fd, "wb") as f:
-        np.save(f, array)
-    os.replace(tmp, path)
+    atomic_write(path, lambda f: np.save(f, array))
 
 
 @dataclass(frozen=True)

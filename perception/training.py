@@ -35,9 +35,7 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import sys
-import tempfile
 import time
 from collections.abc import Callable, Iterable
 from dataclasses import asdict, dataclass, field
@@ -45,6 +43,7 @@ from pathlib import Path
 from typing import Any
 
 from perception.errors import PerceptionInputError
+from perception.files import atomic_write
 
 CHECKPOINT = "checkpoint.pt"
 
@@ -177,14 +176,7 @@ def _save_checkpoint(
         "rng": torch.get_rng_state(),
         "settings": json.loads(json.dumps(_jsonable(settings))),
     }
-    fd, tmp = tempfile.mkstemp(prefix=".checkpoint.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            torch.save(doc, f)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    atomic_write(path, lambda f: torch.save(doc, f))
 
 
 def _read_checkpoint(path: Path, settings: dict[str, Any]) -> dict[str, Any]:
@@ -231,11 +223,8 @@ def _jsonable(value: Any) -> Any:
 
 
 def _write_json(path: Path, doc: Any) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    with os.fdopen(fd, "w") as f:
-        json.dump(_jsonable(doc), f, indent=2)
-        f.write("\n")
-    os.replace(tmp, path)
+    text = json.dumps(_jsonable(doc), indent=2) + "\n"
+    atomic_write(path, lambda f: f.write(text), binary=False)
 
 
 class _Progress:
