@@ -208,10 +208,49 @@ def load_calibration(path: Path | str) -> Calibration:
     return parse_calibration(text, str(path))
 
 
+MAX_TEXT = 1_000_000  # characters: a calibration is a few hundred
+MAX_DEPTH = 8  # a calibration nests three levels; refuse what only a hostile file needs
+
+
+def _check_bounded(text: str, where: str) -> None:
+    """Refuse, before building anything, a file too large, nested too deep or using aliases."""
+    import yaml
+
+    if len(text) > MAX_TEXT:
+        raise PerceptionInputError(
+            f"the calibration file is {len(text):,} characters; at most {MAX_TEXT:,}",
+            "a calibration is a short YAML file: see domains/cameras/top.yaml",
+            "C004",
+            where,
+        )
+    depth = 0
+    for event in yaml.parse(text, Loader=yaml.SafeLoader):
+        at = f"{where}:{event.start_mark.line + 1}:{event.start_mark.column + 1}"
+        if isinstance(event, yaml.AliasEvent) or getattr(event, "anchor", None):
+            raise PerceptionInputError(
+                "anchors and aliases (&, *) are not allowed in a calibration file",
+                "write the values out in full",
+                "C004",
+                at,
+            )
+        if isinstance(event, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
+            depth += 1
+            if depth > MAX_DEPTH:
+                raise PerceptionInputError(
+                    f"the calibration nests deeper than {MAX_DEPTH} levels",
+                    "see domains/cameras/top.yaml for the format",
+                    "C004",
+                    at,
+                )
+        elif isinstance(event, (yaml.MappingEndEvent, yaml.SequenceEndEvent)):
+            depth -= 1
+
+
 def parse_calibration(text: str, where: str = "<calibration>") -> Calibration:
     import yaml
 
     try:
+        _check_bounded(text, where)
         node = yaml.compose(text, Loader=yaml.SafeLoader)
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:

@@ -160,3 +160,21 @@ def test_charuco_board_calibration() -> None:
 def test_no_board_in_the_image() -> None:
     with pytest.raises(CalibrationError, match="ChArUco corner"):
         calibrate_from_board(np.full((600, 600, 3), 128, np.uint8), BoardSpec(), INTRINSICS)
+
+
+@pytest.mark.parametrize(
+    ("text", "words"),
+    [
+        ("a: &x [1, 2]\nb: *x\n", "anchors and aliases"),
+        ("a: " + "[" * 50 + "]" * 50 + "\n", "nests deeper"),
+        ("#" + "x" * 1_000_001 + "\n", "at most"),
+    ],
+)
+def test_a_hostile_calibration_is_refused_before_it_is_built(text: str, words: str) -> None:
+    from perception.calibration import parse_calibration
+    from perception.errors import PerceptionInputError
+
+    with pytest.raises(PerceptionInputError) as err:
+        parse_calibration(text, "cam.yaml")
+    assert words in err.value.message and err.value.exit_code == 2
+    assert str(err.value.where).startswith("cam.yaml")
