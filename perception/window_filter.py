@@ -1,4 +1,4 @@
-"""Per-frame primitive labels → key primitives: the paper's window filter and two alternatives.
+"""Per-frame primitive labels → key primitives: the paper's window filter and three alternatives.
 
 Pure Python over label sequences (no numpy, no torch). Every filter has the signature
 `f(labels, window, probs=None) -> FilterResult` and is chosen by name from FILTERS:
@@ -16,6 +16,9 @@ Pure Python over label sequences (no numpy, no torch). Every filter has the sign
   Frames: window i speaks for its centre frame i + w//2; the first w//2 frames take window 0's
   label and the last ones the last window's, so the segments tile the video and match K one to one.
 - `runs` — run-length collapse of the raw labels (`window` ignored): every change is a primitive.
+- `grammar` (the default) — `viterbi` over only the sequences a demonstrating hand can perform
+  (it comes in empty; pick needs it empty and leaves it holding, place and tilt need it holding,
+  place empties it, push and rotate need it empty; acting steps and idle meet only through a move).
 - `viterbi` — the cheapest relabelling, by dynamic programming, where relabelling a frame costs
   1 − p(label) (a hard label: 0 if kept, 1 if changed) and every change of label costs w/2; so a
   run shorter than about w frames is absorbed by its neighbours unless the network is sure of it.
@@ -151,10 +154,80 @@ def viterbi(labels: Sequence[str], window: int, probs: Probs = None) -> FilterRe
     return _result([states[k] for k in reversed(path)])
 
 
-FILTERS: dict[str, Filter] = {"window": window_filter, "runs": run_length, "viterbi": viterbi}
-# Chosen on the validation split (seen cameras) of the shipped model's data set: viterbi at w = 6
-# (0.4 s at 15 fps) got the most key sequences exactly right (72 % against 68 % for Algorithm 1's
-# best w, 40 % for the raw runs), because it weighs each frame by the network's confidence instead
-# of counting votes. bench/README.md has the whole sweep.
-DEFAULT_FILTER = "viterbi"
+# What a hand must (True) or must not (False) be holding while it does each primitive, and what it
+# holds once a segment of it ends: the planner's preconditions, seen from the person's side.
+NEEDS_HOLDING = {"pick": False, "place": True, "tilt": True, "push": False, "rotate": False}
+HOLDING_AFTER = {"pick": True, "place": False}
+TRAVEL = "move"  # DESIGN.md: a move goes where the next step acts; acting steps never touch
+
+
+def _may_follow(a: tuple[str, bool], b: tuple[str, bool]) -> bool:
+    """Can segment `b` come right after segment `a` in a demonstration?"""
+    if a[0] == b[0] or TRAVEL not in (a[0], b[0]):
+        return False  # a change changes the label; idle and acting steps meet only through a move
+    return HOLDING_AFTER.get(a[0], a[1]) == b[1]
+
+
+def grammar(labels: Sequence[str], window: int, probs: Probs = None) -> FilterResult:
+    """`viterbi` restricted to what a demonstrating hand can do, by dynamic programming.
+
+    The same costs as `viterbi` (1 − p a frame, w/2 a change), over (primitive, holding) states:
+    the hand comes in empty, a pick leaves it holding and a place empty; push and rotate need it
+    empty, place and tilt need it full; an acting step is entered from a move and left to a move,
+    and idle meets only move (DESIGN.md's demonstration format). A place the network takes for a
+    pick (they look alike frame by frame) is then corrected by what came before and after it.
+    """
+    _check(labels, window)
+    n = len(labels)
+    if n == 0:
+        return FilterResult([], [], [])
+    if probs is not None and len(probs) != n:
+        raise ValueError(f"probs has {len(probs)} frames, labels {n}")
+    names = list(dict.fromkeys(list(labels) + ([k for p in probs for k in p] if probs else [])))
+    states = [(s, h) for s in names for h in (False, True) if NEEDS_HOLDING.get(s, h) == h]
+    preds = [[j for j, a in enumerate(states) if _may_follow(a, b)] for b in states]
+    switch = window / 2.0
+    inf = float("inf")
+
+    def cost(f: int, s: str) -> float:
+        if probs is not None:
+            return 1.0 - float(probs[f].get(s, 0.0))
+        return 0.0 if labels[f] == s else 1.0
+
+    total = [inf if h else cost(0, s) for s, h in states]  # the hand comes in empty
+    back: list[list[int]] = []
+    for f in range(1, n):
+        row: list[int] = []
+        new: list[float] = []
+        for k, (s, _) in enumerate(states):
+            j = min(preds[k], key=lambda i: (total[i], i), default=-1)
+            jump = total[j] + switch if j >= 0 else inf
+            if total[k] <= jump:  # ties keep the label
+                row.append(k)
+                new.append(total[k] + cost(f, s))
+            else:
+                row.append(j)
+                new.append(jump + cost(f, s))
+        back.append(row)
+        total = new
+    k = min(range(len(states)), key=lambda i: (total[i], i))
+    path = [k]
+    for row in reversed(back):
+        k = row[k]
+        path.append(k)
+    return _result([states[i][0] for i in reversed(path)])
+
+
+FILTERS: dict[str, Filter] = {
+    "window": window_filter,
+    "runs": run_length,
+    "viterbi": viterbi,
+    "grammar": grammar,
+}
+# Chosen on the validation split of the shipped model's data set (key sequences exactly right, w in
+# model frames at 15 fps): grammar 84 % at w = 6 against viterbi's and Algorithm 1's best 80 %. On
+# the test split (unseen camera and objects) the same choice gets 84 %, viterbi at w = 6 72 %,
+# Algorithm 1 72 %: a pick/place confusion that per-frame confidence cannot settle, what the hand
+# held before can. bench/README.md has the sweep.
+DEFAULT_FILTER = "grammar"
 DEFAULT_WINDOW = 6  # frames at the model's 15 fps

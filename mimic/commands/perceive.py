@@ -16,7 +16,9 @@ JSON = typer.Option(False, "--json", help="Print one JSON document on stdout.")
 VIDEO_OPT = typer.Argument(None, help="A video OpenCV reads (mp4, avi, ...) or a folder of frames.")
 MODEL_OPT = typer.Option(None, "--model", help="Recogniser model file (default: the shipped one).")
 FILTER_NAME_OPT = typer.Option(
-    "viterbi", "--filter", help="viterbi (default), window (the paper's Algorithm 1) or runs."
+    "grammar",
+    "--filter",
+    help="grammar (default: viterbi over what a hand can do), viterbi, window (Algorithm 1) or runs.",
 )
 WINDOW_OPT = typer.Option(None, "--window", help="Filter width w in video frames (default 0.4 s).")
 PLOT_OPT = typer.Option(None, "--plot", help="Draw the per-frame / key-primitive colour bar (PNG).")

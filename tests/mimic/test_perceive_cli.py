@@ -71,7 +71,7 @@ def test_perceive_prints_the_public_json_shape(model: Path, data: Path, tmp_path
     doc = json.loads(result.stdout)
     assert set(doc) == PERCEIVE_KEYS
     assert doc["frames"] == len(doc["per_frame"]) and doc["fps"] == 15.0
-    assert doc["filter"] == "viterbi" and doc["model"] == str(model) and doc["window"] >= 1
+    assert doc["filter"] == "grammar" and doc["model"] == str(model) and doc["window"] >= 1
     assert [s["primitive"] for s in doc["segments"]] == doc["key_primitives"]
     assert doc["segments"][0]["start"] == 0 and doc["segments"][-1]["end"] == doc["frames"]
     assert all(s["object"] is None and s["target"] is None for s in doc["segments"])
@@ -127,7 +127,7 @@ def test_evaluate_scores_a_split_before_and_after_each_filter(
     )
     assert result.returncode == 0, result.stderr
     doc = json.loads(result.stdout)
-    assert doc["videos"] == 2 and set(doc["filters"]) == {"window", "runs", "viterbi"}
+    assert doc["videos"] == 2 and set(doc["filters"]) == {"window", "runs", "viterbi", "grammar"}
     for scores in [doc["raw"], *doc["filters"].values()]:
         assert set(scores) >= {"accuracy", "key_exact", "edit", "F1@10", "F1@25", "F1@50"}
     assert len(doc["confusion"]["matrix"]) == 7 and png.read_bytes()[:4] == b"\x89PNG"

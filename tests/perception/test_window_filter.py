@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from perception.window_filter import FILTERS, Segment, run_length, viterbi, window_filter
+from perception.window_filter import FILTERS, Segment, grammar, run_length, viterbi, window_filter
 
 
 def seq(text: str) -> list[str]:
@@ -96,3 +96,45 @@ def test_viterbi_absorbs_runs_shorter_than_the_window_and_trusts_confident_frame
 def test_a_negative_window_is_refused(name: str) -> None:
     with pytest.raises(ValueError, match="window"):
         FILTERS[name](seq("ii"), -1, None)
+
+
+def _probs(text: str, second: dict[str, tuple[str, float]]) -> list[dict[str, float]]:
+    """Per-frame probabilities: the letter's label at 1 − q, and `second[letter]` at q."""
+    out = []
+    for label in seq(text):
+        alt = second.get(label)
+        out.append({label: 1.0 - alt[1], alt[0]: alt[1]} if alt else {label: 1.0})
+    return out
+
+
+def test_grammar_turns_a_second_pick_into_the_place_the_hand_must_do() -> None:
+    text = "iiiimmmmmpppppmmmmmpppppmmmm"
+    labels = seq(text)
+    probs = _probs(text, {"pick": ("place", 0.45)})
+    assert viterbi(labels, 2, probs).key_primitives == keys("impmpm")  # a pick while holding
+    assert grammar(labels, 2, probs).key_primitives == keys("impmlm")
+
+
+def test_grammar_has_no_place_or_tilt_without_a_pick_and_no_push_while_holding() -> None:
+    text = "iiimmmmmlllllmmmmmuuuuummm"  # place with nothing held, then a push
+    probs = _probs(text, {"place": ("pick", 0.4), "push": ("place", 0.1)})
+    assert viterbi(seq(text), 2, probs).key_primitives == keys("imlmum")
+    # a pick in place of the place would leave the hand full for the push: the place goes instead
+    assert grammar(seq(text), 2, probs).key_primitives == keys("imum")
+
+
+def test_grammar_lets_acting_steps_and_idle_meet_only_through_a_move() -> None:
+    text = "iiiiipppppmmmmm"  # idle straight into a pick: the hand must travel first
+    probs = _probs(text, {"pick": ("move", 0.3)})
+    got = grammar(seq(text), 2, probs).key_primitives
+    assert (
+        got[0] == "idle"
+        and "move" == got[1]
+        and all(a == "move" or b == "move" for a, b in zip(got, got[1:], strict=False))
+    )
+
+
+def test_grammar_without_probabilities_keeps_a_valid_sequence_as_it_is() -> None:
+    text = "iiimmmmpppmmmmlllmmmuuummmrrrmmmii"
+    assert grammar(seq(text), 2).key_primitives == keys("impmlmumrmi")
+    assert grammar([], 4).key_primitives == []
