@@ -318,23 +318,7 @@ def draw_figure(image: np.ndarray, result: SenseResult, path: Path) -> None:
         cv2.putText(
             canvas, label, (u + 6, v - 6), cv2.FONT_HERSHEY_SIMPLEX, 0.4, (255, 255, 255), 1, cv2.LINE_AA
         )
-    _write_png(Path(path), canvas)
+    from mimic.render import write_png
 
+    write_png(Path(path), canvas)
 
-def _write_png(path: Path, rgb: np.ndarray) -> None:
-    import os
-
-    import cv2
-
-    from kb.errors import InputError
-
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp.png")
-    try:
-        if not cv2.imwrite(str(tmp), np.ascontiguousarray(rgb[:, :, ::-1])):
-            raise OSError("OpenCV could not encode the image")
-        os.replace(tmp, path)
-    except OSError as exc:
-        tmp.unlink(missing_ok=True)
-        raise InputError(
-            f"cannot write {path}: {exc.strerror or exc}", "check the folder and free space", "M107"
-        ) from None

@@ -149,16 +149,9 @@ def check_scene_objects(task: Task, scene: Scene, where: str) -> None:
 def quiet_imports() -> None:
     """Import pybullet with its build-time banner swallowed, OMPL with its logging off, and TOPP-RA
     up front (its import takes a second, which must not count as the first trial's planning time)."""
-    if "pybullet" not in sys.modules:
-        sys.stderr.flush()
-        saved = os.dup(2)
-        try:
-            with open(os.devnull, "w") as null:
-                os.dup2(null.fileno(), 2)
-                import pybullet  # noqa: F401
-        finally:
-            os.dup2(saved, 2)
-            os.close(saved)
+    from mimic.render import quiet_pybullet
+
+    quiet_pybullet()
     import toppra  # noqa: F401
 
     from robot.quiet import quiet_ompl

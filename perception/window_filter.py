@@ -114,87 +114,37 @@ def run_length(labels: Sequence[str], window: int = 0, probs: Probs = None) -> F
     return _result(list(labels))
 
 
-def viterbi(labels: Sequence[str], window: int, probs: Probs = None) -> FilterResult:
-    """The cheapest relabelling: 1 − p per frame changed, w/2 per change of label."""
-    _check(labels, window)
-    n = len(labels)
-    if n == 0:
-        return FilterResult([], [], [])
-    if probs is not None and len(probs) != n:
-        raise ValueError(f"probs has {len(probs)} frames, labels {n}")
-    states = list(dict.fromkeys(list(labels) + ([k for p in probs for k in p] if probs else [])))
-    switch = window / 2.0
+def _frame_cost(labels: Sequence[str], probs: Probs) -> Callable[[int, str], float]:
+    """Relabelling frame f as s costs 1 − p(s) (a hard label: 0 if kept, 1 if changed)."""
+    if probs is not None and len(probs) != len(labels):
+        raise ValueError(f"probs has {len(probs)} frames, labels {len(labels)}")
 
     def cost(f: int, s: str) -> float:
         if probs is not None:
             return 1.0 - float(probs[f].get(s, 0.0))
         return 0.0 if labels[f] == s else 1.0
 
-    total = [cost(0, s) for s in states]
-    back: list[list[int]] = []
-    for f in range(1, n):
-        best_prev = min(range(len(states)), key=lambda j: (total[j], j))
-        row: list[int] = []
-        new: list[float] = []
-        for k, s in enumerate(states):
-            stay, jump = total[k], total[best_prev] + switch
-            if stay <= jump:  # ties keep the label
-                row.append(k)
-                new.append(stay + cost(f, s))
-            else:
-                row.append(best_prev)
-                new.append(jump + cost(f, s))
-        back.append(row)
-        total = new
-    k = min(range(len(states)), key=lambda j: (total[j], j))
-    path = [k]
-    for row in reversed(back):
-        k = row[k]
-        path.append(k)
-    return _result([states[k] for k in reversed(path)])
+    return cost
 
 
-# What a hand must (True) or must not (False) be holding while it does each primitive, and what it
-# holds once a segment of it ends: the planner's preconditions, seen from the person's side.
-NEEDS_HOLDING = {"pick": False, "place": True, "tilt": True, "push": False, "rotate": False}
-HOLDING_AFTER = {"pick": True, "place": False}
-TRAVEL = "move"  # DESIGN.md: a move goes where the next step acts; acting steps never touch
+def _names(labels: Sequence[str], probs: Probs) -> list[str]:
+    return list(dict.fromkeys(list(labels) + ([k for p in probs for k in p] if probs else [])))
 
 
-def _may_follow(a: tuple[str, bool], b: tuple[str, bool]) -> bool:
-    """Can segment `b` come right after segment `a` in a demonstration?"""
-    if a[0] == b[0] or TRAVEL not in (a[0], b[0]):
-        return False  # a change changes the label; idle and acting steps meet only through a move
-    return HOLDING_AFTER.get(a[0], a[1]) == b[1]
+def _cheapest_labels(
+    n: int,
+    states: Sequence[tuple[str, bool]],
+    preds: Sequence[Sequence[int]],
+    cost: Callable[[int, str], float],
+    switch: float,
+    may_start: Callable[[tuple[str, bool]], bool],
+) -> list[str]:
+    """Dynamic programming over frames: each frame's cost, `switch` a change to a state from `preds`.
 
-
-def grammar(labels: Sequence[str], window: int, probs: Probs = None) -> FilterResult:
-    """`viterbi` restricted to what a demonstrating hand can do, by dynamic programming.
-
-    The same costs as `viterbi` (1 − p a frame, w/2 a change), over (primitive, holding) states:
-    the hand comes in empty, a pick leaves it holding and a place empty; push and rotate need it
-    empty, place and tilt need it full; an acting step is entered from a move and left to a move,
-    and idle meets only move (DESIGN.md's demonstration format). A place the network takes for a
-    pick (they look alike frame by frame) is then corrected by what came before and after it.
+    Ties keep the current state, then prefer the earlier state; the answer is each frame's label.
     """
-    _check(labels, window)
-    n = len(labels)
-    if n == 0:
-        return FilterResult([], [], [])
-    if probs is not None and len(probs) != n:
-        raise ValueError(f"probs has {len(probs)} frames, labels {n}")
-    names = list(dict.fromkeys(list(labels) + ([k for p in probs for k in p] if probs else [])))
-    states = [(s, h) for s in names for h in (False, True) if NEEDS_HOLDING.get(s, h) == h]
-    preds = [[j for j, a in enumerate(states) if _may_follow(a, b)] for b in states]
-    switch = window / 2.0
     inf = float("inf")
-
-    def cost(f: int, s: str) -> float:
-        if probs is not None:
-            return 1.0 - float(probs[f].get(s, 0.0))
-        return 0.0 if labels[f] == s else 1.0
-
-    total = [inf if h else cost(0, s) for s, h in states]  # the hand comes in empty
+    total = [cost(0, st[0]) if may_start(st) else inf for st in states]
     back: list[list[int]] = []
     for f in range(1, n):
         row: list[int] = []
@@ -215,7 +165,52 @@ def grammar(labels: Sequence[str], window: int, probs: Probs = None) -> FilterRe
     for row in reversed(back):
         k = row[k]
         path.append(k)
-    return _result([states[i][0] for i in reversed(path)])
+    return [states[i][0] for i in reversed(path)]
+
+
+def viterbi(labels: Sequence[str], window: int, probs: Probs = None) -> FilterResult:
+    """The cheapest relabelling: 1 − p per frame changed, w/2 per change of label."""
+    _check(labels, window)
+    cost = _frame_cost(labels, probs)
+    if not labels:
+        return FilterResult([], [], [])
+    states = [(s, False) for s in _names(labels, probs)]
+    preds = [[j for j in range(len(states)) if j != k] for k in range(len(states))]
+    return _result(_cheapest_labels(len(labels), states, preds, cost, window / 2.0, lambda st: True))
+
+
+# What a hand must (True) or must not (False) be holding while it does each primitive, and what it
+# holds once a segment of it ends: the planner's preconditions, seen from the person's side.
+NEEDS_HOLDING = {"pick": False, "place": True, "tilt": True, "push": False, "rotate": False}
+HOLDING_AFTER = {"pick": True, "place": False}
+TRAVEL = "move"  # DESIGN.md: a move goes where the next step acts; acting steps never touch
+
+
+def _may_follow(a: tuple[str, bool], b: tuple[str, bool]) -> bool:
+    """Can segment `b` come right after segment `a` in a demonstration?"""
+    if a[0] == b[0] or TRAVEL not in (a[0], b[0]):
+        return False  # a change changes the label; idle and acting steps meet only through a move
+    return HOLDING_AFTER.get(a[0], a[1]) == b[1]
+
+
+def grammar(labels: Sequence[str], window: int, probs: Probs = None) -> FilterResult:
+    """`viterbi` restricted to what a demonstrating hand can do.
+
+    The same costs as `viterbi` (1 − p a frame, w/2 a change), over (primitive, holding) states:
+    the hand comes in empty, a pick leaves it holding and a place empty; push and rotate need it
+    empty, place and tilt need it full; an acting step is entered from a move and left to a move,
+    and idle meets only move (DESIGN.md's demonstration format). A place the network takes for a
+    pick (they look alike frame by frame) is then corrected by what came before and after it.
+    """
+    _check(labels, window)
+    cost = _frame_cost(labels, probs)
+    if not labels:
+        return FilterResult([], [], [])
+    names = _names(labels, probs)
+    states = [(s, h) for s in names for h in (False, True) if NEEDS_HOLDING.get(s, h) == h]
+    preds = [[j for j, a in enumerate(states) if _may_follow(a, b)] for b in states]
+    empty_handed = lambda st: not st[1]  # noqa: E731 - the hand comes in empty
+    return _result(_cheapest_labels(len(labels), states, preds, cost, window / 2.0, empty_handed))
 
 
 FILTERS: dict[str, Filter] = {
