@@ -16,7 +16,6 @@ robot plain ObjectSpecs.
 
 from __future__ import annotations
 
-import math
 from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -26,6 +25,7 @@ from typing import TYPE_CHECKING, Any
 from kb.errors import InputError, KBError, Location, SourceError
 from kb.yamlio import YamlDoc, atomic_write_text, load_yaml, loads_yaml
 from mimic.config import BUNDLED_DOMAINS
+from mimic.scenes import pose_numbers
 
 if TYPE_CHECKING:
     from robot.demonstration import DemoResult
@@ -141,17 +141,7 @@ def _objects(doc: YamlDoc) -> list[ScriptObject]:
                 keys, entry, _POSE_KEYS, _POSE_KEYS, what=f"object {i + 1}", codes=("D002", "D003")
             )
             name = entry["class"]
-            nums = []
-            for key in ("x", "y", "theta"):
-                v = entry[key]
-                if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(float(v)):
-                    raise doc.error(
-                        (*keys, key),
-                        f"{key} must be a finite number, got {v!r}",
-                        "metres for x and y, radians for theta",
-                        "D005",
-                    )
-                nums.append(float(v))
+            nums = list(pose_numbers(doc, keys, entry, "D005").values())
             if not (-0.3 <= nums[0] <= 1.0 and -0.7 <= nums[1] <= 0.7):
                 raise doc.error(
                     keys,

@@ -190,6 +190,22 @@ def parse_scene(doc: YamlDoc) -> tuple[Scene, str | None]:
     return Scene(tuple(poses), seed), task
 
 
+def pose_numbers(doc: YamlDoc, keys: tuple[Any, ...], entry: dict[str, Any], code: str) -> dict[str, float]:
+    """An object entry's x, y (m) and theta (rad), each a finite number, or an error at its place."""
+    values = {}
+    for key in ("x", "y", "theta"):
+        v = entry[key]
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(float(v)):
+            raise doc.error(
+                (*keys, key),
+                f"{key} must be a finite number, got {v!r}",
+                "metres for x and y, radians for theta",
+                code,
+            )
+        values[key] = float(v)
+    return values
+
+
 def _pose(doc: YamlDoc, i: int, entry: Any, seen: set[str]) -> ObjectPose:
     keys = ("objects", i)
     if not isinstance(entry, dict):
@@ -205,17 +221,7 @@ def _pose(doc: YamlDoc, i: int, entry: Any, seen: set[str]) -> ObjectPose:
         raise doc.error((*keys, "class"), f"class must be an object name, got {cls!r}", None, "S006")
     if cls in seen:
         raise doc.error((*keys, "class"), f"{cls!r} is placed twice", f"name a second one `{cls}#2`", "S007")
-    values = {}
-    for key in ("x", "y", "theta"):
-        v = entry[key]
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(float(v)):
-            raise doc.error(
-                (*keys, key),
-                f"{key} must be a finite number, got {v!r}",
-                "metres for x and y, radians for theta",
-                "S008",
-            )
-        values[key] = float(v)
+    values = pose_numbers(doc, keys, entry, "S008")
     for key, (lo, hi) in (("x", TABLE_X), ("y", TABLE_Y)):
         if not lo <= values[key] <= hi:
             raise doc.error(
