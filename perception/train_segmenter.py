@@ -370,12 +370,9 @@ def train_segmenter(
     gen = torch.Generator().manual_seed(seed)
 
     budget = 60.0 * max_minutes if max_minutes else math.inf
-    clock = {"start": time.perf_counter(), "last": math.inf, "skip": False}
+    clock = {"start": time.perf_counter()}
 
     def batches(epoch: int) -> list[dict[str, Any]]:
-        clock["skip"] = time.perf_counter() - clock["start"] > budget
-        if clock["skip"]:  # out of time: the remaining epochs pass empty and early stopping ends the run
-            return []
         rng = np.random.default_rng(seed * 1000 + epoch)
         order = np.concatenate([rng.permutation(len(train)) for _ in range(crops_per_image)])
         chunks = [order[i : i + BATCH] for i in range(0, len(order), BATCH)]
@@ -402,15 +399,12 @@ def train_segmenter(
         return loss.item()
 
     def validate() -> float:
-        if clock["skip"]:
-            return float(clock["last"])
         total, n = 0.0, 0
         for i in range(0, min(len(val), MAX_VAL), BATCH):
             idx = np.arange(i, min(len(val), MAX_VAL, i + BATCH))
             total += float(losses(net, _tensors(va, idx))) * len(idx)
             n += len(idx)
-        clock["last"] = total / max(1, n)
-        return clock["last"]
+        return total / max(1, n)
 
     settings = {
         "data": str(data_dir.resolve()),
@@ -437,6 +431,7 @@ def train_segmenter(
             higher_is_better=False,
             resume=resume,
             progress=progress,
+            max_seconds=None if math.isinf(budget) else budget,  # no new epoch once the budget is spent
         ),
         settings,
     )

@@ -181,3 +181,12 @@ def test_corrupt_and_foreign_model_files(tmp_path: Path) -> None:
     net = build_network(cfg)
     save_model(tmp_path / "ok.pt", "segmenter", 1, cfg.to_doc(), net.state_dict())
     assert LearnedDetector.from_file(tmp_path / "ok.pt").detect(np.zeros((64, 64, 3), np.uint8)) is not None
+
+
+def test_a_spent_time_budget_stops_training_instead_of_running_empty_epochs(tmp_path: Path) -> None:
+    write_dataset(tmp_path / "data", 6)
+    kw = dict(size=64, widths=(8, 8, 8, 8, 8), patience=0, progress=False)
+    report = train_segmenter(tmp_path / "data", tmp_path / "a.pt", epochs=5, max_minutes=1e-6, **kw)  # type: ignore[arg-type]
+    assert report.epochs_run == 1 and report.stopped_early
+    history = json.loads((tmp_path / "data" / "runs" / "segmenter" / "metrics.json").read_text())["epochs"]
+    assert len(history) == 1 and history[0]["loss"] > 0
