@@ -12,6 +12,7 @@ from typing import Any
 
 import typer
 
+from mimic.commands import calibrate as calibrate_commands
 from mimic.commands import demonstrate as demonstrate_commands
 from mimic.commands import domain as domain_commands
 from mimic.commands import kb as kb_commands
@@ -73,6 +74,7 @@ demonstrate_commands.register(sim=sim_commands.app, dataset=dataset_app)
 render_commands.register(sim=sim_commands.app, dataset=dataset_app)
 perceive_commands.register(app, train=train_app)
 sense_commands.register(app, train=train_app)
+calibrate_commands.register(app)
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -19,6 +19,8 @@ max_error_mm: 5.0          # optional: the largest reprojection error accepted o
 Three ways to get one: `Calibration.from_camera` (a known pose, e.g. the simulator's camera),
 `calibrate_from_points` (four or more measured table points: a homography checks them, the pose
 follows from it and the intrinsics) and `calibrate_from_board` (a ChArUco board lying on the table).
+A measurements file (`load_measurements`) is a calibration file without `pose`, with `points`: what
+`mimic calibrate points` solves. `mimic calibrate board` and `mimic calibrate check` are the others.
 Every problem with a file is a PerceptionInputError naming `file:line` (exit 2).
 """
 
@@ -191,12 +193,20 @@ def write_calibration(path: Path | str, cal: Calibration) -> None:
 
 def load_calibration(path: Path | str) -> Calibration:
     """Read and check a calibration file (its measured points too, against `max_error_mm`)."""
-    path = Path(path)
+    return parse_calibration(_read_text(Path(path)), str(path))
+
+
+def load_measurements(path: Path | str) -> Measurements:
+    """Read a measurements file: a calibration file's keys without `pose`, with `points`."""
+    return parse_measurements(_read_text(Path(path)), str(path))
+
+
+def _read_text(path: Path) -> str:
     try:
-        text = path.read_text(encoding="utf-8")
+        return path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise PerceptionInputError(
-            "calibration file not found", "give --calibration an existing YAML file", "C001", str(path)
+            "calibration file not found", "give an existing YAML file", "C001", str(path)
         ) from None
     except (OSError, UnicodeDecodeError) as exc:
         raise PerceptionInputError(
@@ -205,7 +215,6 @@ def load_calibration(path: Path | str) -> Calibration:
             "C001",
             str(path),
         ) from None
-    return parse_calibration(text, str(path))
 
 
 MAX_TEXT = 1_000_000  # characters: a calibration is a few hundred
@@ -247,6 +256,42 @@ def _check_bounded(text: str, where: str) -> None:
 
 
 def parse_calibration(text: str, where: str = "<calibration>") -> Calibration:
+    return _parse(text, where, solving=False)  # type: ignore[return-value]
+
+
+@dataclass(frozen=True)
+class Measurements:
+    """A camera still to calibrate: its intrinsics and the table points measured in its image."""
+
+    width: int
+    height: int
+    intrinsics: tuple[float, float, float, float]
+    table_z: float
+    camera: str
+    points: tuple[TablePoint, ...]
+    max_error_mm: float
+    where: str
+
+
+def parse_measurements(text: str, where: str = "<measurements>") -> Measurements:
+    """A calibration file without its `pose` (the pose is what `calibrate_from_points` solves for)."""
+    return _parse(text, where, solving=True)  # type: ignore[return-value]
+
+
+def calibrate_measurements(m: Measurements) -> Calibration:
+    return calibrate_from_points(
+        m.points,
+        m.intrinsics,
+        m.width,
+        m.height,
+        table_z=m.table_z,
+        max_error_mm=m.max_error_mm,
+        camera=m.camera,
+        where=m.where,
+    )
+
+
+def _parse(text: str, where: str, *, solving: bool) -> Calibration | Measurements:
     import yaml
 
     try:
@@ -280,9 +325,16 @@ def parse_calibration(text: str, where: str = "<calibration>") -> Calibration:
     for key in data:
         if key not in _KEYS:
             raise fail((key,), f"unknown key {key!r}", f"the keys are {', '.join(sorted(_KEYS))}")
-    for key in _REQUIRED:
+    required = [k for k in _REQUIRED if k != "pose"] + ["points"] if solving else _REQUIRED
+    for key in required:
         if key not in data:
             raise fail((), f"missing key {key!r}", "see domains/cameras/top.yaml for a complete file")
+    if solving and "pose" in data:
+        raise fail(
+            ("pose",),
+            "a measurements file has no pose: calibrating solves for it",
+            "delete the pose, or use the file as a calibration directly",
+        )
 
     def number(keys: tuple[Any, ...], value: Any, positive: bool = False) -> float:
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(float(value)):
@@ -302,6 +354,15 @@ def parse_calibration(text: str, where: str = "<calibration>") -> Calibration:
         raise fail(("intrinsics",), "intrinsics must be a mapping {fx, fy, cx, cy} (pixels)")
     fx, fy = (number(("intrinsics", k), intr[k], positive=True) for k in ("fx", "fy"))
     cx, cy = (number(("intrinsics", k), intr[k]) for k in ("cx", "cy"))
+    table_z = number(("table_z",), data.get("table_z", 0.0))
+    max_err = number(("max_error_mm",), data.get("max_error_mm", MAX_ERROR_MM), positive=True)
+    points = _points(data.get("points", []), fail, number)
+    camera = data.get("camera", "camera")
+    if not isinstance(camera, str):
+        raise fail(("camera",), f"camera must be a name, got {camera!r}")
+    if solving:
+        at = f"{where}:{lines[('points',)]}" if ("points",) in lines else where
+        return Measurements(size[0], size[1], (fx, fy, cx, cy), table_z, camera, points, max_err, at)
     pose = data["pose"]
     if not isinstance(pose, dict) or set(pose) != {"position", "rotation"}:
         raise fail(("pose",), "pose must be a mapping {position: [x, y, z], rotation: 3x3 rows}")
@@ -322,12 +383,6 @@ def parse_calibration(text: str, where: str = "<calibration>") -> Calibration:
             f"pose.rotation is not a rotation (off orthonormal by {ortho:.3g})",
             "give the camera axes in the base frame as the columns of a proper rotation matrix",
         )
-    table_z = number(("table_z",), data.get("table_z", 0.0))
-    max_err = number(("max_error_mm",), data.get("max_error_mm", MAX_ERROR_MM), positive=True)
-    points = _points(data.get("points", []), fail, number)
-    camera = data.get("camera", "camera")
-    if not isinstance(camera, str):
-        raise fail(("camera",), f"camera must be a name, got {camera!r}")
     cal = Calibration(
         size[0],
         size[1],
