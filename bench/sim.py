@@ -22,8 +22,8 @@ REPO = Path(__file__).resolve().parent.parent
 
 @contextmanager
 def timed_execution(totals: dict[str, float]) -> Iterator[None]:
-    """Accumulate wall, CPU and simulated seconds spent in robot.skills' calls to play()."""
-    import robot.skills as skills
+    """Accumulate wall, CPU and simulated seconds spent in robot.skills.sim calls to play()."""
+    import robot.skills.sim as skills
 
     original = skills.play
 

@@ -1,0 +1,92 @@
+"""pick: approach from above with the fingers across the object's long axis theta, descend, close
+(friction only: the fingers squeeze with the RG2's 40 N), lift. Bottles are taken from the side
+instead (tool axis horizontal, palm towards the robot), so that they can pour."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from robot.arm import GRIPPER_STROKE
+from robot.objects import SimObject
+from robot.scenes import ObjectPose, push_direction, top_grasp_tcp
+from robot.skills.grasps import APPROACH, Held, around, grasp_z, grip_width, side_grasp_tcp, yaw_choices
+from robot.skills.motions import Motions
+from robot.skills.result import SkillFailed, SkillStatus
+from robot.world import wrap_angle
+
+
+def pick(m: Motions, name: str) -> None:
+    if m.held is not None:
+        raise SkillFailed(SkillStatus.BAD_REQUEST, f"the hand already holds {m.held.name}; place it first")
+    obj = m.object(name)
+    if obj.spec.shape == "zone":
+        raise SkillFailed(SkillStatus.BAD_REQUEST, f"{name} is a zone on the table; it cannot be picked")
+    width = grip_width(obj)
+    if width > GRIPPER_STROKE - 0.01:
+        raise SkillFailed(
+            SkillStatus.BAD_REQUEST,
+            f"{name} is {width * 1000:.0f} mm across its short side; "
+            f"the gripper opens {GRIPPER_STROKE * 1000:.0f} mm",
+        )
+    pose = m.pose(name)
+    if obj.spec.shape == "bottle":
+        _pick_side(m, obj, pose)
+        return
+    z = grasp_z(obj)
+    m.grip(GRIPPER_STROKE)
+    yaw = m.go_above(pose.x, pose.y, z + APPROACH, yaw_choices(obj, pose), m.checker(), f"approach {name}")
+    near = m.checker(allowed={(m.arm.body, obj.body), (m.arm.body, m.world.table)}, margin=0.003)
+    m.line(top_grasp_tcp(pose.x, pose.y, z, yaw), near, f"descend to {name}", speed=0.4)
+    T_tcp, T_obj = close_on(m, obj, pose, wrap_angle(pose.theta - yaw), side=False)
+    lift = m.checker(allowed={(obj.body, m.world.table), (m.arm.body, m.world.table)}, margin=0.003)
+    z0 = float(T_obj[2, 3])
+    m.line(top_grasp_tcp(T_tcp[0, 3], T_tcp[1, 3], z + APPROACH, yaw), lift, f"lift {name}", speed=0.4)
+    if float(m.object_matrix(obj)[2, 3]) < z0 + 0.5 * APPROACH:
+        m.held = None
+        raise SkillFailed(SkillStatus.GRASP_LOST, f"{name} slipped out of the fingers while lifting")
+
+
+def close_on(
+    m: Motions, obj: SimObject, pose: ObjectPose, yaw_offset: float, side: bool
+) -> tuple[np.ndarray, np.ndarray]:
+    """Close the fingers on `obj` and hold it, as measured; the TCP and object poses at the grasp."""
+    opening = m.grip(0.0)
+    if opening < 0.004:
+        raise SkillFailed(
+            SkillStatus.GRASP_FAILED,
+            f"the fingers closed on nothing at {obj.name} ({pose.x:.3f}, {pose.y:.3f})",
+        )
+    T_tcp = m.tcp()
+    T_obj = m.object_matrix(obj)
+    z_offset = float(T_tcp[2, 3] - T_obj[2, 3])
+    m.held = Held(
+        obj.name, obj.body, np.linalg.inv(T_tcp) @ T_obj, opening, pose, z_offset, yaw_offset, side, T_tcp
+    )
+    return T_tcp, T_obj
+
+
+def _pick_side(m: Motions, obj: SimObject, pose: ObjectPose) -> None:
+    """Tall things (bottles) are taken from the side: the palm towards the robot, fingers across."""
+    name = obj.name
+    z = grasp_z(obj)
+    m.grip(GRIPPER_STROKE)
+    centre = np.array([pose.x, pose.y, z])
+    candidates = []
+    for a in around(push_direction(pose.x, pose.y)):
+        a3 = np.array([a[0], a[1], 0.0])
+        for up in (True, False):
+            candidates.append(side_grasp_tcp(centre - APPROACH * a3, a3, up))
+    T_pre = m.go_to(candidates, m.checker(), f"approach {name} from the side")
+    near = m.checker(allowed={(m.arm.body, obj.body)}, margin=0.003)
+    T_grasp = T_pre.copy()
+    T_grasp[:3, 3] = centre
+    m.line(T_grasp, near, f"reach around {name}", speed=0.4)
+    T_tcp, T_obj = close_on(m, obj, pose, 0.0, side=True)
+    lift = m.checker(allowed={(obj.body, m.world.table), (m.arm.body, obj.body)}, margin=0.003)
+    T_up = T_tcp.copy()
+    T_up[2, 3] += APPROACH * 0.8
+    z0 = float(T_obj[2, 3])
+    m.line(T_up, lift, f"lift {name}", speed=0.4)
+    if float(m.object_matrix(obj)[2, 3]) < z0 + 0.4 * APPROACH:
+        m.held = None
+        raise SkillFailed(SkillStatus.GRASP_LOST, f"{name} slipped out of the fingers while lifting")
