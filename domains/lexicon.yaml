@@ -4,15 +4,29 @@
 # verbs: primitive -> list of verbs. An entry is a base form ("grab") or a phrasal verb, base form
 #   plus particle ("pick up", "put down", "tip over"). A phrasal entry wins over its base verb:
 #   "move" is place, "move away" is push. Inflected forms (grabbed, picks, poured) are found through
-#   the base form. A verb may appear under one primitive only. The primitives idle and move name no
-#   object and have no verbs here.
+#   the base form. A verb may appear under one primitive only. The verbs of idle and move name no
+#   object ("wait a moment"); a move's target is where the hand goes ("go to the bowl").
 # with_destination: verbs that mean another primitive when the sentence names a destination
 #   ("take the cup" is pick, "take the cup to the person" is place).
+# without_object: verbs that mean idle or move when the sentence names no object to act on
+#   ("move the apple to the plate" is place, "move over to the plate" is move).
 # source_object: primitives whose verb may name the content instead of the vessel; then the object
 #   is the vessel after a source preposition ("pour the water from the blue bottle into the box").
 version: 1
 
 verbs:
+  idle:
+    - wait
+    - pause
+    - stay
+    - stand by
+    - hold still
+    - idle
+  move:
+    - go
+    - travel
+    - head
+    - come
   pick:
     - pick
     - pick up
@@ -130,13 +144,18 @@ with_destination:
   lift: place
   fetch: place
 
+without_object:
+  move: move
+  move away: move
+  move aside: move
+
 source_object: [tilt]
 
-# Prepositions that name where the object goes (the target of place, push, tilt).
+# Prepositions that name where the object goes (the target of place, push, tilt, move).
 destination_prepositions:
   [into, onto, in, "on", to, inside, over, toward, towards, on top of, in front of, next to, beside,
-   near, under, behind, across, along, against, inside of, into the middle of, at]
-# Prepositions that name where the object comes from (the target of pick; the vessel of pour).
+   near, under, behind, across, along, against, inside of, into the middle of, at, above, over to]
+# Prepositions that name where the object comes from (its source; the vessel of pour).
 source_prepositions: [from, "off", out of, off of]
 
 # Nouns that stand for the object they belong to: "the cap of the black bottle" is black-bottle,
@@ -148,6 +167,9 @@ part_nouns: [cap, lid, top, cork, stopper, screw cap, handle, neck, side, edge, 
 # Also the words of a share: "half of the grapes", "all of the apples", "some of the bananas".
 quantity_nouns: [piece, pieces, slice, slices, bunch, bunches, handful, handfuls, bit, bits, pair, couple,
   half, all, some, most, rest, remainder, each, both, few, several, any, lot, lots, two, three]
+
+# Nouns for the demonstrator's own hand: "move your arm over the cup" moves, it acts on no object.
+effector_nouns: [arm, hand, gripper, fingers, yourself]
 
 # Pronouns that stand for the last object of the sentence.
 pronouns: [it, them, this, that, these, those, one, its, their]

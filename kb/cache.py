@@ -21,7 +21,7 @@ from typing import Any, TypeVar
 
 from kb.yamlio import new_file_mode
 
-FORMAT = "kb-cache-5"  # bump when the cached JSON shapes or the extraction rules change
+FORMAT = "kb-cache-6"  # bump when the cached JSON shapes or the extraction rules change
 KEEP_BUILDS = 8  # built knowledge bases kept (the most recent)
 # The modules whose code changes what a sentence yields or how a build is stored.
 CODE_FILES = (

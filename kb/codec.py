@@ -79,7 +79,16 @@ def sentences_to_json(sentences: list[SentenceFacts]) -> dict[str, Any]:
         [
             s.text,
             [
-                [f.primitive, f.verb, f.object, f.target, f.preposition, list(f.attributes), loc(f.source)]
+                [
+                    f.primitive,
+                    f.verb,
+                    f.object,
+                    f.target,
+                    f.preposition,
+                    list(f.attributes),
+                    f.source,
+                    loc(f.where),
+                ]
                 for f in s.facts
             ],
             s.reason,
@@ -114,15 +123,24 @@ def sentences_from_json(raw: Any) -> list[SentenceFacts]:
         if type(text) is not str or type(retried) is not bool or type(facts) is not list:
             raise BadEntry("a sentence must be [text, facts, reason, location, retried]")
         parsed = []
-        for prim, verb, obj, target, prep, attrs, source in facts:
+        for prim, verb, obj, target, prep, attrs, source, at in facts:
             if type(prim) is not str or type(verb) is not str or type(attrs) is not list:
                 raise BadEntry(
-                    "a fact must be [primitive, verb, object, target, preposition, attributes, where]"
+                    "a fact must be [primitive, verb, object, target, preposition, attributes, source, where]"
                 )
             if any(type(a) is not str for a in attrs):
                 raise BadEntry("attributes must be strings")
             parsed.append(
-                Fact(prim, verb, _opt(obj), _opt(target), _opt(prep), tuple(attrs), _loc(source, paths))
+                Fact(
+                    prim,
+                    verb,
+                    _opt(obj),
+                    _opt(target),
+                    _opt(prep),
+                    tuple(attrs),
+                    _opt(source),
+                    _loc(at, paths),
+                )
             )
         out.append(SentenceFacts(text, parsed, _opt(reason), _loc(where, paths), retried))
     return out
@@ -197,6 +215,7 @@ _LEXICON_SETS = (
     "part_nouns",
     "quantity_nouns",
     "pronouns",
+    "effector_nouns",
 )
 
 
@@ -205,6 +224,7 @@ def lexicon_to_json(lex: Lexicon) -> dict[str, Any]:
         "path": str(lex.path),
         "verbs": lex.verbs,
         "with_destination": lex.with_destination,
+        "without_object": lex.without_object,
     }
     for name in _LEXICON_SETS:
         doc[name] = sorted(getattr(lex, name))
@@ -220,6 +240,7 @@ def lexicon_from_json(raw: Any) -> Lexicon:
     return Lexicon(
         verbs=verbs,
         with_destination={_str(k): _str(v) for k, v in _dict(data["with_destination"]).items()},
+        without_object={_str(k): _str(v) for k, v in _dict(data["without_object"]).items()},
         path=Path(_str(data["path"])),
         **sets,
     )

@@ -29,7 +29,9 @@ class Counts:
 
     def add(self, fact: Fact, sentence: str) -> None:
         self.n_facts += 1
-        where = f"{fact.source}: {sentence}" if fact.source else sentence
+        if fact.primitive not in PRIMARY_SLOT:
+            return  # idle and move act on no object: no P(o|a) evidence
+        where = f"{fact.where}: {sentence}" if fact.where else sentence
         slot = fact.object if PRIMARY_SLOT[fact.primitive] == "object" else fact.target
         for name in (fact.object, fact.target):
             if name is not None:

@@ -1,7 +1,8 @@
 """Fact-extraction accuracy on a held-out set: sentences with exactly the facts they must yield.
 
-The set is a YAML file (`sentences: [{text, facts: [{primitive, verb, object, target, preposition,
-attributes}]}]`); a sentence counts as right only when its facts equal the expected ones, in order.
+The set is a YAML file (`sentences: [{text, facts: [{primitive, verb, object, target, source,
+preposition, attributes}]}]`); a sentence counts as right only when its facts equal the expected
+ones, in order.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from kb.facts import Fact, SentenceFacts
 from kb.messages import source_error
 from kb.yamlio import load_yaml
 
-FIELDS = ("primitive", "verb", "object", "target", "preposition", "attributes")
+FIELDS = ("primitive", "verb", "object", "target", "source", "preposition", "attributes")
 
 
 @dataclass(frozen=True)
@@ -83,6 +84,7 @@ def load_cases(path: Path | str) -> list[Case]:
                     f.get("target"),
                     f.get("preposition"),
                     tuple(f.get("attributes") or ()),
+                    source=f.get("source"),
                 )
             )
         cases.append(Case(item["text"], tuple(facts)))

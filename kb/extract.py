@@ -29,13 +29,13 @@ banana"), which kb.parse re-parses for those sentences only.
 from __future__ import annotations
 
 from collections.abc import Iterable, Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from kb.catalog import Catalog
 from kb.errors import Location
 from kb.facts import Fact
-from kb.lexicon import Lexicon
+from kb.lexicon import OBJECTLESS, Lexicon
 
 Token = Any  # a spaCy Token; typed loosely so that this module never imports spaCy
 Kids = list[list[Token]]  # children of each token, by index
@@ -45,6 +45,10 @@ NOT_VERB_DEPS = {"aux", "auxpass", "compound", "amod", "det", "poss", "pobj", "n
 MODIFIER_DEPS = {"amod", "compound", "nmod"}
 # Destinations that turn a with_destination verb ("take") into its other primitive ("take ... to").
 SHIFT_PREPOSITIONS = {"to", "into", "onto", "towards", "toward", "on top of", "inside", "over to"}
+# "go ahead and grab the lemon": a way of saying please, not a move.
+FILLER_ADVERBS = {"ahead"}
+# Where a purpose clause ("tip the bottle to pour into the bowl") hangs: on the verb, or on its object.
+PURPOSE_DEPS = {"advcl", "xcomp", "relcl", "acl", "ccomp"}
 # Words that may stand before an imperative verb; the retry parse drops them.
 LEAD_WORDS = frozenset(
     "please now then next first carefully gently slowly quickly just also and finally afterwards so simply"
@@ -89,6 +93,7 @@ class Extractor:
         self._bases: dict[tuple[int, int], str | None] = {}
         self._kids: Kids = []  # children of each token of the sentence being read
         self._source: Location | None = None  # where that sentence was written
+        self._tokens: list[Token] = []  # the tokens of that sentence
         self.particles: dict[str, set[str]] = {}
         for entry in lexicon.verbs:
             base, _, particle = entry.partition(" ")
@@ -120,11 +125,18 @@ class Extractor:
             for t, key in zip(tokens, keys, strict=True)
             if bases.get(key, 0) is not None and self._is_verb(t)
         ]
+        self._tokens = tokens
         used = set()
         for verb in verbs:
             if verb.i in state.consumed:
                 continue
-            got = self._verb_facts(verb, state, reasons)
+            purposes = self._purposes(verb)
+            got = self._verb_facts(verb, state, reasons, keep_bare=bool(purposes))
+            for purpose in purposes:
+                # "tip the bottle to pour into the bowl" is one act: the clause lends its roles.
+                state.consumed.add(purpose.i)
+                got = _with_purpose(got, self._verb_facts(purpose, state, reasons, keep_bare=True))
+            got = [f for f in got if f.primitive in OBJECTLESS or f.object or f.target or f.source]
             if got:
                 used.add(verb.i)
             facts.extend(got)
@@ -186,9 +198,64 @@ class Extractor:
     def _lemma(self, tok: Token) -> str:
         return self._base(tok) or tok.lower_
 
+    def _purposes(self, verb: Token) -> list[Token]:
+        """The lexicon verbs of `verb`'s purpose clauses ("... to pour into the bowl"), on the verb
+        or on its object (the small model hangs them on either)."""
+        heads = [verb, *[c for c in self._kids[verb.i] if c.dep_ in ("dobj", "obj")]]
+        return [
+            c
+            for h in heads
+            for c in self._kids[h.i]
+            if c.i > verb.i
+            and c.dep_ in PURPOSE_DEPS
+            and self._opens_verb(c)
+            and any(a.dep_ == "aux" and a.lower_ == "to" for a in self._kids[c.i])
+        ]
+
+    def _effector(self, noun: Token) -> bool:
+        """Whether a noun is the demonstrator's own hand ("your arm"), not an object to act on."""
+        if noun.lower_ not in self.lexicon.effector_nouns:
+            return False
+        owned = any(c.dep_ == "poss" and c.lower_ in ("your", "my") for c in self._kids[noun.i])
+        return owned or self.catalog.resolve_name(noun.lower_) is None
+
+    def _objectless_fact(
+        self, verb: Token, primitive: str, entry: str, particle: Token | None, state: _State
+    ) -> list[Fact]:
+        """idle or move: no object; a move goes where its destination phrase says. Not when a thing
+        is what goes ("the roll goes into the basket") or "go ahead" only means please."""
+        kids = self._kids[verb.i]
+        if any(c.dep_ == "advmod" and c.lower_ in FILLER_ADVERBS for c in kids):
+            return []
+        for subject in (c for c in kids if c.dep_ in ("nsubj", "nsubjpass")):
+            name = self.phrase(subject, state).name
+            if not self._effector(subject) and (name is None or "person" not in self.catalog.ancestors(name)):
+                return []  # "until the cap comes off": a thing moves, not the hand
+        dest, source, _ = self._prepositional(verb, [], particle, state, [])
+        if primitive != "move":
+            dest, source = None, None
+        if dest is not None:
+            state.last_target = dest[0]
+        prep = dest[1] if dest else source[1] if source else None
+        where = self._source
+        return [
+            Fact(
+                primitive,
+                entry,
+                None,
+                dest[0] if dest else None,
+                prep,
+                source=source and source[0],
+                where=where,
+            )
+        ]
+
     # --- one verb -------------------------------------------------------------------------------
 
-    def _verb_facts(self, verb: Token, state: _State, reasons: list[str]) -> list[Fact]:
+    def _verb_facts(
+        self, verb: Token, state: _State, reasons: list[str], keep_bare: bool = False
+    ) -> list[Fact]:
+        """The facts of one verb; `keep_bare` keeps a fact with no role (a purpose clause fills it)."""
         base = self._lemma(verb)
         particle = self._particle(verb, base)
         found = self.lexicon.primitive(base, particle.lower_ if particle is not None else None)
@@ -207,7 +274,13 @@ class Extractor:
             if found is None:
                 return []
             primitive, entry = found
-        objects = self._object_tokens(verb, state, skip=moved[1].i if moved else -1)
+        if primitive in OBJECTLESS:
+            return self._objectless_fact(verb, primitive, entry, particle, state)
+        shifts_alone = entry in self.lexicon.without_object
+        objects = self._object_tokens(verb, state, skip=moved[1].i if moved else -1, share=not shifts_alone)
+        if shifts_alone and all(self._effector(t) for t in objects):
+            # "move over to the bowl", "move your arm above the cup": the hand travels, no object
+            return self._objectless_fact(verb, self.lexicon.without_object[entry], entry, particle, state)
         if particle is None and not objects:
             # "hand over the croissant", "tip over the bottle": the particle was read as a preposition.
             for child in self._kids[verb.i]:
@@ -252,7 +325,7 @@ class Extractor:
         ):
             primitive = shift
         elif primitive == "pick":
-            target = source
+            target = None  # a target is only ever a destination; where a pick comes from is its source
         if (
             primitive in ("tilt", "rotate")
             and source is not None
@@ -260,20 +333,34 @@ class Extractor:
         ):
             if primitive in self.lexicon.source_object or primitive == "rotate":
                 phrases = [_Phrase(source[0], (), "")]
+                source = None  # the vessel poured from is the object, not where it comes from
         if primitive == "rotate" and dest is not None and all(p.name is None for p in phrases):
             phrases = [_Phrase(dest[0], (), "")]  # "screw the lid onto the black bottle"
         if primitive == "rotate":
-            target = None
+            target, source = None, None
         facts = []
-        tname, tprep = (target[0], target[1]) if target else (None, None)
+        tname = target[0] if target else None
         for p in phrases or [_Phrase(None, (), "")]:
-            if p.name is None and tname is None:
+            src = source if source is not None and source[0] != p.name else None
+            tprep = target[1] if target else src[1] if src else None
+            if p.name is None and tname is None and src is None and not keep_bare:
                 if p.words:
                     reasons.append(f"{verb.text!r}: {p.words!r} is not an object of the catalog")
                 else:
                     reasons.append(f"{verb.text!r} names no object")
                 continue
-            facts.append(Fact(primitive, entry, p.name, tname, tprep, p.attributes, self._source))
+            facts.append(
+                Fact(
+                    primitive,
+                    entry,
+                    p.name,
+                    tname,
+                    tprep,
+                    p.attributes,
+                    source=src[0] if src else None,
+                    where=self._source,
+                )
+            )
             if p.name is not None:
                 state.last_object = p.name
             if tname is not None and primitive != "pick":
@@ -336,7 +423,7 @@ class Extractor:
             return None
         return (recipient, None), _with_conjuncts(self._kids, slots[1])
 
-    def _object_tokens(self, verb: Token, state: _State, skip: int = -1) -> list[Token]:
+    def _object_tokens(self, verb: Token, state: _State, skip: int = -1, share: bool = True) -> list[Token]:
         direct = [c for c in self._kids[verb.i] if c.dep_ in ("dobj", "nsubjpass", "obj") and c.i != skip]
         if not direct and verb.dep_ == "acomp":
             direct = [c for c in self._kids[verb.head.i] if c.dep_ in ("nsubj", "nsubjpass")]
@@ -377,7 +464,7 @@ class Extractor:
                 and c.dep_ in ("appos", "npadvmod", "oprd", "attr")
                 and c.pos_ in ("NOUN", "PROPN")
             ][:1]
-        if not direct:
+        if not direct and share:
             # "pick up and place the banana": share the conjunct verb's object.
             for other in [
                 *[c for c in self._kids[verb.i] if c.dep_ == "conj"],
@@ -444,6 +531,19 @@ class Extractor:
             if particle is not None and child.i == particle.i:
                 continue
             if child.dep_ in ("prep", "dative") and child.pos_ == "ADP":
+                before = self._tokens[child.i - 1] if child.i else None
+                if (
+                    child.lower_ == "to"
+                    and before is not None
+                    and before.lower_ == "over"
+                    and before.head.i == head.i
+                    and before.dep_ in ("prt", "advmod")
+                    and (particle is None or before.i != particle.i)
+                ):
+                    # "move over to the bowl": "over" read as a particle of a verb that has none
+                    for _, noun in _phrase_of(self._kids, child):
+                        yield "over to", noun
+                    continue
                 yield from _phrase_of(self._kids, child)
             elif child.dep_ == "advmod" and child.lower_ in ("next", "close", "onto", "inside"):
                 for sub in self._kids[child.i]:
@@ -580,6 +680,28 @@ class _State:
     consumed: set[int] = field(default_factory=set)  # verb tokens read as another verb's particle
     last_target: str | None = None  # for "in there"
     own: frozenset[str] = frozenset()  # objects of the fact being read: never its target's pronoun
+
+
+def _with_purpose(main: list[Fact], purpose: list[Fact]) -> list[Fact]:
+    """A verb's facts with its purpose clause's: one act when both are one primitive ("turn the cap
+    to open the bottle"), the clause's roles filling the verb's gaps; else two acts, the clause
+    acting on the verb's object when it names none ("pick up the bottle to pour into the cup")."""
+    if not purpose:
+        return main
+    if not main:
+        return purpose
+    lend = purpose[0]
+    if lend.primitive == main[0].primitive:
+        return [_fill(m, lend) for m in main]
+    held = next((m.object for m in main if m.object is not None), None)
+    return [*main, *[replace(p, object=held) if p.object is None else p for p in purpose]]
+
+
+def _fill(fact: Fact, lend: Fact) -> Fact:
+    target = fact.target or lend.target
+    source = fact.source or (lend.source if lend.source != (fact.object or lend.object) else None)
+    prep = fact.preposition if fact.target or (fact.source and not target) else lend.preposition
+    return replace(fact, object=fact.object or lend.object, target=target, source=source, preposition=prep)
 
 
 def _heads_and_keys(tokens: list[Token]) -> tuple[list[int], list[tuple[int, int]]]:

@@ -12,13 +12,14 @@ from kb.errors import Location
 class Fact:
     """One action a sentence describes: `pick up the pear` → Fact("pick", "pick up", "pear", ...)."""
 
-    primitive: str  # one of kb.lexicon.OBJECT_PRIMITIVES
+    primitive: str  # one of kb.lexicon.PRIMITIVES
     verb: str  # the lexicon entry that matched ("pick up", "grab")
-    object: str | None  # a catalog class or category name
-    target: str | None  # the destination (place/push/tilt) or the source (pick)
-    preposition: str | None  # the preposition that introduced the target ("into", "from")
+    object: str | None  # a catalog class or category name; None for idle and move
+    target: str | None  # only ever a destination: where place/push/tilt send the object, a move goes
+    preposition: str | None  # the target's preposition ("into"), else the source's ("from")
     attributes: tuple[str, ...] = ()  # the object's adjectives that are not part of its name
-    source: Location | None = field(default=None, compare=False)
+    source: str | None = None  # where the object comes from ("out of the box" -> box)
+    where: Location | None = field(default=None, compare=False)  # the corpus line it was read from
 
     def to_json(self) -> dict[str, Any]:
         """The public shape of DESIGN.md (`mimic kb parse --json`)."""
@@ -27,6 +28,7 @@ class Fact:
             "verb": self.verb,
             "object": self.object,
             "target": self.target,
+            "source": self.source,
             "preposition": self.preposition,
             "attributes": list(self.attributes),
         }

@@ -42,7 +42,9 @@ def build_graph(catalog: Catalog, sentences: Iterable[SentenceFacts]) -> nx.Mult
             g.add_edge(node_id("object", cls.name), node_id("category", cat), key="is_a", role="is_a")
     for sent in sentences:
         for fact in sent.facts:
-            where = str(fact.source) if fact.source else ""
+            if fact.primitive not in OBJECT_PRIMITIVES:
+                continue  # idle and move act on no object
+            where = str(fact.where) if fact.where else ""
             for role, name in (("object", fact.object), ("target", fact.target)):
                 if name is not None:
                     _count(g, node_id("action", fact.primitive), _node(catalog, name), role, where)

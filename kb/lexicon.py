@@ -12,6 +12,9 @@ from kb.yamlio import YamlDoc, load_yaml, loads_yaml
 
 # The primitives that act on objects, so that a sentence and a query can name them.
 OBJECT_PRIMITIVES = ("pick", "place", "push", "tilt", "rotate")
+# All seven (DESIGN.md): idle and move name no object, a move may name where the hand goes.
+OBJECTLESS = ("idle", "move")
+PRIMITIVES = (*OBJECTLESS, *OBJECT_PRIMITIVES)
 # Those with a second role (the destination) besides the object acted on.
 TWO_ROLE = ("place", "push", "tilt")
 
@@ -20,12 +23,14 @@ TWO_ROLE = ("place", "push", "tilt")
 class Lexicon:
     verbs: dict[str, str]  # "pick up" / "grab" -> primitive
     with_destination: dict[str, str]  # verb -> primitive it means when a destination is named
+    without_object: dict[str, str]  # verb -> primitive it means with no object ("move to the bowl")
     source_object: frozenset[str]  # primitives whose vessel may follow a source preposition
     destination_prepositions: frozenset[str]
     source_prepositions: frozenset[str]
     part_nouns: frozenset[str]
     quantity_nouns: frozenset[str]
     pronouns: frozenset[str]
+    effector_nouns: frozenset[str] = frozenset()  # "move your arm": the demonstrator's own hand
     path: Path | str = "<lexicon>"
 
     @property
@@ -58,10 +63,8 @@ def lexicon_from_doc(doc: YamlDoc) -> Lexicon:
         raise source_error(doc.where(), "E201")
     verbs: dict[str, str] = {}
     for prim, entries in data["verbs"].items():
-        if prim not in OBJECT_PRIMITIVES:
-            raise source_error(
-                doc.where_key("verbs", prim), "E202", name=prim, known=", ".join(OBJECT_PRIMITIVES)
-            )
+        if prim not in PRIMITIVES:
+            raise source_error(doc.where_key("verbs", prim), "E202", name=prim, known=", ".join(PRIMITIVES))
         if not isinstance(entries, list):
             raise source_error(
                 doc.where("verbs", prim),
@@ -79,34 +82,46 @@ def lexicon_from_doc(doc: YamlDoc) -> Lexicon:
             if verb in verbs and verbs[verb] != prim:
                 raise source_error(where, "E203", verb=verb, first=verbs[verb], second=prim)
             verbs[verb] = prim
-    shifts = data.get("with_destination") or {}
-    if not isinstance(shifts, dict):
-        raise source_error(
-            doc.where("with_destination"),
-            "E204",
-            what="`with_destination`",
-            want="a mapping verb: primitive",
-            got=shifts,
-            hint="write `take: place`",
-        )
-    for verb, prim in shifts.items():
-        if verb not in verbs:
-            raise source_error(doc.where_key("with_destination", verb), "E206", verb=verb)
-        if prim not in OBJECT_PRIMITIVES:
-            raise source_error(
-                doc.where("with_destination", verb), "E202", name=prim, known=", ".join(OBJECT_PRIMITIVES)
-            )
     return Lexicon(
         verbs=verbs,
-        with_destination=dict(shifts),
+        with_destination=_shifts(doc, data, "with_destination", verbs, OBJECT_PRIMITIVES, "take: place"),
+        without_object=_shifts(doc, data, "without_object", verbs, OBJECTLESS, "move: move"),
         source_object=frozenset(_words(doc, data, "source_object", allowed=OBJECT_PRIMITIVES)),
         destination_prepositions=frozenset(_words(doc, data, "destination_prepositions")),
         source_prepositions=frozenset(_words(doc, data, "source_prepositions")),
         part_nouns=frozenset(_words(doc, data, "part_nouns")),
         quantity_nouns=frozenset(_words(doc, data, "quantity_nouns")),
         pronouns=frozenset(_words(doc, data, "pronouns")),
+        effector_nouns=frozenset(_words(doc, data, "effector_nouns")),
         path=doc.path,
     )
+
+
+def _shifts(
+    doc: YamlDoc,
+    data: dict[str, Any],
+    key: str,
+    verbs: dict[str, str],
+    allowed: tuple[str, ...],
+    example: str,
+) -> dict[str, str]:
+    """A `verb: primitive` mapping of lexicon verbs that mean another primitive in some sentences."""
+    shifts = data.get(key) or {}
+    if not isinstance(shifts, dict):
+        raise source_error(
+            doc.where(key),
+            "E204",
+            what=f"`{key}`",
+            want="a mapping verb: primitive",
+            got=shifts,
+            hint=f"write `{example}`",
+        )
+    for verb, prim in shifts.items():
+        if verb not in verbs:
+            raise source_error(doc.where_key(key, verb), "E206", verb=verb)
+        if prim not in allowed:
+            raise source_error(doc.where(key, verb), "E202", name=prim, known=", ".join(allowed))
+    return dict(shifts)
 
 
 def _words(doc: YamlDoc, data: dict[str, Any], key: str, allowed: tuple[str, ...] | None = None) -> list[str]:

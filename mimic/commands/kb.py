@@ -158,7 +158,7 @@ def parse(
     rows = []
     for s in parsed:
         if not s.facts:
-            rows.append([s.text, "-", "-", "-", "-", "-", f"no fact: {s.reason}"])
+            rows.append([s.text, "-", "-", "-", "-", "-", "-", f"no fact: {s.reason}"])
         for f in s.facts:
             rows.append(
                 [
@@ -167,11 +167,13 @@ def parse(
                     f.verb,
                     f.object or "-",
                     f.target or "-",
+                    f.source or "-",
                     f.preposition or "-",
                     ", ".join(f.attributes),
                 ]
             )
-    _table("facts", ["sentence", "primitive", "verb", "object", "target", "preposition", "attributes"], rows)
+    header = ["sentence", "primitive", "verb", "object", "target", "source", "preposition", "attributes"]
+    _table("facts", header, rows)
 
 
 @app.command()
@@ -262,7 +264,8 @@ def add(
         message(
             f"{where}: added; facts: "
             + "; ".join(
-                f"{f.primitive}({f.object}" + (f" → {f.target})" if f.target else ")") for f in parsed.facts
+                f"{f.primitive}({f.object or ''}" + (f" → {f.target})" if f.target else ")")
+                for f in parsed.facts
             )
         )
 

@@ -57,10 +57,22 @@ def extractor() -> Extractor:
 
 @pytest.fixture(scope="session")
 def facts_of(extractor: Extractor) -> Callable[[str], list[tuple]]:
-    """A sentence's facts as (primitive, verb, object, target, preposition, attributes) tuples."""
+    """A sentence's facts as (primitive, verb, object, target, preposition, attributes) tuples, with
+    the source appended when a fact has one ("... off the tray")."""
 
     def facts(text: str) -> list[tuple]:
         got = parse_texts(extractor, [text])[0]
-        return [(f.primitive, f.verb, f.object, f.target, f.preposition, f.attributes) for f in got.facts]
+        return [
+            (
+                f.primitive,
+                f.verb,
+                f.object,
+                f.target,
+                f.preposition,
+                f.attributes,
+                *((f.source,) if f.source else ()),
+            )
+            for f in got.facts
+        ]
 
     return facts

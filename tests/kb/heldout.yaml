@@ -2,8 +2,9 @@
 # Each entry: the sentence and exactly the facts it must yield, in order. Omitted keys mean:
 # target null, preposition null, attributes []. `facts: []` means the sentence must yield none.
 # Conventions: verb = the lexicon entry (phrasal when the particle is there); target = destination
-# (place/push/tilt) or source (pick: from / off / out of); rotate has no target; attributes = the
-# object's adjectives that are not part of its class name.
+# (place/push/tilt) only; where a thing comes from (pick: from / off / out of) is its source (until
+# issue 10 it was a pick's target: those entries were rewritten, nothing else); rotate has no target;
+# attributes = the object's adjectives that are not part of its class name.
 version: 1
 sentences:
   # --- bare imperatives, which the small model often misparses ---------------------------------
@@ -65,13 +66,13 @@ sentences:
   - text: Collect the potatoes.
     facts: [{primitive: pick, verb: collect, object: potato}]
   - text: Retrieve the sponge from the tray.
-    facts: [{primitive: pick, verb: retrieve, object: sponge, target: tray, preposition: from}]
+    facts: [{primitive: pick, verb: retrieve, object: sponge, source: tray, preposition: from}]
   - text: Lift the tomato off the plate.
-    facts: [{primitive: pick, verb: lift, object: tomato, target: plate, preposition: "off"}]
+    facts: [{primitive: pick, verb: lift, object: tomato, source: plate, preposition: "off"}]
   - text: Take the carrot out of the basket.
-    facts: [{primitive: pick, verb: take, object: carrot, target: basket, preposition: out of}]
+    facts: [{primitive: pick, verb: take, object: carrot, source: basket, preposition: out of}]
   - text: Pick up the spoon from the table.
-    facts: [{primitive: pick, verb: pick up, object: spoon, target: table, preposition: from}]
+    facts: [{primitive: pick, verb: pick up, object: spoon, source: table, preposition: from}]
   - text: Put the apple on the plate.
     facts: [{primitive: place, verb: put, object: apple, target: plate, preposition: "on"}]
   - text: Put the pear into the bowl.
@@ -211,7 +212,7 @@ sentences:
       - {primitive: place, verb: drop, object: banana, target: plastic-box, preposition: into}
   - text: Take the apple from the bowl and place it on the plate.
     facts:
-      - {primitive: pick, verb: take, object: apple, target: bowl, preposition: from}
+      - {primitive: pick, verb: take, object: apple, source: bowl, preposition: from}
       - {primitive: place, verb: place, object: apple, target: plate, preposition: "on"}
   - text: Lift the blue bottle, pour it into the paper box, then put it down.
     facts:
@@ -272,7 +273,7 @@ sentences:
   - text: Pick up a bunch of grapes.
     facts: [{primitive: pick, verb: pick up, object: grape}]
   - text: Take a piece of bread from the basket.
-    facts: [{primitive: pick, verb: take, object: bread, target: basket, preposition: from}]
+    facts: [{primitive: pick, verb: take, object: bread, source: basket, preposition: from}]
   - text: Put the blue-bottle in the paper-box.
     facts: [{primitive: place, verb: put, object: blue-bottle, target: paper-box, preposition: in}]
   - text: Grab the toy-train.
@@ -378,7 +379,7 @@ sentences:
     facts: []
   # --- batch 2: written after the extractor was tuned on the sentences above; scored as is ----
   - text: Scoop up the grapes from the plate.
-    facts: [{primitive: pick, verb: scoop up, object: grape, target: plate, preposition: from}]
+    facts: [{primitive: pick, verb: scoop up, object: grape, source: plate, preposition: from}]
   - text: Kindly pass me the lemon.
     facts: [{primitive: place, verb: pass, object: lemon, target: human-hand}]
   - text: Grip the handle of the cup.
@@ -405,14 +406,14 @@ sentences:
       - {primitive: rotate, verb: unscrew, object: black-bottle}
   - text: Take the pear out of the bowl and hand it to me.
     facts:
-      - {primitive: pick, verb: take, object: pear, target: bowl, preposition: out of}
+      - {primitive: pick, verb: take, object: pear, source: bowl, preposition: out of}
       - {primitive: place, verb: hand, object: pear, target: human-hand, preposition: to}
   - text: Pour the blue bottle into the bowl and then set it on the table.
     facts:
       - {primitive: tilt, verb: pour, object: blue-bottle, target: bowl, preposition: into}
       - {primitive: place, verb: set, object: blue-bottle, target: table, preposition: "on"}
   - text: Lift the lid off the plastic box.
-    facts: [{primitive: pick, verb: lift, target: plastic-box, preposition: "off"}]
+    facts: [{primitive: pick, verb: lift, source: plastic-box, preposition: "off"}]
   - text: Push the bowl toward me.
     facts: [{primitive: push, verb: push, object: bowl, target: human-hand, preposition: toward}]
   - text: Grab the tiny green cube.
@@ -458,7 +459,7 @@ sentences:
   - text: Put the spoon into the mug.
     facts: [{primitive: place, verb: put, object: spoon, target: cup, preposition: into}]
   - text: Grab the muffin off the tray.
-    facts: [{primitive: pick, verb: grab, object: cake, target: tray, preposition: "off"}]
+    facts: [{primitive: pick, verb: grab, object: cake, source: tray, preposition: "off"}]
   - text: Shove the can to the side of the table.
     facts: [{primitive: push, verb: shove, object: can, target: table, preposition: to}]
   - text: The bread roll goes into the basket.
@@ -474,7 +475,7 @@ sentences:
   - text: Spin the plate around.
     facts: [{primitive: rotate, verb: spin, object: plate}]
   - text: Remove the apple from the basket.
-    facts: [{primitive: pick, verb: remove, object: apple, target: basket, preposition: from}]
+    facts: [{primitive: pick, verb: remove, object: apple, source: basket, preposition: from}]
   - text: Gather the grapes.
     facts: [{primitive: pick, verb: gather, object: grape}]
   - text: Give the bowl to me, please.
@@ -575,7 +576,7 @@ sentences:
   - text: Empty the mug into the sink.
     facts: [{primitive: tilt, verb: empty, object: cup}]
   - text: Retrieve the orange out of the basket.
-    facts: [{primitive: pick, verb: retrieve, object: orange, target: basket, preposition: out of}]
+    facts: [{primitive: pick, verb: retrieve, object: orange, source: basket, preposition: out of}]
   - text: Please deliver the cake onto the plate.
     facts: [{primitive: place, verb: deliver, object: cake, target: plate, preposition: onto}]
   # --- misparses found by the corpus writer (particles, double objects, "can", paths, shares) ----
@@ -651,12 +652,12 @@ sentences:
   - text: The toy train was pushed across the table to the plastic box.
     facts: [{primitive: push, verb: push, object: toy-train, target: plastic-box, preposition: to}]
   - text: The carambola was taken off the plate.
-    facts: [{primitive: pick, verb: take, object: carambola, target: plate, preposition: "off"}]
+    facts: [{primitive: pick, verb: take, object: carambola, source: plate, preposition: "off"}]
   - text: The lemon was taken off the tray by the woman.
-    facts: [{primitive: pick, verb: take, object: lemon, target: tray, preposition: "off"}]
+    facts: [{primitive: pick, verb: take, object: lemon, source: tray, preposition: "off"}]
   - text: The pear was lifted off the tray.
-    facts: [{primitive: pick, verb: lift, object: pear, target: tray, preposition: "off"}]
+    facts: [{primitive: pick, verb: lift, object: pear, source: tray, preposition: "off"}]
   - text: The mango was taken off the tray.
-    facts: [{primitive: pick, verb: take, object: mango, target: tray, preposition: "off"}]
+    facts: [{primitive: pick, verb: take, object: mango, source: tray, preposition: "off"}]
   - text: Hand me the soda can.
     facts: [{primitive: place, verb: hand, object: can, target: human-hand}]

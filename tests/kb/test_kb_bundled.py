@@ -48,4 +48,4 @@ def test_bundled_corpus_size_and_coverage(kb: KnowledgeBase) -> None:
     assert len(sentences) >= 1340
     with_facts = sum(1 for s in sentences if s.facts)
     assert with_facts / len(sentences) >= 0.97
-    assert {f.primitive for f in kb.facts} == {"pick", "place", "push", "tilt", "rotate"}
+    assert {f.primitive for f in kb.facts} == {"idle", "move", "pick", "place", "push", "tilt", "rotate"}

@@ -38,6 +38,7 @@ def test_parse_json_shape(capsys: pytest.CaptureFixture[str], tiny: Path) -> Non
             "verb": "give",
             "object": "grape",
             "target": "human-hand",
+            "source": None,
             "preposition": "to",
             "attributes": [],
         }
@@ -179,7 +180,7 @@ def test_a_pronoun_target_is_never_the_sentence_own_object(
     added = [
         f
         for f in KnowledgeBase.load(tiny).facts
-        if f.source and f.source.line == 5 and Path(f.source.path).name == "b.txt"
+        if f.where and f.where.line == 5 and Path(f.where.path).name == "b.txt"
     ]
     assert [(f.object, f.target) for f in added] == [("banana", None)]
     code, out, _ = run(

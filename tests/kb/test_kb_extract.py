@@ -13,6 +13,7 @@ from kb.parse import parse_texts
 
 DOMAINS = Path(__file__).resolve().parents[2] / "domains"
 HELDOUT = Path(__file__).with_name("heldout.yaml")
+SHAPES = Path(__file__).with_name("heldout_shapes.yaml")  # issue 10's shapes, scored blind first
 
 
 @pytest.mark.parametrize(
@@ -48,7 +49,7 @@ HELDOUT = Path(__file__).with_name("heldout.yaml")
         (
             "Pick up the banana from the bowl and put it back in it.",
             [
-                ("pick", "pick up", "banana", "bowl", "from", ()),
+                ("pick", "pick up", "banana", None, "from", (), "bowl"),
                 ("place", "put back", "banana", "bowl", "in", ()),
             ],
         ),
@@ -66,7 +67,7 @@ HELDOUT = Path(__file__).with_name("heldout.yaml")
         ),
         ("Put the cake down on the tray.", [("place", "put down", "cake", "tray", "on", ())]),
         ("Put the apple on top of the plate.", [("place", "put", "apple", "plate", "on top of", ())]),
-        ("Take the carrot out of the bowl.", [("pick", "take", "carrot", "bowl", "out of", ())]),
+        ("Take the carrot out of the bowl.", [("pick", "take", "carrot", None, "out of", (), "bowl")]),
         (
             "Pour the water from the blue bottle into the cup.",
             [("tilt", "pour", "blue-bottle", "cup", "into", ())],
@@ -119,3 +120,46 @@ def test_heldout_accuracy_at_least_95_percent(extractor: Extractor) -> None:
     report = evaluate(parse_texts(extractor, [c.text for c in cases]), cases)
     misses = "\n".join(f"{m.case.text!r}: want {m.case.facts} got {m.got.facts}" for m in report.misses)
     assert report.accuracy >= 0.95, misses
+
+
+def test_heldout_shapes_at_least_95_percent(extractor: Extractor) -> None:
+    cases = load_cases(SHAPES)
+    assert len(cases) >= 40
+    report = evaluate(parse_texts(extractor, [c.text for c in cases]), cases)
+    misses = "\n".join(f"{m.case.text!r}: want {m.case.facts} got {m.got.facts}" for m in report.misses)
+    assert report.accuracy >= 0.95, misses
+
+
+@pytest.mark.parametrize(
+    "text, want",
+    [
+        # idle and move name no object; a move's target is where the hand goes
+        ("Wait a moment.", [("idle", "wait", None, None, None, ())]),
+        ("Move over to the bowl.", [("move", "move", None, "bowl", "over to", ())]),
+        ("Move your hand to the cup.", [("move", "move", None, "cup", "to", ())]),
+        # with an object it stays a place; a thing that goes is no move of the hand
+        ("Move the pear to the bowl.", [("place", "move", "pear", "bowl", "to", ())]),
+        ("The roll goes into the basket.", []),
+        ("Go ahead and grab the lemon.", [("pick", "grab", "lemon", None, None, ())]),
+        # a target is a destination only; where the thing comes from is its source
+        ("Grab the pear from the tray.", [("pick", "grab", "pear", None, "from", (), "tray")]),
+        ("Move the pear from the tray to the bowl.", [("place", "move", "pear", "bowl", "to", (), "tray")]),
+        # a purpose clause of the same primitive is one act with both roles
+        ("Tip the can to pour into the cup.", [("tilt", "tip", "can", "cup", "into", ())]),
+        ("Turn the cap to open the blue bottle.", [("rotate", "turn", "blue-bottle", None, None, ())]),
+        # of another primitive, two acts, the clause acting on the verb's object
+        (
+            "Lift the can to pour into the bowl.",
+            [("pick", "lift", "can", None, None, ()), ("tilt", "pour", "can", "bowl", "into", ())],
+        ),
+    ],
+)
+def test_objectless_sources_and_purposes(
+    facts_of: Callable[[str], list[tuple]], text: str, want: list[tuple]
+) -> None:
+    assert facts_of(text) == want
+
+
+def test_one_act_is_one_fact(facts_of: Callable[[str], list[tuple]]) -> None:
+    got = facts_of("Turn the lid of the black bottle to unscrew it.")
+    assert got == [("rotate", "turn", "black-bottle", None, None, ())]

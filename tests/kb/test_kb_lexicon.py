@@ -49,6 +49,11 @@ def test_bundled_lexicon_covers_the_issue_verbs() -> None:
         ("verbs:\n  pick: [grab]\nwith_destination:\n  carry: place\n", "E206", 4),
         ("verbs:\n  pick: [grab]\nsource_prepositions: [from, off]\n", "E204", 3),  # YAML 1.1: off is false
         ("verbs:\n  pick: [grab]\nsource_object: [fly]\n", "E202", 3),
+        # idle and move may have verbs; without_object names a verb and an object-less primitive
+        ("verbs:\n  place: [move]\nwithout_object:\n  move: pick\n", "E202", 4),
+        ("verbs:\n  place: [move]\nwithout_object:\n  go: move\n", "E206", 4),
+        ("verbs:\n  place: [move]\nwithout_object: [move]\n", "E204", 3),
+        ("verbs:\n  place: [move]\neffector_nouns: arm\n", "E204", 3),
     ],
 )
 def test_bad_lexicon_names_file_line_and_code(text: str, code: str, line: int) -> None:

@@ -43,15 +43,15 @@ DOMAINS = Path(__file__).resolve().parents[2] / "domains"
         ),
         ("Roll the orange along the table.", [("push", "roll", "orange", "table", "along", ())]),
         # a passive "particle" with its noun is a preposition: the source of pick
-        ("The mango was taken off the tray.", [("pick", "take", "mango", "tray", "off", ())]),
-        ("The corn was lifted off the plate.", [("pick", "lift", "corn", "plate", "off", ())]),
+        ("The mango was taken off the tray.", [("pick", "take", "mango", None, "off", (), "tray")]),
+        ("The corn was lifted off the plate.", [("pick", "lift", "corn", None, "off", (), "plate")]),
         # a pronoun is never glued to the word after it
         (
             "Hold the bottle and twist it open.",
             [("pick", "hold", "bottle", None, None, ()), ("rotate", "twist", "bottle", None, None, ())],
         ),
         # a real particle stays one
-        ("Pick up the cup off the table.", [("pick", "pick up", "cup", "table", "off", ())]),
+        ("Pick up the cup off the table.", [("pick", "pick up", "cup", None, "off", (), "table")]),
     ],
 )
 def test_misparses_are_repaired(facts_of: Callable[[str], list[tuple]], text: str, want: list[tuple]) -> None:
