@@ -29,6 +29,7 @@ import numpy as np
 import pybullet as p
 
 from robot.arm import CAMERA_CLEAR_Q, hold_arm, set_arm_config
+from robot.errors import RobotError, RobotInputError
 from robot.objects import ObjectSpec, SimObject, bottle_geometry, cap_angle
 from robot.person import Hand, HandLook, build_hand
 from robot.person_scene import (
@@ -54,7 +55,7 @@ PARK_Q = CAMERA_CLEAR_Q
 DT = 1.0 / PHYSICS_HZ
 
 
-class ScriptError(ValueError):
+class ScriptError(RobotInputError, ValueError):
     """A script the person cannot demonstrate; `index` is the step at fault (None: the whole script)."""
 
     def __init__(self, index: int | None, message: str, hint: str | None = None) -> None:
@@ -64,7 +65,7 @@ class ScriptError(ValueError):
         self.hint = hint
 
 
-class DemonstrationError(RuntimeError):
+class DemonstrationError(RobotError, RuntimeError):
     """The rendered video does not show the script (an object slipped, a push missed)."""
 
 

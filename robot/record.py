@@ -13,13 +13,15 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from robot.errors import RobotInputError
+
 if TYPE_CHECKING:  # robot.world imports pybullet: check_output must not (it runs before any trial)
     from robot.world import Camera, World
 
 FORMATS = (".mp4", ".gif")
 
 
-class RecordError(ValueError):
+class RecordError(RobotInputError, ValueError):
     """The output cannot be written (unknown format, unwritable folder)."""
 
 

@@ -26,6 +26,7 @@ import numpy as np
 import pybullet as p
 
 from robot.camera_truth import Lighting, Truth, jitter_camera, park_arm, render_truth
+from robot.errors import RobotError
 from robot.objects import ObjectSpec, SimObject
 from robot.scenes import HAND_ZONE_CENTRE
 from robot.world import TOP_CAMERA, Camera, World, make_world
@@ -111,7 +112,7 @@ class Drawn:
         return {pl.name for pl in self.placed if not pl.labelled}
 
 
-class DrawError(RuntimeError):
+class DrawError(RobotError, RuntimeError):
     """No settled scene came out of a seed (every redraw tipped something over)."""
 
 

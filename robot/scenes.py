@@ -16,6 +16,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from robot.errors import RobotError
+
 if TYPE_CHECKING:  # robot.objects imports pybullet; a scene file needs none of it
     from robot.objects import ObjectSpec
 
@@ -54,7 +56,7 @@ class Scene:
         return [o.cls for o in self.objects]
 
 
-class PlacementError(ValueError):
+class PlacementError(RobotError, ValueError):
     """No collision-free, reachable placement was found (too many or too large objects)."""
 
 

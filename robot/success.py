@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 import pybullet as p
 
+from robot.errors import RobotInputError
 from robot.objects import SimObject, cap_angle
 from robot.predicates import SIGNATURES
 from robot.scenes import push_direction
@@ -52,7 +53,7 @@ class Snapshot:
     caps: dict[str, float]
 
 
-class CheckError(ValueError):
+class CheckError(RobotInputError, ValueError):
     """A check names an unknown predicate, a missing parameter or an object not in the scene."""
 
 

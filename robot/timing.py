@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robot.errors import RobotError
 from robot.kinematics import MAX_JOINT_ACCEL, MAX_JOINT_SPEED
 
 PHYSICS_DT = 1.0 / 240.0  # s, pybullet's default step
@@ -37,7 +38,7 @@ class Trajectory:
         return len(self.t)
 
 
-class TimingError(ValueError):
+class TimingError(RobotError, ValueError):
     """The path cannot be time-parameterised (bad shape, non-finite values, solver failure)."""
 
 
