@@ -20,6 +20,7 @@ import numpy as np
 import pybullet as p
 
 from robot.arm import Arm, hold_arm, load_arm
+from robot.errors import RobotError
 from robot.objects import ObjectSpec, SimObject, spawn_object
 from robot.scenes import HAND_ZONE_CENTRE, WORK_AREA
 
@@ -30,7 +31,7 @@ CAMERA_HEIGHT = 1.0  # m above the table
 IMAGE_SIZE = 600
 
 
-class WorldError(RuntimeError):
+class WorldError(RobotError, RuntimeError):
     """The cell cannot be built here (no display for a window, no physics client)."""
 
 
