@@ -7,12 +7,20 @@ small convex hulls, so contacts stay cheap at 240 Hz.
 
 Bottles are multi-link bodies (pybullet keeps at most 16 collision shapes per link): the base is
 the hollow shell (a bottom disc and a ring of wall boxes), a second link on a fixed joint the
-conical shoulder (a funnel, 55 deg) and the neck ring, and a third the cap, on a revolute joint
-about the bottle's axis with no stop and a friction torque (a velocity motor at rest, 0.01 N*m)
-that the gripper must overcome; `cap_angle` reads how far it turned. An open bottle has no cap
-and may hold content: a handful of small spheres that lie inside and run out of the mouth once the
-bottle is tilted past about 125 deg. The cap never comes off: the pour task starts with an open
-bottle (robot.trial decides which bottles start open).
+conical shoulder (a funnel, 55 deg) and the neck ring. A capped bottle has two more links: the
+thread, a massless slider on a prismatic joint along the axis, and the cap on a revolute joint on
+it. The thread is a friction torque on the cap's joint (a velocity motor at rest, CAP_THREAD_TORQUE)
+and a helix: pybullet has no screw joint, so `Thread.update`, called every physics step by the
+world, drives the slider to pitch * angle / 2 pi with a stiff servo (the cap rises as it turns).
+Past CAP_FREE_TURNS the thread lets go: the cap link vanishes (no collision, invisible) and a free
+cap body takes its place, pose and velocity, held by nothing but what touches it. `cap_angle`
+reads how far it turned.
+
+A bottle may hold content: small spheres (CONTENT_RADIUS) that run out of the mouth once the bottle
+is tilted past about 125 deg. They are made cheap: they never collide with each other (a collision
+filter), they may sleep, and nothing else about them is faked. A bottle that will be unscrewed
+can stand in a holder, a fixture on the table: a low ring with two slots that two fins on the
+bottle's foot sit in, so the cap's torque cannot spin the bottle, while lifting it out is free.
 """
 
 from __future__ import annotations
@@ -32,9 +40,20 @@ SHAPES = ("box", "open-box", "cylinder", "sphere", "capsule", "ellipsoid", "bott
 OBJECT_FRICTION = 1.0
 ROLLING_FRICTION = 0.0005
 SPINNING_FRICTION = 0.002
-CAP_FRICTION_TORQUE = 0.01  # N*m: the thread's resistance; less than the bottle's grip on the table
-CONTENT_RADIUS = 0.007  # m: few and not too small, so contacts stay cheap
-CONTENT_MASS = 0.006  # kg
+# The thread of a loosened 28-38 mm screw cap: running torque 0.15 N*m (a sealed cap breaks loose at
+# 1-2 N*m; ours is past that), 3 mm pitch, free after 1.1 turns (PCO-1881 closures take about 1).
+# An RG2 at 40 N with pads of friction 1.0 on a 35 mm cap can apply 2 * 40 * 1.0 * 0.0175 = 1.4 N*m.
+CAP_THREAD_TORQUE = 0.15  # N*m
+CAP_FRICTION_TORQUE = CAP_THREAD_TORQUE  # the name the demonstrating person reads
+CAP_PITCH = 0.003  # m per turn
+CAP_FREE_TURNS = 1.1
+CAP_INERTIA = 1e-3  # kg*m^2, see Thread.engage
+THREAD_SERVO_FORCE = 200.0  # N: stiff enough that the slider keeps to the helix
+CONTENT_RADIUS = 0.0055  # m: 24 of them fill the bottle's lower third
+CONTENT_MASS = 0.003  # kg
+CONTENT_GROUP = 4  # collision group of content spheres: they collide with everything but each other
+HOLDER_HEIGHT = 0.025  # m
+FIN_LENGTH = 0.009  # m, radially out of the bottle's foot
 BOTTLE_WALL = 0.004  # m
 SHOULDER_SLOPE = math.radians(55.0)  # steep enough that content runs out past 125 deg of tilt
 _SPHERE_MESH = str(Path(pybullet_data.getDataPath()) / "sphere_smooth.obj")
@@ -69,12 +88,21 @@ class ObjectSpec:
 
 @dataclass
 class SimObject:
-    """A spawned object: its body, its cap joint (bottles) and its content spheres (open bottles)."""
+    """A spawned object: its body, its cap's thread (capped bottles), its content spheres, and what
+    else belongs to it in the cell (a bottle's holder)."""
 
     spec: ObjectSpec
     body: int
     cap_joint: int | None = None
     content: list[int] = field(default_factory=list)
+    thread: Thread | None = None
+    holder: int | None = None
+    surface_z: float | None = None  # height of what it offers to lie on, where not its top (a palm)
+
+    @property
+    def cap_body(self) -> int | None:
+        """The cap as a free body once the thread let go of it, else None."""
+        return self.thread.free_cap if self.thread is not None else None
 
     @property
     def name(self) -> str:
@@ -91,12 +119,14 @@ def spawn_object(
     open_bottle: bool = False,
     content: int = 0,
     z: float = 0.0,
+    holder: bool = False,
 ) -> SimObject:
-    """Create `spec` resting on the surface at height `z`, centred at (x, y), long axis at `theta`."""
+    """Create `spec` resting on the surface at height `z`, centred at (x, y), long axis at `theta`;
+    a bottle with `holder` stands keyed in a fixture (see the module's docstring)."""
     quat = p.getQuaternionFromEuler((0.0, 0.0, theta))
     rgba = [*map(float, spec.colour), 1.0]
     if spec.shape == "bottle":
-        return _spawn_bottle(client, spec, (x, y, z), quat, rgba, open_bottle, content)
+        return _spawn_bottle(client, spec, (x, y, z), quat, rgba, open_bottle, content, holder)
     shapes = _parts(spec)
     if spec.shape == "zone":  # a marked area: seen by the camera, never collided with
         vis = p.createVisualShape(
@@ -338,13 +368,16 @@ def _spawn_bottle(
     rgba: list[float],
     open_bottle: bool,
     content: int,
+    keyed: bool = False,
 ) -> SimObject:
     g = bottle_geometry(spec)
     w = BOTTLE_WALL
-    # pybullet keeps at most 16 shapes per link: the shell is the base (bottom + wall), the
-    # shoulder and neck a second link on a fixed joint, the cap a third on a revolute joint.
+    # pybullet keeps at most 16 shapes per link: the shell is the base (bottom + wall [+ fins]), the
+    # shoulder and neck a second link on a fixed joint, then the thread's slider and the cap.
     shell: list[Part] = [(p.GEOM_CYLINDER, {"radius": g.radius, "height": w}, (0, 0, w / 2), _UP)]
     shell += _ring(g.radius - w, g.radius, w, g.shoulder_z, 12)
+    if keyed:
+        shell += [_fin(g.radius, a) for a in (0.0, math.pi)]
     neck_z = g.shoulder_z  # the neck link's frame sits on the shoulder, on the axis
     # A conical shoulder (a funnel towards the neck), so that tilted content runs out of the mouth.
     rise = (g.radius - g.neck_radius) * math.tan(SHOULDER_SLOPE)
@@ -354,11 +387,12 @@ def _spawn_bottle(
         for part in _ring(g.neck_radius - w, g.neck_radius, neck_z + rise, g.neck_top, 8)
     ]
     col = _collision_array(client, shell)
-    vis = _visual_array(
-        client,
-        [(p.GEOM_CYLINDER, {"radius": g.radius, "height": g.shoulder_z}, (0, 0, g.shoulder_z / 2), _UP)],
-        rgba,
-    )
+    vis_parts: list[Part] = [
+        (p.GEOM_CYLINDER, {"radius": g.radius, "height": g.shoulder_z}, (0, 0, g.shoulder_z / 2), _UP)
+    ]
+    if keyed:
+        vis_parts += [_fin(g.radius, a) for a in (0.0, math.pi)]
+    vis = _visual_array(client, vis_parts, rgba)
     neck_col = _collision_array(client, neck)
     neck_vis = _visual_array(
         client,
@@ -372,30 +406,26 @@ def _spawn_bottle(
         ],
         rgba,
     )
+    cap_mass = float(spec.mass) * 0.05
     masses = [float(spec.mass) * 0.05]
     cols, viss, poss, parents, types = [neck_col], [neck_vis], [(0.0, 0.0, neck_z)], [0], [p.JOINT_FIXED]
     if not open_bottle:
-        cols.append(
-            p.createCollisionShape(
-                p.GEOM_CYLINDER, radius=g.neck_radius, height=g.cap_height, physicsClientId=client
-            )
-        )
-        viss.append(
-            p.createVisualShape(
-                p.GEOM_CYLINDER,
-                radius=g.neck_radius,
-                length=g.cap_height,
-                rgbaColor=[0.9, 0.9, 0.9, 1.0],
-                physicsClientId=client,
-            )
-        )
+        # The thread's slider: no shape, a token mass (pybullet wants one on a moving link).
+        cols.append(-1)
+        viss.append(-1)
         poss.append((0.0, 0.0, g.neck_top - neck_z + g.cap_height / 2))
-        masses.append(float(spec.mass) * 0.05)
+        masses.append(1e-4)
         parents.append(1)
+        types.append(p.JOINT_PRISMATIC)
+        cols.append(_cap_collision(client, g))
+        viss.append(_cap_visual(client, g))
+        poss.append((0.0, 0.0, 0.0))
+        masses.append(cap_mass)
+        parents.append(2)
         types.append(p.JOINT_REVOLUTE)
     n = len(cols)
     body = p.createMultiBody(
-        float(spec.mass) * (1.0 - 0.05 * n),
+        float(spec.mass) - sum(masses),
         col,
         vis,
         basePosition=pos,
@@ -416,23 +446,134 @@ def _spawn_bottle(
         _grippy(client, body, link)
     sim = SimObject(spec, body)
     if not open_bottle:
-        cap = 1
-        p.changeDynamics(
-            body, cap, jointLowerLimit=1.0, jointUpperLimit=-1.0, physicsClientId=client
-        )  # no stop
-        # The thread: a velocity motor at rest with a small torque is a friction the cap must beat.
-        p.setJointMotorControl2(
-            body,
-            cap,
-            p.VELOCITY_CONTROL,
-            targetVelocity=0.0,
-            force=CAP_FRICTION_TORQUE,
-            physicsClientId=client,
-        )
-        sim.cap_joint = cap
+        sim.cap_joint = 2
+        sim.thread = Thread(client, body, slider=1, cap=2, geometry=g, cap_mass=cap_mass)
+        sim.thread.engage()
+    if keyed:
+        sim.holder = _holder(client, g, pos, quat)
     if content:
         sim.content = _fill(client, body, g, content)
     return sim
+
+
+def _fin(radius: float, angle: float) -> Part:
+    """A key on the bottle's foot, radially out at `angle`, that sits in a slot of the holder."""
+    r = radius + FIN_LENGTH / 2 - 0.001
+    return _box(r * math.cos(angle), r * math.sin(angle), 0.011, FIN_LENGTH + 0.002, 0.006, 0.018, angle)
+
+
+def _holder(client: int, g: BottleGeometry, pos: tuple[float, ...], quat: tuple[float, ...]) -> int:
+    """A fixed ring round the bottle's foot with two slots (where its fins are): a cell fixture."""
+    n, gap = 16, 0.002
+    parts = [
+        part
+        for k, part in enumerate(_ring(g.radius + gap, g.radius + FIN_LENGTH + 0.008, 0.0, HOLDER_HEIGHT, n))
+        if k not in (0, n // 2)  # the slots, at the fins' angles (0 and pi)
+    ]
+    col = _collision_array(client, parts)
+    vis = _visual_array(client, parts, [0.35, 0.35, 0.38, 1.0])
+    body = p.createMultiBody(0.0, col, vis, basePosition=pos, baseOrientation=quat, physicsClientId=client)
+    p.changeDynamics(body, -1, lateralFriction=0.6, physicsClientId=client)
+    return body
+
+
+def _cap_collision(client: int, g: BottleGeometry) -> int:
+    return p.createCollisionShape(
+        p.GEOM_CYLINDER, radius=g.neck_radius, height=g.cap_height, physicsClientId=client
+    )
+
+
+def _cap_visual(client: int, g: BottleGeometry, alpha: float = 1.0) -> int:
+    return p.createVisualShape(
+        p.GEOM_CYLINDER,
+        radius=g.neck_radius,
+        length=g.cap_height,
+        rgbaColor=[0.9, 0.9, 0.9, alpha],
+        physicsClientId=client,
+    )
+
+
+@dataclass
+class Thread:
+    """A cap's screw thread: friction on the cap's turn, the rise that goes with it, the release."""
+
+    client: int
+    body: int
+    slider: int
+    cap: int
+    geometry: BottleGeometry
+    cap_mass: float
+    free_cap: int | None = None
+
+    def engage(self) -> None:
+        # No stop; and an inertia of 1e-3 kg*m^2 about the axis (a 17 g cap has 3e-6): pybullet's
+        # solver lets a motor on so light a link give way to the pads' contacts (a 5 N*m thread
+        # turned like a 0.01 N*m one); heavier, the pads slip at their friction limit as they should.
+        p.changeDynamics(
+            self.body,
+            self.cap,
+            jointLowerLimit=1.0,
+            jointUpperLimit=-1.0,
+            localInertiaDiagonal=[CAP_INERTIA] * 3,
+            physicsClientId=self.client,
+        )
+        # The thread's friction: a velocity motor at rest with a small torque the cap must beat.
+        p.setJointMotorControl2(
+            self.body,
+            self.cap,
+            p.VELOCITY_CONTROL,
+            targetVelocity=0.0,
+            force=CAP_THREAD_TORQUE,
+            physicsClientId=self.client,
+        )
+        self.update()
+
+    @property
+    def free_angle(self) -> float:
+        return 2.0 * math.pi * CAP_FREE_TURNS
+
+    def update(self) -> None:
+        """Keep the slider on the helix; let the cap go once it has turned far enough."""
+        if self.free_cap is not None:
+            return
+        angle = float(p.getJointState(self.body, self.cap, physicsClientId=self.client)[0])
+        if angle >= self.free_angle:
+            self.release()
+            return
+        # Screwing in past closed is the seat: the helix does not go below it.
+        rise = CAP_PITCH * max(angle, 0.0) / (2.0 * math.pi)
+        p.setJointMotorControl2(
+            self.body,
+            self.slider,
+            p.POSITION_CONTROL,
+            targetPosition=rise,
+            force=THREAD_SERVO_FORCE,
+            physicsClientId=self.client,
+        )
+
+    def release(self) -> None:
+        """The thread lets go: a free cap body replaces the cap link where it is, as it moves."""
+        state = p.getLinkState(
+            self.body, self.cap, computeLinkVelocity=1, computeForwardKinematics=1, physicsClientId=self.client
+        )
+        pos, quat, lin, ang = state[4], state[5], state[6], state[7]
+        p.setCollisionFilterGroupMask(self.body, self.cap, 0, 0, physicsClientId=self.client)
+        p.changeVisualShape(self.body, self.cap, rgbaColor=[0, 0, 0, 0], physicsClientId=self.client)
+        p.setJointMotorControl2(
+            self.body, self.cap, p.VELOCITY_CONTROL, targetVelocity=0.0, force=0.0, physicsClientId=self.client
+        )
+        g = self.geometry
+        cap = p.createMultiBody(
+            self.cap_mass,
+            _cap_collision(self.client, g),
+            _cap_visual(self.client, g),
+            basePosition=pos,
+            baseOrientation=quat,
+            physicsClientId=self.client,
+        )
+        p.resetBaseVelocity(cap, lin, ang, physicsClientId=self.client)
+        _grippy(self.client, cap, -1)
+        self.free_cap = cap
 
 
 def _fill(client: int, bottle: int, g: BottleGeometry, n: int) -> list[int]:
@@ -443,7 +584,7 @@ def _fill(client: int, bottle: int, g: BottleGeometry, n: int) -> list[int]:
         p.GEOM_SPHERE, radius=CONTENT_RADIUS, rgbaColor=[0.2, 0.5, 1.0, 1.0], physicsClientId=client
     )
     inner = g.radius - BOTTLE_WALL - CONTENT_RADIUS - 0.001
-    per_layer = 4
+    per_layer = 6
     spheres = []
     for k in range(n):
         layer, slot = divmod(k, per_layer)
@@ -460,6 +601,10 @@ def _fill(client: int, bottle: int, g: BottleGeometry, n: int) -> list[int]:
         p.changeDynamics(
             body, -1, lateralFriction=0.3, rollingFriction=0.0005, restitution=0.0, physicsClientId=client
         )
+        # Content never meets content: the costly pairs go, it still collides with the bottle,
+        # the container and the table (every other body keeps the default group and mask).
+        p.setCollisionFilterGroupMask(body, -1, CONTENT_GROUP, ~CONTENT_GROUP & 0xFFFF, physicsClientId=client)
+        p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING, physicsClientId=client)
         spheres.append(body)
     return spheres
 

@@ -32,7 +32,10 @@ class Signature:
 
 SIGNATURES: dict[str, Signature] = {
     "inside": Signature(("object", "container")),
+    "resting-on": Signature(("object", "support")),
     "pushed": Signature(("object",), ("target",), {"min_distance": Number(0.08, 0.0, 2.0, "m")}),
-    "poured": Signature(("object", "container"), (), {"min_fraction": Number(0.5, 0.0, 1.0, "share")}),
+    # The bar: a pour means three quarters of the content landed.
+    "poured": Signature(("object", "container"), (), {"min_fraction": Number(0.75, 0.0, 1.0, "share")}),
     "cap-turned": Signature(("object",), (), {"min_degrees": Number(180.0, 0.0, 3600.0, "deg")}),
+    "cap-off": Signature(("object",), (), {"min_distance": Number(0.03, 0.0, 2.0, "m")}),
 }

@@ -1,12 +1,20 @@
 """Success predicates, read from the physics state only (poses, joint angles, contacts, velocities).
 
-- inside(object, container): the object's centre lies in the container's footprint (its inner
-  footprint for a box, the zone's patch for the person's hand), low enough to be in it, at rest.
+- inside(object, container): in it as a person means it: the object's centre over the container's
+  inner floor (within the walls) and below its rim, nothing of it below the floor, at rest, and
+  held up by the container's floor (contacts below the rim, not on the rim's top) or by something
+  that is itself inside; never touching the table or the arm. A banana lying across both rims, or
+  a tower balanced on a pile, is not inside. A plate has no rim worth the name: on it is enough.
+  A painted zone (no body to rest on) keeps the old footprint reading.
+- resting-on(object, support): it touches the support, touches neither the table nor the arm, and
+  is at rest (an object handed to the person lies on the palm).
 - pushed(object, min_distance): it moved at least that far along "away from the robot" (the
   direction from the arm's base through where the object started), or towards `target` if named.
-- poured(object, container, min_fraction): at least that share of the bottle's content lies inside
-  the container.
+- poured(object, container, min_fraction): at least that share of the bottle's content lies
+  inside the container (over its inner floor, below its rim).
 - cap-turned(object, min_degrees): the cap's joint turned at least that much (unscrewing way).
+- cap-off(object, min_distance): the thread let the cap go and the cap lies at rest at least that
+  far from the bottle's mouth, in no one's fingers.
 The start of a trial is kept in a `Snapshot` so that "moved" and "turned" are measured against it.
 """
 
@@ -82,22 +90,57 @@ def _obj(world: World, params: Mapping[str, Any], key: str) -> SimObject:
     return world.objects[name]
 
 
-def _in_footprint(world: World, point: np.ndarray, container: SimObject) -> tuple[bool, str]:
-    """Is a world point within the container's inner footprint and below its rim (+ a little)?"""
+RIM_SUPPORT = 0.005  # m: a contact this far below the rim holds the object up from inside
+CONTAINERS_WITH_RIM = ("open-box", "bowl")
+
+
+def _local(world: World, point: np.ndarray, container: SimObject) -> np.ndarray:
+    """A world point in the container's frame (x along its long side), xy only."""
     pos, yaw = world.pose(container.name)
     d = point[:2] - pos[:2]
     c, s = math.cos(yaw), math.sin(yaw)
-    local = np.array([c * d[0] + s * d[1], -s * d[0] + c * d[1]])
+    return np.array([c * d[0] + s * d[1], -s * d[0] + c * d[1]])
+
+
+def _in_footprint(world: World, point: np.ndarray, container: SimObject) -> tuple[bool, str]:
+    """Is a world point over the container's inner floor (and below its rim, for a container with one)?"""
+    local = _local(world, point, container)
     spec = container.spec
     wall = float(spec.extra.get("wall", 0.0)) if spec.shape != "zone" else 0.0
     if spec.shape == "bowl":
-        inside = float(np.linalg.norm(local)) <= 0.5 * min(spec.size[:2]) - wall
+        over = float(np.linalg.norm(local)) <= 0.5 * min(spec.size[:2]) - wall
     else:
-        inside = abs(local[0]) <= spec.size[0] / 2 - wall and abs(local[1]) <= spec.size[1] / 2 - wall
-    rim = spec.height if spec.shape != "zone" else 0.0
-    low = point[2] - pos[2] <= rim + 0.06
+        over = abs(local[0]) <= spec.size[0] / 2 - wall and abs(local[1]) <= spec.size[1] / 2 - wall
+    below = point[2] <= _rim(world, container) if spec.shape in CONTAINERS_WITH_RIM else True
     where = f"({local[0]:+.3f}, {local[1]:+.3f}) m from its centre"
-    return inside and low, where
+    return over and below, where
+
+
+def _rim(world: World, container: SimObject) -> float:
+    return float(world.pose(container.name)[0][2]) + container.spec.height
+
+
+def _centre(world: World, body: int) -> np.ndarray:
+    """The middle of a body's bounding box (every link): its centre for what follows."""
+    lo, hi = _aabb(world, body)
+    return 0.5 * (lo + hi)
+
+
+def _aabb(world: World, body: int) -> tuple[np.ndarray, np.ndarray]:
+    los, his = [], []
+    for link in range(-1, p.getNumJoints(body, physicsClientId=world.client)):
+        lo, hi = p.getAABB(body, link, physicsClientId=world.client)
+        los.append(lo)
+        his.append(hi)
+    return np.min(np.array(los), axis=0), np.max(np.array(his), axis=0)
+
+
+def _touching(world: World, body: int) -> dict[int, list[float]]:
+    """Bodies in contact with `body` now, each with the heights of the contact points."""
+    out: dict[int, list[float]] = {}
+    for c in p.getContactPoints(bodyA=body, physicsClientId=world.client):
+        out.setdefault(int(c[2]), []).append(float(c[5][2]))
+    return out
 
 
 def _speed(world: World, body: int) -> float:
@@ -110,23 +153,87 @@ def _sits_above_floor(world: World, obj: SimObject, container: SimObject) -> boo
     standing round a banana would count as "inside the banana" (their centres coincide)."""
     if container.spec.shape == "zone":  # a patch marked on the table: the table is its floor
         return True
-    obj_low = p.getAABB(obj.body, -1, physicsClientId=world.client)[0][2]
-    box_low = p.getAABB(container.body, -1, physicsClientId=world.client)[0][2]
+    obj_low = _aabb(world, obj.body)[0][2]
+    box_low = _aabb(world, container.body)[0][2]
     return obj_low >= box_low + FLOOR_TOLERANCE
+
+
+def _held_up_inside(world: World, box: SimObject) -> set[int]:
+    """Bodies the container holds up from inside: touching its floor or its inner walls below the
+    rim, or lying on one that does (to a fixed point), each centred over the floor below the rim."""
+    rim = _rim(world, box)
+    candidates = {}
+    for name, other in world.objects.items():
+        if other is box or other.spec.shape == "zone":
+            continue
+        ok, _ = _in_footprint(world, _centre(world, other.body), box)
+        touching = _touching(world, other.body)
+        if ok and _sits_above_floor(world, other, box) and world.table not in touching:
+            candidates[other.body] = touching
+    inside: set[int] = set()
+    grew = True
+    while grew:
+        grew = False
+        for body, touching in candidates.items():
+            if body in inside:
+                continue
+            low_on_box = any(z < rim - RIM_SUPPORT for z in touching.get(box.body, []))
+            if low_on_box or any(b in inside for b in touching):
+                inside.add(body)
+                grew = True
+    return inside
 
 
 def inside(world: World, params: Mapping[str, Any], start: Snapshot) -> tuple[bool, str]:
     obj, box = _obj(world, params, "object"), _obj(world, params, "container")
-    pos, _ = world.pose(obj.name)
-    ok, where = _in_footprint(world, pos, box)
-    if ok and not _sits_above_floor(world, obj, box):
+    if box.spec.shape == "zone":
+        return _inside_zone(world, obj, box)
+    centre = _centre(world, obj.body)
+    over, where = _in_footprint(world, centre, box)
+    if not over:
+        if box.spec.shape in CONTAINERS_WITH_RIM and centre[2] > _rim(world, box):
+            return False, (
+                f"{obj.name} is not inside {box.name}: its centre is {centre[2] - _rim(world, box):.3f} m "
+                f"above the rim, {where}"
+            )
+        return False, f"{obj.name} is not inside {box.name}: {where}"
+    if not _sits_above_floor(world, obj, box):
         return False, f"{obj.name} is not inside {box.name}: it reaches below {box.name}'s floor"
-    resting = _speed(world, obj.body) < REST_SPEED
-    if ok and resting:
-        return True, f"{obj.name} rests inside {box.name}, {where}"
-    if ok:
+    touching = _touching(world, obj.body)
+    if world.arm.body in touching:
+        return False, f"{obj.name} is over {box.name} but the gripper still touches it"
+    if _speed(world, obj.body) >= REST_SPEED:
         return False, f"{obj.name} is over {box.name} but still moving"
-    return False, f"{obj.name} is not inside {box.name}: {where}"
+    if obj.body not in _held_up_inside(world, box):
+        return False, (
+            f"{obj.name} is over {box.name} but not held up from inside it "
+            f"(it lies on the rim, on the table or on something that is not inside)"
+        )
+    return True, f"{obj.name} rests inside {box.name}, {where}"
+
+
+def _inside_zone(world: World, obj: SimObject, zone: SimObject) -> tuple[bool, str]:
+    """A painted patch has no body: the object's centre over it, on the table, at rest."""
+    pos, _ = world.pose(obj.name)
+    over, where = _in_footprint(world, pos, zone)
+    low = pos[2] - world.pose(zone.name)[0][2] <= 0.06
+    if over and low and _speed(world, obj.body) < REST_SPEED:
+        return True, f"{obj.name} rests inside {zone.name}, {where}"
+    return False, f"{obj.name} is not inside {zone.name}: {where}"
+
+
+def resting_on(world: World, params: Mapping[str, Any], start: Snapshot) -> tuple[bool, str]:
+    obj, support = _obj(world, params, "object"), _obj(world, params, "support")
+    touching = _touching(world, obj.body)
+    if support.body not in touching:
+        return False, f"{obj.name} does not touch {support.name}"
+    if world.table in touching:
+        return False, f"{obj.name} touches {support.name} but also the table"
+    if world.arm.body in touching:
+        return False, f"{obj.name} touches {support.name} but the gripper still holds it"
+    if _speed(world, obj.body) >= REST_SPEED:
+        return False, f"{obj.name} is on {support.name} but still moving"
+    return True, f"{obj.name} rests on {support.name}"
 
 
 def pushed(world: World, params: Mapping[str, Any], start: Snapshot) -> tuple[bool, str]:
@@ -156,13 +263,41 @@ def poured(world: World, params: Mapping[str, Any], start: Snapshot) -> tuple[bo
     landed = 0
     for sphere in bottle.content:
         pos = np.array(p.getBasePositionAndOrientation(sphere, physicsClientId=world.client)[0])
-        landed += int(_in_footprint(world, pos, box)[0])
+        landed += int(_in_footprint(world, pos, box)[0] and _sits_above_floor_point(world, pos, box))
     share = landed / len(bottle.content)
     verdict = share >= need
     return (
         verdict,
         f"{landed} of {len(bottle.content)} content pieces in {box.name} ({share:.0%}, needed {need:.0%})",
     )
+
+
+def _sits_above_floor_point(world: World, point: np.ndarray, box: SimObject) -> bool:
+    return box.spec.shape == "zone" or point[2] >= _aabb(world, box.body)[0][2] + FLOOR_TOLERANCE
+
+
+def cap_off(world: World, params: Mapping[str, Any], start: Snapshot) -> tuple[bool, str]:
+    bottle = _obj(world, params, "object")
+    need = float(params.get("min_distance", SIGNATURES["cap-off"].numbers["min_distance"].default))
+    if bottle.cap_joint is None:
+        return False, f"{bottle.name} was made without a cap"
+    cap = bottle.cap_body
+    if cap is None:
+        turned = math.degrees(cap_angle(world.client, bottle) - start.caps.get(bottle.name, 0.0))
+        return False, f"the cap of {bottle.name} is still on its thread (turned {turned:.0f} deg)"
+    mouth = np.array(
+        p.getLinkState(bottle.body, 1, computeForwardKinematics=True, physicsClientId=world.client)[4]
+    )
+    cap_pos = np.array(p.getBasePositionAndOrientation(cap, physicsClientId=world.client)[0])
+    away = float(np.linalg.norm(cap_pos[:2] - mouth[:2]))
+    touching = _touching(world, cap)
+    if world.arm.body in touching:
+        return False, f"the cap of {bottle.name} is off but still in the gripper"
+    if _speed(world, cap) >= REST_SPEED:
+        return False, f"the cap of {bottle.name} is off but still moving"
+    if away < need:
+        return False, f"the cap of {bottle.name} lies only {away:.3f} m from its mouth (needed {need:.3f} m)"
+    return True, f"the cap of {bottle.name} is off and lies {away:.3f} m from the mouth"
 
 
 def cap_turned(world: World, params: Mapping[str, Any], start: Snapshot) -> tuple[bool, str]:
@@ -178,7 +313,9 @@ def cap_turned(world: World, params: Mapping[str, Any], start: Snapshot) -> tupl
 
 PREDICATES: dict[str, Callable[[World, Mapping[str, Any], Snapshot], tuple[bool, str]]] = {
     "inside": inside,
+    "resting-on": resting_on,
     "pushed": pushed,
     "poured": poured,
     "cap-turned": cap_turned,
+    "cap-off": cap_off,
 }

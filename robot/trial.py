@@ -1,8 +1,10 @@
 """One trial: build the cell for a scene, run the grounded steps as skills, judge success from physics.
 
-Plain values in, a `TrialResult` out; the robot knows no task files. Bottles that a `poured` check
-names start open (no cap) with content inside: the pour task begins with an opened bottle. Every
-other bottle has its cap on.
+Plain values in, a `TrialResult` out; the robot knows no task files. A bottle that a `poured` check
+names holds content. It starts capped when a step unscrews it first (complex-2), and then stands
+in its holder (a fixture: robot.objects), as does any bottle a step turns; a bottle poured from
+without being opened starts open (the pour task begins with an opened bottle). Every other
+bottle has its cap on.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ from robot.skills import SkillResult, Skills
 from robot.success import Check, CheckError, CheckResult, evaluate, snapshot
 from robot.world import SIDE_CAMERA, TOP_CAMERA, make_world
 
-CONTENT_PIECES = 6
+CONTENT_PIECES = 24  # the issue's least for a pour that means something
 SETTLE = 1.0  # s of physics after the last step, before judging
 
 
@@ -53,13 +55,24 @@ class TrialResult:
         return self.status is TrialStatus.SUCCESS
 
 
-def spawn_options(specs: Sequence[ObjectSpec], checks: Sequence[Check]) -> dict[str, dict[str, object]]:
+def spawn_options(
+    specs: Sequence[ObjectSpec], checks: Sequence[Check], steps: Sequence[StepRequest] = ()
+) -> dict[str, dict[str, object]]:
     poured = {str(c.params.get("object")) for c in checks if c.predicate == "poured"}
-    return {
-        s.name: {"open_bottle": True, "content": CONTENT_PIECES}
-        for s in specs
-        if s.shape == "bottle" and s.name in poured
-    }
+    turned = {s.args[0] for s in steps if s.action == "rotate" and s.args}
+    out: dict[str, dict[str, object]] = {}
+    for spec in specs:
+        if spec.shape != "bottle":
+            continue
+        options: dict[str, object] = {}
+        if spec.name in poured:
+            options["content"] = CONTENT_PIECES
+            options["open_bottle"] = spec.name not in turned
+        if spec.name in turned:
+            options["holder"] = True
+        if options:
+            out[spec.name] = options
+    return out
 
 
 def run_trial(
@@ -83,7 +96,7 @@ def run_trial(
     world = make_world(gui=gui)
     recorder = None
     try:
-        options = spawn_options(specs, checks)
+        options = spawn_options(specs, checks, steps)
         for pose in scene.objects:
             world.spawn(by_name[pose.cls], pose.x, pose.y, pose.theta, **options.get(pose.cls, {}))
         world.settle(0.3)

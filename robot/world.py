@@ -94,15 +94,23 @@ class World:
         return obj
 
     def obstacles(self, *, without: tuple[str, ...] = ()) -> list[int]:
-        """Bodies the arm must not hit: the table and every solid object (zones and content excluded)."""
+        """Bodies the arm must not hit: the table, every solid object (painted zones and content
+        excluded), the fixtures that hold them and caps that came off."""
         bodies = [self.table]
         for name, obj in self.objects.items():
-            if name not in without and obj.spec.shape != "zone":
+            if obj.holder is not None:
+                bodies.append(obj.holder)
+            if obj.cap_body is not None:
+                bodies.append(obj.cap_body)
+            if name not in without and (obj.spec.shape != "zone" or obj.surface_z is not None):
                 bodies.append(obj.body)
         return bodies
 
     def step(self, n: int = 1) -> None:
+        threads = [o.thread for o in self.objects.values() if o.thread is not None and o.thread.free_cap is None]
         for _ in range(n):
+            for thread in threads:  # the helix and the release, every step (robot.objects.Thread)
+                thread.update()
             p.stepSimulation(physicsClientId=self.client)
         self.steps += n
 

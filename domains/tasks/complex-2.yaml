@@ -16,6 +16,6 @@ expected:
   - pick paper-box
   - place paper-box human-hand
 success:
-  - {predicate: cap-turned, object: blue-bottle, min_degrees: 180}
-  - {predicate: poured, object: blue-bottle, container: paper-box, min_fraction: 0.5}
+  - {predicate: cap-off, object: blue-bottle, min_distance: 0.03}
+  - {predicate: poured, object: blue-bottle, container: paper-box, min_fraction: 0.75}
   - {predicate: inside, object: paper-box, container: human-hand}

@@ -10,4 +10,4 @@ workspace:
 expected:
   - rotate blue-bottle
 success:
-  - {predicate: cap-turned, object: blue-bottle, min_degrees: 180}
+  - {predicate: cap-off, object: blue-bottle, min_distance: 0.03}

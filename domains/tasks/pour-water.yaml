@@ -12,4 +12,4 @@ expected:
   - tilt blue-bottle paper-box
   - place blue-bottle table
 success:
-  - {predicate: poured, object: blue-bottle, container: paper-box, min_fraction: 0.5}
+  - {predicate: poured, object: blue-bottle, container: paper-box, min_fraction: 0.75}

@@ -70,6 +70,15 @@ class Motions:
     def object_matrix(self, obj: SimObject) -> np.ndarray:
         return self.poses.matrix(obj.name)
 
+    def body_matrix(self, body: int) -> np.ndarray:
+        """The model's pose of a body no scene object names (a cap that came off)."""
+        import pybullet as p
+
+        from robot.arm import pose_matrix
+
+        pos, quat = p.getBasePositionAndOrientation(body, physicsClientId=self.world.client)
+        return pose_matrix(pos, quat)
+
     def check_in_hand(self, held: Held, what: str) -> None:
         """The object is still where the grasp put it relative to the TCP (within 3 cm)."""
         expect = self.executor.tcp() @ held.tcp_to_object
@@ -131,11 +140,15 @@ class Motions:
     ) -> CollisionChecker:
         held = attached.body if attached else (self.held.body if self.held else None)
         att = Attached(attached.body, attached.tcp_to_object) if attached else None
+        allowed = set(allowed or set())
+        for obj in self.world.objects.values():  # a bottle leaves and re-enters its own holder
+            if obj.holder is not None and obj.body == held:
+                allowed.add((obj.body, obj.holder))
         obstacles = [b for b in self.world.obstacles() if b != held]
         names = {obj.body: name for name, obj in self.world.objects.items()}
         names[self.world.table] = "table"
         return CollisionChecker(
-            self.arm, obstacles, self.margin if margin is None else margin, att, allowed or set(), names=names
+            self.arm, obstacles, self.margin if margin is None else margin, att, allowed, names=names
         )
 
     def record(self, result: MotionResult, what: str) -> None:

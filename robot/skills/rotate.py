@@ -1,18 +1,27 @@
-"""rotate: grip the cap from above and turn wrist_3 in three regrasp strokes of 90 deg (unscrewing)."""
+"""rotate: grip the cap from above and unscrew it in regrasp strokes of wrist_3 until the thread lets
+go, then lift the freed cap off and set it down on the table beside the bottle (the paper's
+primitive list has no pick and place of its own for the cap)."""
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from robot.arm import GRIPPER_STROKE
-from robot.objects import bottle_geometry
-from robot.scenes import top_grasp_tcp
-from robot.skills.grasps import APPROACH, yaw_choices
+from robot.objects import CAP_FREE_TURNS, SimObject, bottle_geometry
+from robot.scenes import WORK_AREA, ObjectPose, top_grasp_tcp
+from robot.skills.grasps import APPROACH, Held, yaw_choices
 from robot.skills.motions import Motions
 from robot.skills.result import SkillFailed, SkillStatus
 
-CAP_STROKE = math.radians(90.0)
-CAP_STROKES = 3
+CAP_STROKE = math.radians(100.0)
+# Enough strokes for the thread's turns, and two to spare for strokes in which the pads slip.
+CAP_STROKES = math.ceil(2 * math.pi * CAP_FREE_TURNS / CAP_STROKE) + 2
+FINGERTIP_BELOW_TCP = 0.015  # m (robot.arm: the TCP sits 15 mm above the tips)
+CAP_LIFT = 0.05  # m above the neck before carrying the cap aside
+CAP_SET_DOWN = 0.13  # m from the bottle's axis to where the cap is set down
+CAP_CLEARANCE = 0.03  # m between the set-down cap and anything else's footprint
 
 
 def rotate(m: Motions, name: str) -> None:
@@ -21,7 +30,7 @@ def rotate(m: Motions, name: str) -> None:
             SkillStatus.BAD_REQUEST, f"the hand holds {m.held.name}; place it before turning a cap"
         )
     obj = m.object(name)
-    if obj.cap_joint is None:
+    if obj.cap_joint is None or obj.cap_body is not None:
         raise SkillFailed(SkillStatus.BAD_REQUEST, f"{name} has no cap to turn")
     g = bottle_geometry(obj.spec)
     pose = m.pose(name)
@@ -35,18 +44,88 @@ def rotate(m: Motions, name: str) -> None:
     for k in range(CAP_STROKES):
         closed = m.grip(0.0)
         if closed < 2 * g.neck_radius - 0.01:
-            raise SkillFailed(
-                SkillStatus.GRASP_FAILED, f"stroke {k + 1}: the fingers missed the cap of {name}"
-            )
-        q = m.joints()
+            raise SkillFailed(SkillStatus.GRASP_FAILED, f"stroke {k + 1}: the fingers missed the cap of {name}")
+        if obj.cap_body is not None:
+            break
         # Tool z points down, so turning wrist_3 negatively turns the cap anticlockwise seen from above.
-        m.wrist_turn(q, -CAP_STROKE, f"unscrew stroke {k + 1}")
+        m.wrist_turn(m.joints(), -CAP_STROKE, f"unscrew stroke {k + 1}")
+        if obj.cap_body is not None:  # the thread let go in this stroke: the fingers hold the cap
+            break
         m.grip(opening)
         m.wrist_turn(m.joints(), CAP_STROKE, f"regrasp {k + 1}")
+    else:
+        raise SkillFailed(
+            SkillStatus.GRASP_FAILED,
+            f"the cap of {name} is still on its thread after {CAP_STROKES} strokes (the pads slipped)",
+        )
+    _set_cap_down(m, obj, pose, yaw)
+
+
+def _set_cap_down(m: Motions, bottle: SimObject, pose: ObjectPose, yaw: float) -> None:
+    """Lift the free cap off the neck, carry it to a clear spot beside the bottle, put it down."""
+    cap = bottle.cap_body
+    assert cap is not None
+    name = f"the cap of {bottle.name}"
+    T_tcp, T_cap = m.tcp(), m.body_matrix(cap)
+    g = bottle_geometry(bottle.spec)
+    held = Held(name, cap, np.linalg.inv(T_tcp) @ T_cap, m.executor.opening(), pose, 0.0, 0.0)
+    m.held = held
+    lift = m.checker(attached=held, allowed={(cap, bottle.body), (m.arm.body, bottle.body)}, margin=0.0)
+    up = T_tcp.copy()
+    up[2, 3] += CAP_LIFT
+    m.line(up, lift, f"lift {name} off", speed=0.3)
+    if float(m.body_matrix(cap)[2, 3]) < float(T_cap[2, 3]) + 0.5 * CAP_LIFT:
+        m.held = None
+        raise SkillFailed(SkillStatus.GRASP_LOST, f"{name} stayed on the neck while lifting")
+    # The TCP height that puts the cap's lower face 4 mm above the table: it drops flat, and does not roll.
+    # Read after the lift: the cap may have slid in the pads. The fingertips stay 2 mm up at least.
+    offset = float(m.tcp()[2, 3] - m.body_matrix(cap)[2, 3])
+    low = max(offset + g.cap_height / 2 + 0.004, FINGERTIP_BELOW_TCP + 0.002)
+    spots = _free_spots(m, bottle, pose)
+    if not spots:
+        raise SkillFailed(SkillStatus.UNREACHABLE, f"no clear spot on the table beside {bottle.name} for its cap")
+    carry = m.checker(attached=held)
+    down = m.checker(attached=held, allowed={(cap, m.world.table), (m.arm.body, m.world.table)}, margin=0.001)
+    yaws = [yaw + k * math.pi / 2 for k in range(4)]  # a round cap: any quarter turn of the hand
+    last: SkillFailed | None = None
+    for x, y in spots[:4]:
+        try:
+            m.go_above(x, y, low + APPROACH, yaws, carry, f"carry {name} aside")
+            T = m.tcp()
+            m.line(top_grasp_tcp(x, y, low, math.atan2(T[1, 0], T[0, 0])), down, f"set {name} down", speed=0.3)
+            break
+        except SkillFailed as exc:  # that spot's way down is blocked: the next one
+            last = exc
+    else:
+        assert last is not None
+        raise last
+    m.grip(min(GRIPPER_STROKE, held.width + 0.02))
+    m.held = None
+    m.wait(0.2)
     T = m.tcp()
-    m.line(
-        top_grasp_tcp(T[0, 3], T[1, 3], z + APPROACH, yaw),
-        m.checker(allowed={(m.arm.body, obj.body)}, margin=0.0),
-        f"retreat from {name}",
-        speed=0.5,
-    )
+    away = m.checker(allowed={(m.arm.body, cap), (m.arm.body, m.world.table)}, margin=0.002)
+    m.line(top_grasp_tcp(T[0, 3], T[1, 3], low + APPROACH, math.atan2(T[1, 0], T[0, 0])), away, f"back off from {name}", speed=0.5)
+
+
+def _free_spots(m: Motions, bottle: SimObject, pose: ObjectPose) -> list[tuple[float, float]]:
+    """Spots CAP_SET_DOWN from the bottle, in the work area, clear of every other footprint;
+    those towards the robot first (the arm reaches them without crossing the bottle)."""
+    (x0, x1), (y0, y1) = WORK_AREA
+    toward = math.atan2(-pose.y, -pose.x)
+    out = []
+    for k in range(12):
+        a = toward + (math.pi / 6) * ((k + 1) // 2) * (1 if k % 2 else -1)
+        x, y = pose.x + CAP_SET_DOWN * math.cos(a), pose.y + CAP_SET_DOWN * math.sin(a)
+        if not (x0 <= x <= x1 and y0 <= y <= y1):
+            continue
+        clear = True
+        for other_name, other in m.world.objects.items():
+            if other is bottle or other.spec.shape == "zone":
+                continue
+            o = m.pose(other_name)
+            if math.hypot(o.x - x, o.y - y) < other.spec.footprint_radius + CAP_CLEARANCE + 0.02:
+                clear = False
+                break
+        if clear:
+            out.append((x, y))
+    return out

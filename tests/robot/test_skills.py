@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from cell_specs import BANANA, BOTTLE, BOX, CROISSANT, HAND, PAPER_BOX
 
-from robot.objects import ObjectSpec, cap_angle
+from robot.objects import CAP_FREE_TURNS, ObjectSpec, cap_angle
 from robot.skills import Skills, SkillStatus
 from robot.world import World, make_world
 
@@ -54,12 +54,43 @@ def test_push_moves_the_croissant_away_from_the_robot(world: World) -> None:
     assert float((after - before)[:2] @ away) > 0.08
 
 
-def test_rotate_unscrews_the_cap_by_more_than_half_a_turn(world: World) -> None:
-    skills = _skills(world, (BOTTLE, 0.5, -0.1, 0.0))
+def test_rotate_unscrews_the_cap_lifts_it_off_and_sets_it_down(world: World) -> None:
+    skills = _skills(world, (BOTTLE, 0.5, -0.1, 0.0), **{"blue-bottle": {"holder": True}})
     result = skills.run("rotate", ["blue-bottle"])
     assert result.ok, str(result)
-    assert math.degrees(cap_angle(world.client, world.objects["blue-bottle"])) >= 180
-    assert world.pose("blue-bottle")[0][2] < 0.005  # the bottle stayed standing
+    bottle = world.objects["blue-bottle"]
+    assert math.degrees(cap_angle(world.client, bottle)) >= 360 * CAP_FREE_TURNS
+    assert bottle.cap_body is not None  # the thread let go
+    world.settle(0.5)
+    from robot.success import Check, evaluate, snapshot
+
+    off = evaluate(world, Check("cap-off", {"object": "blue-bottle"}), snapshot(world))
+    assert off.ok, off.reason
+    pos, yaw = world.pose("blue-bottle")
+    assert pos[2] < 0.005 and abs(math.degrees(yaw)) < 15  # upright, kept from spinning by its holder
+
+
+def test_a_thread_too_tight_for_the_pads_keeps_its_cap(world: World, monkeypatch: pytest.MonkeyPatch) -> None:
+    # An RG2 at 40 N can turn about 1.4-2 N*m on a 35 mm cap; at 5 N*m the pads slip, as they would.
+    import robot.objects as objects
+    import robot.skills.rotate as rotate
+
+    monkeypatch.setattr(objects, "CAP_THREAD_TORQUE", 5.0)
+    monkeypatch.setattr(rotate, "CAP_STROKES", 2)
+    skills = _skills(world, (BOTTLE, 0.5, -0.1, 0.0), **{"blue-bottle": {"holder": True}})
+    result = skills.run("rotate", ["blue-bottle"])
+    assert result.status is SkillStatus.GRASP_FAILED and "still on its thread" in result.cause
+    bottle = world.objects["blue-bottle"]
+    assert bottle.cap_body is None
+    assert math.degrees(cap_angle(world.client, bottle)) < 150  # two 100 deg strokes, mostly slipping
+
+
+def test_a_free_standing_bottle_spins_instead_of_opening(world: World) -> None:
+    # No holder and one hand: the cap's torque turns the whole bottle on the table.
+    skills = _skills(world, (BOTTLE, 0.5, -0.1, 0.0))
+    result = skills.run("rotate", ["blue-bottle"])
+    assert not result.ok
+    assert world.objects["blue-bottle"].cap_body is None
 
 
 def test_pick_tilt_place_pours_the_content_into_the_box(world: World) -> None:
@@ -67,7 +98,7 @@ def test_pick_tilt_place_pours_the_content_into_the_box(world: World) -> None:
         world,
         (BOTTLE, 0.40, 0.15, 0.0),
         (PAPER_BOX, 0.55, -0.12, 0.3),
-        **{"blue-bottle": {"open_bottle": True, "content": 6}},
+        **{"blue-bottle": {"open_bottle": True, "content": 24}},
     )
     for action, args in (
         ("pick", ["blue-bottle"]),

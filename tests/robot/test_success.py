@@ -10,6 +10,7 @@ import pytest
 from cell_specs import BANANA, BOTTLE, BOX, HAND
 
 from robot.execute import wait
+from robot.objects import CAP_PITCH, ObjectSpec
 from robot.success import Check, CheckError, evaluate, snapshot
 from robot.world import World, make_world
 
@@ -34,6 +35,91 @@ def test_inside_the_box_and_resting(world: World) -> None:
     ok, reason = _inside(world)
     assert ok, reason
     assert "rests inside plastic-box" in reason
+
+
+SPONGE = ObjectSpec("sponge", "box", (0.10, 0.06, 0.03), (0.9, 0.9, 0.2), 0.02)
+TRAIN = ObjectSpec("toy-train", "box", (0.10, 0.04, 0.05), (0.8, 0.2, 0.2), 0.1)
+
+
+def test_a_banana_across_both_rims_is_not_inside(world: World) -> None:
+    # Across the box's width, lying on the tops of both long walls: the old check (centre over the
+    # footprint, bottom within rim + 6 cm) called this inside.
+    world.spawn(BANANA, 0.55, 0.1, 0.5 + math.pi / 2, z=0.0605)
+    wait(world, 1.0)
+    assert world.pose("banana")[0][2] > 0.055  # it stayed on the rims
+    ok, reason = _inside(world)
+    assert not ok, reason
+    assert "above the rim" in reason
+
+
+def test_a_tower_on_what_the_box_holds_is_not_inside(world: World) -> None:
+    # A sponge on the floor, a train on it, a second train on that: only the sponge is inside.
+    world.spawn(SPONGE, 0.55, 0.1, 0.5, z=0.0065)
+    world.spawn(TRAIN, 0.55, 0.1, 0.5, z=0.0375)
+    world.spawn(ObjectSpec("toy-train#2", "box", TRAIN.size, TRAIN.colour, TRAIN.mass), 0.55, 0.1, 0.5, z=0.088)
+    wait(world, 1.0)
+    assert world.pose("toy-train#2")[0][2] > 0.08  # the tower stands
+    start = snapshot(world)
+    sponge = evaluate(world, Check("inside", {"object": "sponge", "container": "plastic-box"}), start)
+    top = evaluate(world, Check("inside", {"object": "toy-train#2", "container": "plastic-box"}), start)
+    assert sponge.ok, sponge.reason
+    assert not top.ok and "above the rim" in top.reason
+
+
+def test_an_apple_taller_than_the_box_on_its_floor_is_inside(world: World) -> None:
+    apple = ObjectSpec("apple", "sphere", (0.07, 0.07, 0.07), (0.8, 0.1, 0.1), 0.15)
+    world.spawn(apple, 0.55, 0.1, 0.0, z=0.007)
+    wait(world, 1.0)
+    r = evaluate(world, Check("inside", {"object": "apple", "container": "plastic-box"}), snapshot(world))
+    assert r.ok, r.reason  # its top is above the rim, its centre below: in, as a person says
+
+
+def test_something_lying_on_the_box_but_touching_the_table_is_not_inside(world: World) -> None:
+    # Leaning from the table onto the rim: its centre may be over the box, the table holds it up.
+    long_stick = ObjectSpec("banana", "box", (0.30, 0.02, 0.02), (0.9, 0.8, 0.2), 0.05)
+    world.spawn(long_stick, 0.55, 0.1, 0.5, z=0.0)
+    wait(world, 1.0)
+    ok, reason = _inside(world)
+    assert not ok, reason
+
+
+def test_resting_on_needs_contact_and_no_table(world: World) -> None:
+    world.spawn(BANANA, 0.55, 0.1, 0.5, z=0.01)
+    wait(world, 1.0)
+    on_box = evaluate(world, Check("resting-on", {"object": "banana", "support": "plastic-box"}), snapshot(world))
+    assert on_box.ok, on_box.reason
+    p.resetBasePositionAndOrientation(
+        world.objects["banana"].body, (0.40, -0.1, 0.0), (0, 0, 0, 1), physicsClientId=world.client
+    )
+    wait(world, 0.5)
+    off = evaluate(world, Check("resting-on", {"object": "banana", "support": "plastic-box"}), snapshot(world))
+    assert not off.ok and "does not touch" in off.reason
+
+
+def test_cap_off_needs_the_thread_to_let_go_and_the_cap_away(world: World) -> None:
+    bottle = world.spawn(BOTTLE, 0.4, -0.15, 0.0, holder=True)
+    check = Check("cap-off", {"object": "blue-bottle", "min_distance": 0.03})
+    start = snapshot(world)
+    r = evaluate(world, check, start)
+    assert not r.ok and "still on its thread" in r.reason
+    assert bottle.thread is not None
+    p.resetJointState(bottle.body, bottle.cap_joint, bottle.thread.free_angle + 0.1, physicsClientId=world.client)
+    wait(world, 0.3)
+    assert bottle.cap_body is not None  # past its turns the thread let go: a free cap sits on the neck
+    r = evaluate(world, check, start)
+    assert not r.ok and "only" in r.reason
+    p.resetBasePositionAndOrientation(bottle.cap_body, (0.4, 0.0, 0.02), (0, 0, 0, 1), physicsClientId=world.client)
+    wait(world, 0.5)
+    r = evaluate(world, check, start)
+    assert r.ok, r.reason
+
+
+def test_the_cap_rises_on_its_thread_as_it_turns(world: World) -> None:
+    bottle = world.spawn(BOTTLE, 0.4, -0.15, 0.0, holder=True)
+    p.resetJointState(bottle.body, bottle.cap_joint, 2 * math.pi * 0.5, physicsClientId=world.client)
+    wait(world, 0.2)
+    rise = p.getJointState(bottle.body, 1, physicsClientId=world.client)[0]
+    assert rise == pytest.approx(0.5 * CAP_PITCH, abs=3e-4)  # half a turn, half a pitch
 
 
 def test_beside_the_box_is_not_inside(world: World) -> None:
@@ -85,7 +171,7 @@ def test_cap_turned_reads_the_cap_joint(world: World) -> None:
 
 def test_poured_counts_the_content_in_the_container(world: World) -> None:
     bottle = world.spawn(BOTTLE, 0.4, -0.15, 0.0, open_bottle=True, content=10)
-    check = Check("poured", {"object": "blue-bottle", "container": "plastic-box", "min_fraction": 0.5})
+    check = Check("poured", {"object": "blue-bottle", "container": "plastic-box"})  # the default bar, 75%
     assert not evaluate(world, check, snapshot(world)).ok  # all still in the bottle
     for i, sphere in enumerate(bottle.content[:6]):  # six land in the box
         p.resetBasePositionAndOrientation(
@@ -93,6 +179,8 @@ def test_poured_counts_the_content_in_the_container(world: World) -> None:
         )
     wait(world, 0.5)
     r = evaluate(world, check, snapshot(world))
+    assert not r.ok and "6 of 10" in r.reason  # 60%: below the default bar of 75%
+    r = evaluate(world, Check("poured", {**check.params, "min_fraction": 0.5}), snapshot(world))
     assert r.ok and "6 of 10" in r.reason
 
 
