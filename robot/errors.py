@@ -26,7 +26,7 @@ class RobotError(Exception):
 
     def render(self) -> str:
         head = f"error[{self.code}]: " if self.code else "error: "
-        text = head + str(self)
+        text = head + self.message
         if self.hint:
             text += f"\n  hint: {self.hint}"
         return text
@@ -61,6 +61,9 @@ class RobotFileError(RobotInputError):
     def __init__(self, where: Where, message: str, hint: str | None = None, code: str | None = None) -> None:
         super().__init__(message, hint, code)
         self.where = where
+
+    def __str__(self) -> str:
+        return f"{self.where}: {self.message}"
 
     def render(self) -> str:
         return f"{self.where}: {super().render()}"
