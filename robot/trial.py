@@ -4,7 +4,7 @@ Plain values in, a `TrialResult` out; the robot knows no task files. A bottle th
 names holds content. It starts capped when a step unscrews it first (complex-2), and then stands
 in its holder (a fixture: robot.objects), as does any bottle a step turns; a bottle poured from
 without being opened starts open (the pour task begins with an opened bottle). Every other
-bottle has its cap on.
+bottle has its cap on. The person's hand zone holds the person's hand, palm up (robot.receiving_hand).
 """
 
 from __future__ import annotations
@@ -62,6 +62,9 @@ def spawn_options(
     turned = {s.args[0] for s in steps if s.action == "rotate" and s.args}
     out: dict[str, dict[str, object]] = {}
     for spec in specs:
+        if spec.shape == "zone":  # the person is there: a hand held out palm up, not a painted patch
+            out[spec.name] = {"receiving_hand": True}
+            continue
         if spec.shape != "bottle":
             continue
         options: dict[str, object] = {}

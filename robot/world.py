@@ -89,7 +89,12 @@ class World:
     def spawn(self, spec: ObjectSpec, x: float, y: float, theta: float, **kw: object) -> SimObject:
         if spec.name in self.objects:
             raise ValueError(f"an object named {spec.name!r} is already in the world")
-        obj = spawn_object(self.client, spec, x, y, theta, **kw)  # type: ignore[arg-type]
+        if spec.shape == "zone" and kw.pop("receiving_hand", False):
+            from robot.receiving_hand import spawn_receiving_hand
+
+            obj = spawn_receiving_hand(self.client, spec, x, y)
+        else:
+            obj = spawn_object(self.client, spec, x, y, theta, **kw)  # type: ignore[arg-type]
         self.objects[spec.name] = obj
         return obj
 

@@ -24,4 +24,4 @@ success:
   - {predicate: inside, object: apple, container: plastic-box}
   - {predicate: inside, object: toy-train, container: plastic-box}
   - {predicate: inside, object: corn, container: plastic-box}
-  - {predicate: inside, object: plastic-box, container: human-hand}
+  - {predicate: resting-on, object: plastic-box, support: human-hand}

@@ -11,4 +11,4 @@ expected:
   - pick grape
   - place grape human-hand
 success:
-  - {predicate: inside, object: grape, container: human-hand}
+  - {predicate: resting-on, object: grape, support: human-hand}

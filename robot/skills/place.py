@@ -22,8 +22,8 @@ def place(m: Motions, name: str, dest: str) -> None:
     else:
         box = m.object(dest)
         target = m.pose(dest)
-        if box.spec.shape == "zone":
-            floor, yaw_goal = 0.0, None
+        if box.spec.shape == "zone":  # a patch on the table, or the person's palm held out over it
+            floor, yaw_goal = (box.surface_z or 0.0), None
         elif box.spec.shape in CONTAINER_SHAPES:
             # Drop it on whatever the container already holds (a pile is still inside).
             floor = max(float(box.spec.extra.get("wall", 0.006)), m.contents_top(box, held.name))

@@ -115,14 +115,19 @@ def test_pick_tilt_place_pours_the_content_into_the_box(world: World) -> None:
     assert check.ok, check.reason
 
 
-def test_deliver_sets_the_object_down_in_the_hand_zone(world: World) -> None:
+def test_deliver_lays_the_object_on_the_persons_palm(world: World) -> None:
     grape = ObjectSpec("grape", "ellipsoid", (0.05, 0.04, 0.035), (0.45, 0.1, 0.45), 0.05)
-    skills = _skills(world, (HAND, 0.42, -0.45, 0.0), (grape, 0.5, 0.1, 1.0))
+    skills = _skills(world, (HAND, 0.42, -0.45, 0.0), (grape, 0.5, 0.1, 1.0), **{"human-hand": {"receiving_hand": True}})
     assert skills.run("pick", ["grape"]).ok
     result = skills.run("place", ["grape", "human-hand"])
     assert result.ok, str(result)
-    pos = world.pose("grape")[0]
-    assert abs(pos[0] - 0.42) < 0.1 and abs(pos[1] + 0.45) < 0.075
+    skills.run("move")
+    world.settle(0.5)
+    from robot.success import Check, evaluate, snapshot
+
+    on = evaluate(world, Check("resting-on", {"object": "grape", "support": "human-hand"}), snapshot(world))
+    assert on.ok, on.reason
+    assert world.pose("grape")[0][2] > 0.06  # on the palm, well above the table
 
 
 def test_idle_and_move_above_an_object_and_home(world: World) -> None:

@@ -96,6 +96,30 @@ def test_resting_on_needs_contact_and_no_table(world: World) -> None:
     assert not off.ok and "does not touch" in off.reason
 
 
+def test_resting_on_the_persons_palm_not_beside_it() -> None:
+    w = make_world()
+    try:
+        w.spawn(HAND, 0.42, -0.45, 0.0, receiving_hand=True)
+        hand = w.objects["human-hand"]
+        assert hand.surface_z is not None and hand.surface_z > 0.05
+        x, y = w.pose("human-hand")[0][:2]
+        w.spawn(BANANA, float(x), float(y) + 0.02, 0.3, z=hand.surface_z + 0.01)
+        wait(w, 1.0)
+        check = Check("resting-on", {"object": "banana", "support": "human-hand"})
+        r = evaluate(w, check, snapshot(w))
+        assert r.ok, r.reason
+        # The old patch check read only the footprint: a banana on the table beside the palm, under
+        # the fingers' reach, is not resting on the hand.
+        p.resetBasePositionAndOrientation(
+            w.objects["banana"].body, (0.42, -0.25, 0.0), (0, 0, 0, 1), physicsClientId=w.client
+        )
+        wait(w, 0.5)
+        r = evaluate(w, check, snapshot(w))
+        assert not r.ok and "does not touch" in r.reason
+    finally:
+        w.close()
+
+
 def test_cap_off_needs_the_thread_to_let_go_and_the_cap_away(world: World) -> None:
     bottle = world.spawn(BOTTLE, 0.4, -0.15, 0.0, holder=True)
     check = Check("cap-off", {"object": "blue-bottle", "min_distance": 0.03})
