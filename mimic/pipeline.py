@@ -12,9 +12,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from mimic.tasks import GroundStep
+    from mimic.tasks import GroundStep, Task
     from planner.plan import Plan
-
 
 
 def plan_primitives(
@@ -35,6 +34,51 @@ def plan_primitives(
     domain = load_domain(domain_file or Path(domains) / "manipulation.pddl")
     kb = KnowledgeBase.load(Path(domains), None, cache_dir)
     return make_plan(list(primitives), list(objects), kb, domain, generalize=generalize, repair=repair)
+
+
+def plan_task(
+    task: Task,
+    objects: Sequence[str] | None,
+    domains: Path,
+    *,
+    grounding: str | None = None,
+    domain_file: Path | None = None,
+    cache_dir: Path | None = None,
+    generalize: bool = True,
+    repair: bool = True,
+) -> Plan:
+    """Plan a task file's demonstration on `objects` (default: its workspace).
+
+    `grounding` "roles" binds the demonstration's roles (planner.role_plan), "paper" grounds its
+    primitives by P(o|a) alone; None means roles where the demonstration gives steps, else paper."""
+    from kb.api import KnowledgeBase
+    from planner.domain import load_domain
+    from planner.errors import PlanInputError
+    from planner.role_plan import make_role_plan
+
+    objs = list(objects) if objects is not None else task.workspace_objects
+    demo = task.demonstration()
+    chosen = grounding or ("roles" if demo is not None else "paper")
+    if chosen == "paper":
+        return plan_primitives(
+            task.primitives,
+            objs,
+            domains,
+            domain_file=domain_file,
+            cache_dir=cache_dir,
+            generalize=generalize,
+            repair=repair,
+        )
+    if demo is None:
+        raise PlanInputError(
+            f"{task.path}: the demonstration gives only `primitives`: no roles to ground by",
+            "add `steps:` to its demonstration (`steps: [idle, move, pick apple, move, place apple plate]`)"
+            " or use --grounding paper",
+            "L008",
+        )
+    domain = load_domain(domain_file or Path(domains) / "manipulation.pddl")
+    kb = KnowledgeBase.load(Path(domains), None, cache_dir)
+    return make_role_plan(demo, objs, kb, domain, generalize=generalize)
 
 
 def executable_steps(plan: Plan) -> list[GroundStep]:

@@ -19,6 +19,7 @@ from kb.yamlio import YamlDoc, load_yaml
 from mimic.config import BUNDLED_DOMAINS
 from planner.domain import ACTING_PARAMS
 from planner.plan import PRIMITIVES
+from planner.role_plan import Demonstration
 from robot.predicates import SIGNATURES
 
 # The primitives and each acting one's arity come from the planner, whose domain check enforces them.
@@ -66,6 +67,12 @@ class Task:
     # What the demonstration shows, step by step (`pick apple`, bare `idle`); empty when the file
     # gives only `primitives`. `primitives` is derived from it.
     demo_steps: list[GroundStep] = field(default_factory=list)
+
+    def demonstration(self) -> Demonstration | None:
+        """The demonstration as the planner's role grounding reads it; None with only `primitives`."""
+        if not self.demo_steps:
+            return None
+        return Demonstration(tuple(self.demo_objects), tuple((s.action, s.args) for s in self.demo_steps))
 
 
 def task_path(name_or_path: str | Path, domains: Path = BUNDLED_DOMAINS) -> Path:

@@ -19,6 +19,8 @@ def step_why(step: Step) -> str:
     text = " × ".join(parts)
     if step.origin is not Origin.DEMONSTRATED:
         text = f"{step.note or step.origin.value}. {text}"
+    if step.role:
+        text = f"{step.role}. {text}"
     return text
 
 
@@ -36,6 +38,8 @@ def plan_json(plan: Plan) -> dict[str, Any]:
         "joint_p": plan.joint_p if plan.valid else 0.0,
         "primitives": list(plan.primitives),
         "search": plan.search,
+        "grounding": plan.grounding,
+        "roles": list(plan.roles),
         "objects": [
             {"name": i.name, "class": i.cls, "type": i.type, "known": i.known} for i in plan.scene.instances
         ],
@@ -84,7 +88,9 @@ def render_text(plan: Plan, explain: bool = False) -> str:
         if plan.failed:
             lines.append(f"  failed precondition(s): {' and '.join(plan.failed)}")
         return "\n".join(lines)
-    lines.append(f"plan ({plan.status.value}, joint P = {plan.joint_p:.3g}, {plan.search} search):")
+    how = "grounded by the demonstration's roles" if plan.grounding == "roles" else f"{plan.search} search"
+    lines.append(f"plan ({plan.status.value}, joint P = {plan.joint_p:.3g}, {how}):")
+    lines += [f"  role {r}" for r in plan.roles]
     for k, step in enumerate(plan.steps, start=1):
         src = f"primitive #{step.primitive_index}" if step.primitive_index else step.origin.value
         lines.append(f"  {k}. {step.call}    [{src}, P = {step.p:.3f}]")

@@ -48,6 +48,7 @@ class Step:
     p: float  # joint probability of this step's roles
     evidence: tuple[Evidence, ...]
     note: str = ""
+    role: str = ""  # role grounding: the demonstration's role this step's objects were bound by
 
     @property
     def call(self) -> str:
@@ -69,6 +70,8 @@ class Plan:
     final_state: list[str] = field(default_factory=list)
     expansions: int = 0
     search: str = "exact"  # "beam" when the sequence was too long for the exact search (planner.ground)
+    grounding: str = "paper"  # "roles" when bound by the demonstration's roles (planner.role_plan)
+    roles: list[str] = field(default_factory=list)  # role grounding: "role: demonstrated -> bound"
 
     @property
     def valid(self) -> bool:
@@ -148,11 +151,16 @@ def make_plan(
         for g in result.steps
     ]
     plan.generalized = notes
+    return finish(plan, steps, domain, PlanStatus.REPAIRED if result.repairs else PlanStatus.VALID)
+
+
+def finish(plan: Plan, steps: list[Grounded], domain: Domain, status: PlanStatus) -> Plan:
+    """The plan with its steps simulated from the scene's initial state, its final state and goal."""
     final = _simulate(plan, steps, domain)
-    plan.status = PlanStatus.REPAIRED if result.repairs else PlanStatus.VALID
+    plan.status = status
     static = static_predicates(domain)  # facts no action changes say nothing about the outcome
     plan.final_state = sorted(show(a) for a in final if a[0] not in static)
-    plan.goal_atoms = implied_goal(scene.init, final)
+    plan.goal_atoms = implied_goal(plan.scene.init, final)
     plan.goal = [show(a) for a in plan.goal_atoms]
     return plan
 
@@ -196,7 +204,18 @@ def _simulate(plan: Plan, steps: list[Grounded], domain: Domain) -> State:
             )
         state, fired = apply(schema, g.args, state)
         plan.steps.append(
-            Step(g.action, g.args, pre.held, fired, g.origin, g.primitive_index, g.p, g.evidence, g.note)
+            Step(
+                g.action,
+                g.args,
+                pre.held,
+                fired,
+                g.origin,
+                g.primitive_index,
+                g.p,
+                g.evidence,
+                g.note,
+                g.role,
+            )
         )
     return state
 

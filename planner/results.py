@@ -60,6 +60,7 @@ class Grounded:
     held: tuple[str, ...] = ()  # ground preconditions (all hold)
     effects: tuple[str, ...] = ()  # effects that fired
     note: str = ""  # for a repaired or repeated step: what was changed and why
+    role: str = ""  # role grounding: which role of the demonstration bound these objects
 
     @property
     def p(self) -> float:

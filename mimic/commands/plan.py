@@ -33,6 +33,12 @@ PDDL_OUT = typer.Option(
 )
 NO_GENERALIZE = typer.Option(False, "--no-generalize", help="Do not repeat demonstrated patterns.")
 NO_REPAIR = typer.Option(False, "--no-repair", help="Refuse an invalid sequence instead of repairing it.")
+GROUNDING = typer.Option(
+    None,
+    "--grounding",
+    help="roles: bind the demonstration's roles (the default where a task's demonstration gives steps); "
+    "paper: P(o|a) alone over the key primitives (the default otherwise).",
+)
 
 
 def register(app: typer.Typer) -> None:
@@ -49,21 +55,41 @@ def register(app: typer.Typer) -> None:
         pddl_out: Path = PDDL_OUT,
         no_generalize: bool = NO_GENERALIZE,
         no_repair: bool = NO_REPAIR,
+        grounding: str = GROUNDING,
     ) -> None:
         """Plan a task: key primitives + workspace objects + knowledge base → a valid, explained plan."""
-        from mimic.pipeline import plan_primitives
+        from mimic.pipeline import plan_primitives, plan_task
         from planner.domain import load_domain
         from planner.errors import PlanInputError
         from planner.explain import plan_json, render_text
         from planner.export import write_pddl
+        from planner.role_plan import GROUNDINGS
 
+        if grounding is not None and grounding not in GROUNDINGS:
+            raise PlanInputError(
+                f"unknown grounding {grounding!r}", f"use one of: {', '.join(GROUNDINGS)}", "L009"
+            )
         prims, objs = _split(primitives), _split(objects)
+        spec = None
         if task is not None:
             from mimic.tasks import load_task
 
             spec = load_task(task, domains)
-            prims = prims if prims is not None else spec.primitives
             objs = objs if objs is not None else spec.workspace_objects
+            if prims is None:
+                prims = spec.primitives
+            elif grounding == "roles":
+                raise PlanInputError(
+                    "--grounding roles reads the task's demonstration steps, not --primitives",
+                    "drop --primitives, or use --grounding paper",
+                    "L010",
+                )
+            else:
+                spec = None  # primitives given: today's grounding of them
+        elif grounding == "roles":
+            raise PlanInputError(
+                "--grounding roles needs a demonstration's steps", "give --task NAME", "L008"
+            )
         if prims is None:
             raise PlanInputError(
                 "no primitives to plan", "give --primitives p1,p2,... or --task NAME", "L005"
@@ -72,15 +98,27 @@ def register(app: typer.Typer) -> None:
             raise PlanInputError("no objects detected", "give --objects a,b,c or --task NAME", "L006")
         domain_path = domain_file or domains / "manipulation.pddl"
         domain = load_domain(domain_path)
-        result = plan_primitives(
-            prims,
-            objs,
-            domains,
-            domain_file=domain_path,
-            cache_dir=cache_dir,
-            generalize=not no_generalize,
-            repair=not no_repair,
-        )
+        if spec is not None:
+            result = plan_task(
+                spec,
+                objs,
+                domains,
+                grounding=grounding,
+                domain_file=domain_path,
+                cache_dir=cache_dir,
+                generalize=not no_generalize,
+                repair=not no_repair,
+            )
+        else:
+            result = plan_primitives(
+                prims,
+                objs,
+                domains,
+                domain_file=domain_path,
+                cache_dir=cache_dir,
+                generalize=not no_generalize,
+                repair=not no_repair,
+            )
         # The files first: a failure to write them must not follow a document that reads as success.
         written = write_pddl(result, pddl_out, domain_path, domain.name) if pddl_out and result.valid else []
         if as_json:
