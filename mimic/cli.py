@@ -19,6 +19,7 @@ from mimic.commands import kb as kb_commands
 from mimic.commands import perceive as perceive_commands
 from mimic.commands import plan as plan_commands
 from mimic.commands import render as render_commands
+from mimic.commands import robot as robot_commands
 from mimic.commands import sense as sense_commands
 from mimic.commands import sim as sim_commands
 from mimic.output import (
@@ -75,6 +76,7 @@ render_commands.register(sim=sim_commands.app, dataset=dataset_app)
 perceive_commands.register(app, train=train_app)
 sense_commands.register(app, train=train_app)
 calibrate_commands.register(app)
+robot_commands.register(app)
 
 
 def main(argv: list[str] | None = None) -> None:

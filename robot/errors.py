@@ -60,13 +60,13 @@ class RobotFileError(RobotInputError):
 
     def __init__(self, where: Where, message: str, hint: str | None = None, code: str | None = None) -> None:
         super().__init__(message, hint, code)
-        self.where = where
+        self.location = where
 
     def __str__(self) -> str:
-        return f"{self.where}: {self.message}"
+        return f"{self.location}: {self.message}"
 
     def render(self) -> str:
-        return f"{self.where}: {super().render()}"
+        return f"{self.location}: {super().render()}"
 
 
 class SafetyError(RobotInputError):

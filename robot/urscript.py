@@ -309,7 +309,7 @@ def build_program(
     name: str,
     steps: Sequence[StepRecord],
     settings: URSettings,
-    start_q: Sequence[float],
+    start_q: Sequence[float] | np.ndarray,
     *,
     dense: str = "movel",
     first_step: int = 1,

@@ -1,0 +1,274 @@
+"""`mimic urscript` and `mimic robot ...`: programs for the real UR5, and the link to its controller.
+
+- `urscript (--task NAME|FILE) [--scene FILE] -o program.script`: the task is planned, rehearsed
+  once in the simulated cell (the same skills, OMPL paths, TOPP-RA timing and gripper widths as
+  `mimic sim run`), and what the simulated arm did becomes one URScript program; `--per-step DIR`
+  writes one program per plan step as well, for the closed loop. Nothing is written unless every
+  program passes the safety check (`robot.urscript_safety`); the files are written all or none.
+- `robot send FILE --host H`: the program, checked again, to the controller's secondary interface.
+- `robot status|stop|play --host H`: the dashboard server (port 29999).
+pybullet, OMPL and TOPP-RA load inside `urscript` only; the link commands need none of them.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import typer
+
+from mimic.config import default_domains
+from mimic.output import emit_json, message
+
+DEFAULT_SETTINGS = Path(__file__).resolve().parents[2] / "domains" / "robot.yaml"
+robot_app = typer.Typer(
+    help="The real UR5: send a program, ask and drive the dashboard.", no_args_is_help=True
+)
+SETTINGS = typer.Option(DEFAULT_SETTINGS, "--robot", help="The arm's settings (domains/robot.yaml).")
+JSON = typer.Option(False, "--json", help="Print one JSON document on stdout.")
+
+
+def register(app_root: typer.Typer) -> None:
+    app_root.command("urscript")(urscript)
+    app_root.add_typer(robot_app, name="robot")
+
+
+# -- mimic urscript --------------------------------------------------------------------------------
+TASK = typer.Option(..., "--task", help="A task name (domains/tasks/NAME.yaml) or a task file.")
+PROGRAM = typer.Option(None, "-o", "--output", help="The program to write (.script).")
+SCENE = typer.Option(None, "--scene", help="A scene file; default: a random scene from --seed.")
+SEED = typer.Option(0, "--seed", help="Seed of the random scene and of the planner.")
+PER_STEP = typer.Option(None, "--per-step", help="Also write one program per plan step here.")
+SPEED = typer.Option(None, "--speed", help="Speed scale in (0, 1]; default: the settings'.")
+DENSE_OPT = typer.Option("movel", "--dense", help="Cartesian strokes as movel or as a servoj stream.")
+EXPLAIN = typer.Option(False, "--explain", help="Say on stderr what each step sends and why.")
+PLANNER = typer.Option("RRTConnect", "--planner", help="OMPL geometric planner by name.")
+TIME_LIMIT = typer.Option(2.0, "--time-limit", help="Seconds each planner call may take.")
+DOMAINS = typer.Option(default_domains(), "--domains", help="Folder with objects.yaml and tasks/.")
+
+
+def urscript(
+    task: str = TASK,
+    output: Path = PROGRAM,
+    scene: Path = SCENE,
+    seed: int = SEED,
+    per_step: Path = PER_STEP,
+    speed: float = SPEED,
+    dense: str = DENSE_OPT,
+    explain: bool = EXPLAIN,
+    settings_file: Path = SETTINGS,
+    planner: str = PLANNER,
+    time_limit: float = TIME_LIMIT,
+    domains: Path = DOMAINS,
+    as_json: bool = JSON,
+) -> None:
+    """Write a task's URScript program for the UR5, checked for safety; exit 2 when it is refused."""
+    from kb.errors import InputError
+
+    if output is None and per_step is None:
+        raise InputError("nothing to write", "give -o program.script, --per-step DIR, or both", "M140")
+    doc = make_programs(
+        task,
+        output,
+        scene_file=scene,
+        seed=seed,
+        per_step=per_step,
+        speed=speed,
+        dense=dense,
+        settings_file=settings_file,
+        planner=planner,
+        time_limit=time_limit,
+        domains=domains,
+        explain=message if explain else None,
+    )
+    if as_json:
+        emit_json(doc)
+    else:
+        where = ", ".join([*([doc["program"]] if doc["program"] else []), *doc["per_step"]])
+        message(
+            f"{doc['name']}: {len(doc['steps'])} step(s), {doc['motions']} motion(s), "
+            f"{doc['seconds']:.1f} s at speed {doc['speed_scale']}: passed the safety check; wrote {where}"
+        )
+
+
+def make_programs(
+    task_ref: str,
+    output: Path | None,
+    *,
+    scene_file: Path | None = None,
+    seed: int = 0,
+    per_step: Path | None = None,
+    speed: float | None = None,
+    dense: str = "movel",
+    settings_file: Path = DEFAULT_SETTINGS,
+    planner: str = "RRTConnect",
+    time_limit: float = 2.0,
+    domains: Path | None = None,
+    explain: Any = None,
+) -> dict[str, Any]:
+    """Plan, rehearse in simulation, build, check and write the program(s); the report as a dict."""
+    from kb.errors import InputError
+    from kb.yamlio import atomic_write_files
+    from mimic.scenes import read_scene
+    from mimic.simulate import (
+        check_scene_objects,
+        check_seed,
+        draw_scene,
+        ground,
+        object_specs,
+        quiet_imports,
+    )
+    from mimic.tasks import load_task
+    from robot.motion import PLANNERS
+    from robot.rehearsal import rehearse
+    from robot.scenes import Scene
+    from robot.success import Check
+    from robot.ur_settings import load_settings
+    from robot.urscript import DENSE, build_program, program_name
+    from robot.urscript_safety import check_names, check_program, check_rehearsal, parse_program
+
+    domains = domains or default_domains()
+    settings = load_settings(settings_file).with_speed(speed)  # bad settings: before any planning
+    if dense not in DENSE:
+        raise InputError(f"unknown --dense {dense!r}", f"use one of {', '.join(DENSE)}", "M141")
+    if planner not in PLANNERS:
+        raise InputError(f"unknown planner {planner!r}", f"choose one of: {', '.join(PLANNERS)}", "M106")
+    check_seed(seed)
+    quiet_imports()
+    spec = load_task(task_ref, domains)
+    specs = object_specs(spec.workspace_objects, domains)
+    if scene_file is not None:
+        fixed, _ = read_scene(scene_file, domains)
+        check_scene_objects(spec, fixed, str(scene_file))
+        objects = [o.cls for o in fixed.objects]
+    else:
+        objects = spec.workspace_objects
+    grounded = ground(spec, objects, domains)
+    steps = [(s.action, tuple(s.args)) for s in grounded]
+    check_names(steps)  # before a second of simulation: a name no program may carry
+    if scene_file is not None:
+        scene = Scene(fixed.objects, seed)
+    else:
+        scene = draw_scene(spec, seed, specs, grounded)
+    checks = [Check(s.predicate, dict(s.params)) for s in spec.success]
+    done = rehearse(specs, scene, steps, checks, planner=planner, time_limit=time_limit)
+    check_rehearsal(done.steps, settings)
+    name = program_name(spec.name)
+    files: dict[Path, str] = {}
+    whole = build_program(name, done.steps, settings, done.start_q, dense=dense)
+    text = whole.render()
+    check_program(whole, settings)
+    check_program(parse_program(text, str(output or name)), settings)  # what `robot send` will read
+    if output is not None:
+        files[output] = text
+    step_files: list[str] = []
+    if per_step is not None:
+        start = done.start_q
+        for k, record in enumerate(done.steps, start=1):
+            part = build_program(
+                f"{name}_step{k}",
+                [record],
+                settings,
+                start,
+                dense=dense,
+                first_step=k,
+                total_steps=len(done.steps),
+            )
+            part_text = part.render()
+            check_program(parse_program(part_text, f"step {k}"), settings)
+            path = per_step / f"{k:02d}-{record.action}.script"
+            files[path] = part_text
+            step_files.append(str(path))
+            start = _end_of(record, start)
+        try:
+            per_step.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise InputError(
+                f"cannot make {per_step}: {exc.strerror or exc}", "give a folder you can write", "M142"
+            ) from None
+    atomic_write_files(files)
+    doc = _report(name, spec.name, seed, settings, done, whole, output, step_files)
+    if explain is not None:
+        for line in _explanation(doc):
+            explain(line)
+    return doc
+
+
+def _end_of(record: Any, start: Any) -> Any:
+    from robot.rehearsal import Motion
+
+    motions = [e for e in record.events if isinstance(e, Motion) and len(e.trajectory)]
+    return motions[-1].trajectory.q[-1] if motions else start
+
+
+def _report(
+    name: str,
+    task: str,
+    seed: int,
+    settings: Any,
+    done: Any,
+    program: Any,
+    output: Path | None,
+    step_files: list[str],
+) -> dict[str, Any]:
+    from robot.rehearsal import Grip, Motion, Wait
+
+    steps = []
+    seconds_total = 0.0
+    for k, record in enumerate(done.steps, start=1):
+        ops = [c.op for c in program.commands if c.where.step.startswith(f"{k}/")]
+        motion_s = sum(e.trajectory.duration for e in record.events if isinstance(e, Motion))
+        wait_s = sum(e.seconds for e in record.events if isinstance(e, Wait))
+        seconds = motion_s / settings.speed_scale + wait_s
+        seconds_total += seconds
+        steps.append(
+            {
+                "step": record.label,
+                "motions": [e.what for e in record.events if isinstance(e, Motion)],
+                "commands": {
+                    op: ops.count(op) for op in ("movej", "movel", "servoj", "rg_grip", "sleep") if op in ops
+                },
+                "grips_mm": [round(e.width * 1000.0, 1) for e in record.events if isinstance(e, Grip)],
+                "measured_mm": [round(e.measured * 1000.0, 1) for e in record.events if isinstance(e, Grip)],
+                "seconds": round(seconds, 2),
+            }
+        )
+    return {
+        "name": name,
+        "task": task,
+        "seed": seed,
+        "program": None if output is None else str(output),
+        "per_step": step_files,
+        "settings": settings.source,
+        "controller": settings.controller,
+        "speed_scale": settings.speed_scale,
+        "gripper": settings.gripper.interface,
+        "lines": len(program.render().splitlines()),
+        "motions": sum(len(s["motions"]) for s in steps),
+        "seconds": round(seconds_total, 2),
+        "sim_seconds": round(done.sim_seconds, 2),
+        "checks": done.checks,
+        "start_q": [round(float(v), 6) for v in done.start_q],
+        "steps": steps,
+    }
+
+
+def _explanation(doc: dict[str, Any]) -> list[str]:
+    lines = [
+        f"{doc['name']} for a {doc['controller']} controller, speed scale {doc['speed_scale']} "
+        f"(the simulated timing slowed {1 / doc['speed_scale']:.1f}x), gripper via {doc['gripper']}",
+        f"the arm must stand at {doc['start_q']} rad (mimic robot send checks it before sending)",
+    ]
+    for k, step in enumerate(doc["steps"], start=1):
+        cmds = ", ".join(f"{n} {op}" for op, n in step["commands"].items())
+        lines.append(f"step {k} {step['step']}: {cmds}; {step['seconds']} s")
+        for m in step["motions"]:
+            lines.append(f"  - {m}")
+        if step["grips_mm"]:
+            pairs = ", ".join(
+                f"{w} mm (sim stopped at {m})"
+                for w, m in zip(step["grips_mm"], step["measured_mm"], strict=True)
+            )
+            lines.append(f"  gripper: {pairs}")
+    lines.append(f"the simulated rehearsal succeeded: {'; '.join(doc['checks'])}")
+    return lines
