@@ -1,7 +1,7 @@
 """Grounding: key primitives → the likeliest sequence of ground actions whose preconditions all hold.
 
-A search over the whole sequence, not a greedy pick per step. A node is (position in the key
-primitives, symbolic state); a transition grounds the next primitive on objects whose
+A search over the whole sequence, not a greedy pick per step. A node (`_Node`) is a position in
+the key primitives and a symbolic state; a transition grounds the next primitive on objects whose
 preconditions hold in that state, at cost -log P from the knowledge base. A* with an admissible
 estimate (the best primary-role cost of each remaining step) returns the valid sequence of highest
 joint probability; a state reached twice at the same position keeps its cheaper path (the future
@@ -19,11 +19,13 @@ import heapq
 import itertools
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from planner.compiled import CompiledSchema, static_predicates
 from planner.domain import ACTING_PARAMS, Domain, Schema
+from planner.edits import DROP_COST, INSERTABLE, MAX_EDITS
 from planner.ranking import Evidence, Scorer
-from planner.repair import DROP_COST, INSERTABLE, MAX_EDITS, local_repair
+from planner.repair import local_repair
 from planner.results import (
     Failure,
     Fixed,
@@ -67,6 +69,29 @@ class _Move:
     cost: float
     evidence: tuple[Evidence, ...]
     primitive_index: int | None
+
+
+class _Node(NamedTuple):
+    """A search node: a position in the key primitives and the state reached, by which move."""
+
+    position: int
+    state: State
+    edits: int
+    cost: float  # -log P of the path so far
+    parent: int  # index of the parent node, -1 for the root
+    move: _Move | None  # None for the root
+
+
+class _Pending(NamedTuple):
+    """A heap entry: a node not yet made (its state is computed when it is popped)."""
+
+    priority: tuple[int, float, int]  # (edits, cost + estimate, -position): fewest edits first
+    tie: int  # insertion order, so equal priorities never compare moves
+    parent: int
+    move: _Move | None
+    position: int
+    edits: int
+    cost: float
 
 
 class Grounder:
@@ -161,23 +186,28 @@ class Grounder:
         tail = [0.0] * (n + 1)
         for j in range(n - 1, -1, -1):
             tail[j] = tail[j + 1] + self.best_cost(key[j][1])
-        nodes: list[tuple[int, State, int, float, int, _Move | None]] = []
+        nodes: list[_Node] = []
         # Successor states are made when popped, not when pushed: most pushed nodes are never popped.
-        heap: list[tuple[tuple[int, float, int], int, int, _Move | None, int, int, float]] = [
-            ((0, tail[0], 0), 0, -1, None, 0, 0, 0.0)
-        ]
+        heap: list[_Pending] = [_Pending((0, tail[0], 0), 0, -1, None, 0, 0, 0.0)]
         tie = itertools.count(1)
         closed: set[tuple[int, State]] = set()
         deepest = (0, 0)  # (position, node id) of the deepest zero-edit node
         expansions = 0
         while heap:
-            _, _, parent, move, i, edits, cost = heapq.heappop(heap)
+            popped = heapq.heappop(heap)
+            parent, move, i, edits, cost = (
+                popped.parent,
+                popped.move,
+                popped.position,
+                popped.edits,
+                popped.cost,
+            )
             if move is None:
                 state = init
             elif move.kind == "drop":
-                state = nodes[parent][1]
+                state = nodes[parent].state
             else:
-                state = self._compiled[move.action].successor(move.args, nodes[parent][1])
+                state = self._compiled[move.action].successor(move.args, nodes[parent].state)
             if (i, state) in closed:
                 continue
             if move is not None and move.kind != "drop" and _revisits(nodes, parent, state):
@@ -185,7 +215,7 @@ class Grounder:
             if move is not None and move.action == "place" and self._out_of_order(nodes, parent, move):
                 continue
             closed.add((i, state))
-            nodes.append((i, state, edits, cost, parent, move))
+            nodes.append(_Node(i, state, edits, cost, parent, move))
             nid = len(nodes) - 1
             if edits == 0 and i > deepest[0]:
                 deepest = (i, nid)
@@ -199,9 +229,11 @@ class Grounder:
             for nxt_move, step in self._moves(key, i, state, edits < max_edits):
                 ne = edits + (nxt_move.kind != "consume")
                 g = cost + nxt_move.cost
-                heapq.heappush(heap, ((ne, g + tail[step], -step), next(tie), nid, nxt_move, step, ne, g))
+                heapq.heappush(
+                    heap, _Pending((ne, g + tail[step], -step), next(tie), nid, nxt_move, step, ne, g)
+                )
         pos, nid = deepest
-        failure = self.diagnose(key, pos, nodes[nid][1], self._path(nodes, nid))
+        failure = self.diagnose(key, pos, nodes[nid].state, self._path(nodes, nid))
         return GroundingResult(GroundStatus.FAILED, [], failure=failure, expansions=expansions)
 
     def _beam(self, key: Key, init: State) -> GroundingResult:
@@ -210,23 +242,23 @@ class Grounder:
         Moves are ranked by cost before their successor states are made, so only about BEAM_WIDTH
         states are built per step; a state in which the next primitive cannot happen is skipped.
         """
-        nodes: list[tuple[int, State, int, float, int, _Move | None]] = [(0, init, 0, 0.0, -1, None)]
+        nodes: list[_Node] = [_Node(0, init, 0, 0.0, -1, None)]
         beam = [0]
         expansions = 0
         for i in range(len(key)):
             moves = []
             for nid in beam:
                 expansions += 1
-                cost = nodes[nid][3]
+                cost = nodes[nid].cost
                 moves += [
-                    (cost + m.cost, m.args, nid, m) for m, _ in self._moves(key, i, nodes[nid][1], False)
+                    (cost + m.cost, m.args, nid, m) for m, _ in self._moves(key, i, nodes[nid].state, False)
                 ]
             moves.sort(key=lambda t: (t[0], t[1], t[2]))
             seen: set[State] = set()
             fresh: list[int] = []
             dead: tuple[float, int, _Move, State] | None = None
             for g, _, nid, move in moves:
-                nxt = self._compiled[move.action].successor(move.args, nodes[nid][1])
+                nxt = self._compiled[move.action].successor(move.args, nodes[nid].state)
                 if nxt in seen or _revisits(nodes, nid, nxt):
                     continue
                 if move.action == "place" and self._out_of_order(nodes, nid, move):
@@ -235,16 +267,16 @@ class Grounder:
                 if i + 1 < len(key) and next(self._moves(key, i + 1, nxt, False), None) is None:
                     dead = dead or (g, nid, move, nxt)
                     continue  # a dead end: the next primitive cannot happen here
-                nodes.append((i + 1, nxt, 0, g, nid, move))
+                nodes.append(_Node(i + 1, nxt, 0, g, nid, move))
                 fresh.append(len(nodes) - 1)
                 if len(fresh) == BEAM_WIDTH:
                     break
             if not fresh:
                 at, nid = i, beam[0]
                 if dead is not None:  # name the primitive that cannot follow, after the likeliest prefix
-                    nodes.append((i + 1, dead[3], 0, dead[0], dead[1], dead[2]))
+                    nodes.append(_Node(i + 1, dead[3], 0, dead[0], dead[1], dead[2]))
                     at, nid = i + 1, len(nodes) - 1
-                failure = self.diagnose(key, at, nodes[nid][1], self._path(nodes, nid))
+                failure = self.diagnose(key, at, nodes[nid].state, self._path(nodes, nid))
                 return GroundingResult(
                     GroundStatus.FAILED, [], failure=failure, expansions=expansions, search=SearchKind.BEAM
                 )
@@ -259,16 +291,17 @@ class Grounder:
             return self._beam(key, self.scene.init)
         return self._search(key, self.scene.init, 0)
 
-    def _out_of_order(
-        self, nodes: list[tuple[int, State, int, float, int, _Move | None]], nid: int, move: _Move
-    ) -> bool:
+    def _out_of_order(self, nodes: list[_Node], nid: int, move: _Move) -> bool:
         """Two pick/place pairs into the same container in a row are independent: both orders give the
         same state and cost. Only the order with the likelier pick first is searched."""
         chain: list[_Move] = []
         probe = nid
-        while len(chain) < 3 and probe >= 0 and nodes[probe][5] is not None:
-            chain.append(nodes[probe][5])  # type: ignore[arg-type]
-            probe = nodes[probe][4]
+        while len(chain) < 3 and probe >= 0:
+            last = nodes[probe].move
+            if last is None:
+                break
+            chain.append(last)
+            probe = nodes[probe].parent
         if len(chain) < 3:
             return False
         pick_x, place_y, pick_y = chain
@@ -298,16 +331,16 @@ class Grounder:
                 yield _Move("insert", extra, args, cost, ev, index), i
 
     @staticmethod
-    def _path(nodes: list[tuple[int, State, int, float, int, _Move | None]], nid: int) -> list[_Move]:
+    def _path(nodes: list[_Node], nid: int) -> list[_Move]:
         moves = []
         while nid >= 0:
-            _, _, _, _, parent, move = nodes[nid]
-            if move is not None:
-                moves.append(move)
-            nid = parent
+            node = nodes[nid]
+            if node.move is not None:
+                moves.append(node.move)
+            nid = node.parent
         return moves[::-1]
 
-    def _result(self, nodes, nid: int, max_edits: int, expansions: int) -> GroundingResult:  # type: ignore[no-untyped-def]
+    def _result(self, nodes: list[_Node], nid: int, max_edits: int, expansions: int) -> GroundingResult:
         state = self.scene.init
         steps: list[Grounded] = []
         repairs: list[Repair] = []
@@ -399,13 +432,13 @@ def _call(action: str, args: tuple[str, ...]) -> str:
     return f"{action}({', '.join(args)})"
 
 
-def _revisits(nodes: list[tuple[int, State, int, float, int, _Move | None]], nid: int, state: State) -> bool:
+def _revisits(nodes: list[_Node], nid: int, state: State) -> bool:
     """True when `state` is already on the path to node `nid`: a segment that undoes itself (pick a
     thing and put it straight back) is no grounding of a demonstrated step."""
     while nid >= 0:
-        if nodes[nid][1] == state:
+        if nodes[nid].state == state:
             return True
-        nid = nodes[nid][4]
+        nid = nodes[nid].parent
     return False
 
 

@@ -8,8 +8,10 @@ else gets furthest, else costs least. Greedy: few edits, not proven fewest.
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import TYPE_CHECKING
+from typing import Protocol
 
+from planner.domain import Domain
+from planner.edits import DROP_COST, INSERTABLE, INSERTED, MAX_EDITS
 from planner.results import (
     Grounded,
     GroundingResult,
@@ -20,20 +22,21 @@ from planner.results import (
     RepairKind,
     cannot_happen,
 )
+from planner.scene import Scene
 from planner.state import apply, check
 
-if TYPE_CHECKING:
-    from planner.ground import Grounder
 
-MAX_EDITS = 3
-INSERTABLE = ("pick", "place")
-# Cost of dropping a demonstrated primitive, as if it had P = 0.001: at equal edits, inserting a
-# plausible missing step beats losing one the person showed.
-DROP_COST = 6.9
-INSERTED = 0  # the primitive index of a key entry that repair inserted (real indices start at 1)
+class StrictGrounder(Protocol):
+    """What the local repair needs of a grounder (planner.ground.Grounder is one): its domain and
+    scene, and a grounding without edits."""
+
+    domain: Domain
+    scene: Scene
+
+    def strict(self, key: Key) -> GroundingResult: ...
 
 
-def local_repair(grounder: Grounder, key: Key) -> GroundingResult:
+def local_repair(grounder: StrictGrounder, key: Key) -> GroundingResult:
     """The key with up to MAX_EDITS edits, grounded; FAILED when no edit makes it valid."""
     current = list(key)
     result = grounder.strict(current)
@@ -68,7 +71,7 @@ def local_repair(grounder: Grounder, key: Key) -> GroundingResult:
 
 
 def _label_repairs(
-    grounder: Grounder, key: Key, current: Key, result: GroundingResult, reasons: dict[int, str]
+    grounder: StrictGrounder, key: Key, current: Key, result: GroundingResult, reasons: dict[int, str]
 ) -> GroundingResult:
     """The repaired grounding with its inserted steps marked, and a Repair for every edit."""
     steps: list[Grounded] = []
