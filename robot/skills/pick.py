@@ -33,7 +33,7 @@ def pick(m: Motions, name: str) -> None:
         _pick_side(m, obj, pose)
         return
     z = grasp_z(obj)
-    m.grip(GRIPPER_STROKE)
+    m.grip(pre_grasp_opening(width))
     yaw = m.go_above(pose.x, pose.y, z + APPROACH, yaw_choices(obj, pose), m.checker(), f"approach {name}")
     near = m.checker(allowed={(m.arm.body, obj.body), (m.arm.body, m.world.table)}, margin=0.003)
     m.line(top_grasp_tcp(pose.x, pose.y, z, yaw), near, f"descend to {name}", speed=0.4)
@@ -44,6 +44,14 @@ def pick(m: Motions, name: str) -> None:
     if float(m.object_matrix(obj)[2, 3]) < z0 + 0.5 * APPROACH:
         m.held = None
         raise SkillFailed(SkillStatus.GRASP_LOST, f"{name} slipped out of the fingers while lifting")
+
+
+GRASP_MARGIN = 0.012  # m each side of the object: room for a centimetre of pose error
+
+
+def pre_grasp_opening(width: float) -> float:
+    """Open to the object's width and a margin, not to the full stroke: a neighbour 3 cm away stays clear."""
+    return min(GRIPPER_STROKE, width + 2 * GRASP_MARGIN)
 
 
 def close_on(
@@ -69,7 +77,7 @@ def _pick_side(m: Motions, obj: SimObject, pose: ObjectPose) -> None:
     """Tall things (bottles) are taken from the side: the palm towards the robot, fingers across."""
     name = obj.name
     z = grasp_z(obj)
-    m.grip(GRIPPER_STROKE)
+    m.grip(pre_grasp_opening(grip_width(obj)))
     centre = np.array([pose.x, pose.y, z])
     candidates = []
     for a in around(push_direction(pose.x, pose.y)):

@@ -211,3 +211,14 @@ def test_a_second_object_is_set_down_on_what_the_box_already_holds(world: World)
             world, Check("inside", {"object": name, "container": "plastic-box"}), snapshot(world)
         )
         assert check.ok, check.reason
+
+
+def test_an_object_3_cm_beside_another_can_be_picked(world: World) -> None:
+    # Fingers opened to the full 110 mm would land on the block; to the banana's width + margin they fit.
+    block = ObjectSpec("red-block", "box", (0.05, 0.05, 0.05), (0.8, 0.1, 0.1), 0.08)
+    gap = 0.03
+    skills = _skills(world, (BANANA, 0.5, 0.0, 0.0), (block, 0.5, BANANA.size[1] / 2 + gap + 0.025, 0.0))
+    before = world.pose("red-block")[0]
+    result = skills.run("pick", ["banana"])
+    assert result.ok, str(result)
+    assert np.linalg.norm(world.pose("red-block")[0] - before) < 0.005  # the neighbour was not touched
