@@ -43,14 +43,15 @@ class EvalReport:
 
 def load_cases(path: Path | str) -> list[Case]:
     doc = load_yaml(path)
-    items = doc.data.get("sentences") if isinstance(doc.data, dict) else None
+    top = isinstance(doc.data, dict)
+    items = doc.data.get("sentences") if top else None
     if not isinstance(items, list):
         raise source_error(
-            doc.where(),
+            doc.where("sentences") if top else doc.where(),
             "E204",
             what="the held-out set",
-            want="a mapping with `sentences:`",
-            got=type(doc.data).__name__,
+            want="a mapping with a list `sentences:`",
+            got=items if top else doc.data,
             hint="write `sentences: [{text: ..., facts: [...]}]`",
         )
     cases = []
@@ -75,6 +76,18 @@ def load_cases(path: Path | str) -> list[Case]:
                     want="a mapping with primitive and verb",
                     got=f,
                     hint="fields: " + ", ".join(FIELDS),
+                )
+            bad = [k for k in FIELDS[:-1] if f.get(k) is not None and not isinstance(f[k], str)]
+            attrs = f.get("attributes") or []
+            if bad or not isinstance(attrs, list) or not all(isinstance(a, str) for a in attrs):
+                key = bad[0] if bad else "attributes"
+                raise source_error(
+                    doc.where("sentences", i, "facts", j, key),
+                    "E204",
+                    what=f"the expected fact's `{key}`",
+                    want="a name or null" if bad else "a list of words",
+                    got=f.get(key),
+                    hint='quote YAML words that read as others: `preposition: "off"`, `"on"`',
                 )
             facts.append(
                 Fact(

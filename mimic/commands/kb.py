@@ -177,6 +177,57 @@ def parse(
 
 
 @app.command()
+def evaluate(
+    heldout: Annotated[list[Path], typer.Argument(help="Held-out sets (tests/kb/heldout*.yaml format).")],
+    domains: Domains = DEFAULT_DOMAINS,
+    cache_dir: CacheDir = None,
+    minimum: Annotated[
+        float | None, typer.Option("--min", help="Exit 1 when a set scores below this accuracy.")
+    ] = None,
+    as_json: AsJson = False,
+) -> None:
+    """Fact-extraction accuracy on held-out sentences: a sentence is right when its facts are exactly
+    the expected ones, in order."""
+    from kb.evaluate import evaluate as score
+    from kb.evaluate import load_cases
+
+    kb = _load(domains, cache_dir)
+    sets: list[dict[str, Any]] = []
+    worst = 1.0
+    for path in heldout:
+        cases = load_cases(path)
+        report = score(kb.parse([c.text for c in cases]), cases)
+        worst = min(worst, report.accuracy)
+        misses = [
+            {
+                "text": m.case.text,
+                "want": [f.to_json() for f in m.case.facts],
+                "got": [f.to_json() for f in m.got.facts],
+            }
+            for m in report.misses
+        ]
+        sets.append(
+            {
+                "file": str(path),
+                "total": report.total,
+                "correct": report.correct,
+                "accuracy": report.accuracy,
+                "retried": report.retried,
+                "misses": misses,
+            }
+        )
+    if as_json:
+        emit_json({"sets": sets})
+    else:
+        for got in sets:
+            message(f"{got['file']}: {got['correct']}/{got['total']} = {got['accuracy']:.3f}")
+            for miss in got["misses"]:
+                message(f"  miss: {_quote(miss['text'])}")
+    if minimum is not None and worst < minimum:
+        raise typer.Exit(1)
+
+
+@app.command()
 def query(
     action: Annotated[str, typer.Argument(help="pick, place, push, tilt or rotate.")],
     objects: Annotated[str, typer.Option("--objects", help="Detected objects, comma-separated.")],

@@ -1,5 +1,6 @@
 # Held-out sentences of the shapes issue 10 names, written before the extractor learned them and
-# scored blind once (the figure is in bench/README.md); not taken from domains/corpus/.
+# scored blind once with the code as it was (commit fae447b): 6/44 = 0.136; after the fixes 44/44.
+# Not taken from domains/corpus/ (domains/corpus/idle-move.txt was written after, with other words).
 # Same format as heldout.yaml, with `source`: where the object comes from ("out of the box").
 # Omitted keys mean null (object, target, source, preposition) or [] (attributes).
 # Conventions: idle and move name no object; a move's target is where the hand goes; target is only

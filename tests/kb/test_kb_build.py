@@ -162,3 +162,16 @@ def test_exports_round_trip(tiny: Path, cache_dir: Path, tmp_path: Path) -> None
     export_graphml(g, out)
     read = nx.read_graphml(out)
     assert read.number_of_nodes() == g.number_of_nodes()
+
+
+def test_sources_and_objectless_facts_come_back_from_the_cache(tiny: Path, cache_dir: Path) -> None:
+    (tiny / "corpus" / "c.txt").write_text(
+        "Take the banana out of the bowl.\nWait a moment.\n", encoding="utf-8"
+    )
+    built = KnowledgeBase.load(tiny, cache_dir=cache_dir)
+    warm = KnowledgeBase.load(tiny, cache_dir=cache_dir)
+    assert warm.report.origin is Origin.CACHED
+    got = [(f.primitive, f.object, f.target, f.source, f.where) for f in warm.facts]
+    assert got == [(f.primitive, f.object, f.target, f.source, f.where) for f in built.facts]
+    assert ("pick", "banana", None, "bowl") in {g[:4] for g in got}
+    assert ("idle", None, None, None) in {g[:4] for g in got}

@@ -338,3 +338,28 @@ def test_build_with_explicit_corpus_files(capsys: pytest.CaptureFixture[str], ti
     assert [f["path"] for f in doc["files"]] == [str(tiny / "corpus" / "b.txt")] and doc["facts"] == 4
     code, out, _ = run(capsys, "kb", "build", "--domains", str(tiny))
     assert code == 0 and "knowledge base built" in out and out.count("cached") == 1  # b.txt was parsed before
+
+
+def test_evaluate_scores_a_heldout_set(
+    capsys: pytest.CaptureFixture[str], tiny: Path, tmp_path: Path
+) -> None:
+    sets = tmp_path / "heldout.yaml"
+    sets.write_text(
+        "sentences:\n"
+        "  - text: Take the pear out of the bowl.\n"
+        "    facts: [{primitive: pick, verb: take, object: pear, source: bowl, preposition: out of}]\n"
+        "  - text: Wait a moment.\n"
+        "    facts: [{primitive: idle, verb: wait}]\n"
+        "  - text: Grab the pear.\n"
+        "    facts: [{primitive: pick, verb: grab, object: apple}]\n",
+        encoding="utf-8",
+    )
+    code, out, _ = run(capsys, "kb", "evaluate", str(sets), "--json", "--domains", str(tiny))
+    (got,) = json.loads(out)["sets"]
+    assert code == 0 and (got["total"], got["correct"]) == (3, 2)
+    assert [m["text"] for m in got["misses"]] == ["Grab the pear."]
+    code, _, _ = run(capsys, "kb", "evaluate", str(sets), "--min", "0.9", "--domains", str(tiny))
+    assert code == 1
+    sets.write_text("sentences:\n  - text: Lift it.\n    facts: [{primitive: pick, verb: lift, target: 3}]\n")
+    code, _, err = run(capsys, "kb", "evaluate", str(sets), "--domains", str(tiny))
+    assert code == 2 and "heldout.yaml:3:" in err and "E204" in err
