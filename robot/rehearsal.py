@@ -16,12 +16,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from robot.errors import RobotError
-from robot.objects import ObjectSpec
-from robot.scenes import Scene
-from robot.skills.executor import Executor, Played
 from robot.timing import Trajectory
 
-if TYPE_CHECKING:  # robot.success imports pybullet; a recording does not need it
+if TYPE_CHECKING:  # these import pybullet; reading a recording (robot.urscript) must not
+    from robot.objects import ObjectSpec
+    from robot.scenes import Scene
+    from robot.skills.executor import Executor, Played
     from robot.success import Check
 
 

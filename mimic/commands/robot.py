@@ -272,3 +272,158 @@ def _explanation(doc: dict[str, Any]) -> list[str]:
             lines.append(f"  gripper: {pairs}")
     lines.append(f"the simulated rehearsal succeeded: {'; '.join(doc['checks'])}")
     return lines
+
+
+# -- mimic robot ... ---------------------------------------------------------------------------------
+HOST = typer.Option(..., "--host", help="The controller's address (IP or name).")
+TIMEOUT = typer.Option(3.0, "--timeout", help="Seconds to connect and to wait for each answer.")
+DASHBOARD_PORT = typer.Option(29999, "--dashboard-port", help="The dashboard server's port.")
+REALTIME_PORT = typer.Option(30003, "--realtime-port", help="The real-time interface's port (joints).")
+PROGRAM_FILE = typer.Argument(..., help="A program written by `mimic urscript`.")
+
+
+def _endpoint(host: str, port: int, dashboard: int, realtime: int, timeout: float) -> Any:
+    from kb.errors import InputError
+    from robot.ur_link import Endpoint
+
+    for name, value in (("--port", port), ("--dashboard-port", dashboard), ("--realtime-port", realtime)):
+        if not 0 < value < 65536:
+            raise InputError(f"{name} must be a TCP port (1-65535), got {value}", None, "M143")
+    if not 0 < timeout <= 120:
+        raise InputError(f"--timeout must be in (0, 120] s, got {timeout}", None, "M143")
+    if not host or any(c.isspace() for c in host):
+        raise InputError(f"--host {host!r} is not a host name or address", None, "M143")
+    return Endpoint(host, port, dashboard, realtime, timeout)
+
+
+@robot_app.command("send")
+def send(
+    program: Path = PROGRAM_FILE,
+    host: str = typer.Option(None, "--host", help="The controller's address; without it, only check."),
+    port: int = typer.Option(30002, "--port", help="The secondary interface's port."),
+    dry_run: bool = typer.Option(False, "--dry-run", help="Check everything, ask the arm, send nothing."),
+    wait: float = typer.Option(600.0, "--wait", help="Seconds to watch the program run before returning."),
+    dashboard_port: int = DASHBOARD_PORT,
+    realtime_port: int = REALTIME_PORT,
+    timeout: float = TIMEOUT,
+    settings_file: Path = SETTINGS,
+    as_json: bool = JSON,
+) -> None:
+    """Check a program and send it to the UR5 (exit 1: refused or dropped; 2: bad or unsafe program)."""
+    from kb.errors import InputError
+    from robot.ur_link import send_file
+    from robot.ur_settings import load_settings
+
+    settings = load_settings(settings_file)
+    try:
+        data = program.read_bytes()
+    except OSError as exc:
+        raise InputError(
+            f"cannot read {program}: {exc.strerror or exc}", "give a file from `mimic urscript`", "M144"
+        ) from None
+    if len(data) > 32 * 1024 * 1024:
+        raise InputError(f"{program}: {len(data)} bytes is too large for a program", None, "M144")
+    text = data.decode("utf-8", "replace")
+    endpoint = None if host is None else _endpoint(host, port, dashboard_port, realtime_port, timeout)
+    report = send_file(text, str(program), endpoint, settings, dry_run=dry_run, wait=wait, progress=message)
+    if as_json:
+        emit_json(report.to_json())
+    elif endpoint is None:
+        message(
+            f"{program}: {report.program} passed the safety check ({report.bytes} bytes);"
+            " no --host: nothing sent"
+        )
+    elif not report.sent:
+        message(
+            f"{program}: checked, and the arm stands {report.start_deviation} rad from its start:"
+            " not sent (--dry-run)"
+        )
+    else:
+        done = "it ran to its end" if report.finished else f"still running after {wait:g} s"
+        message(f"sent {report.program} to {host}:{port}: {done}")
+
+
+@robot_app.command("status")
+def status_cmd(
+    host: str = HOST,
+    dashboard_port: int = DASHBOARD_PORT,
+    timeout: float = TIMEOUT,
+    as_json: bool = JSON,
+) -> None:
+    """Robot mode, safety mode, program state and remote control, from the dashboard server."""
+    from robot.ur_link import status
+
+    state = status(_endpoint(host, 30002, dashboard_port, 30003, timeout))
+    if as_json:
+        emit_json(state.to_json())
+        return
+    remote = {True: "remote", False: "LOCAL", None: "n/a (CB3)"}[state.remote_control]
+    message(
+        f"robot mode {state.robot_mode}; safety {state.safety_mode}; program {state.program_state};"
+        f" control {remote}"
+    )
+
+
+def _dashboard(line: str, expect: str, host: str, dashboard_port: int, timeout: float, as_json: bool) -> None:
+    from robot.ur_link import command
+
+    answer = command(_endpoint(host, 30002, dashboard_port, 30003, timeout), line, expect)
+    if as_json:
+        emit_json({"command": line, "answer": answer})
+    else:
+        message(answer)
+
+
+@robot_app.command("stop")
+def stop_cmd(
+    host: str = HOST,
+    port: int = typer.Option(30002, "--port", help="The secondary interface's port (for stopj)."),
+    dashboard_port: int = DASHBOARD_PORT,
+    timeout: float = TIMEOUT,
+    as_json: bool = JSON,
+) -> None:
+    """Stop the arm: `stopj` on the secondary interface, then the dashboard's `stop`."""
+    from robot.ur_link import stop
+
+    stop(_endpoint(host, port, dashboard_port, 30003, timeout))
+    _dashboard("stop", "Stopped", host, dashboard_port, timeout, as_json)
+
+
+@robot_app.command("play")
+def play_cmd(
+    host: str = HOST, dashboard_port: int = DASHBOARD_PORT, timeout: float = TIMEOUT, as_json: bool = JSON
+) -> None:
+    """Play the program loaded on the pendant (dashboard `play`)."""
+    _dashboard("play", "Starting program", host, dashboard_port, timeout, as_json)
+
+
+@robot_app.command("power")
+def power_cmd(
+    state: str = typer.Argument(..., help="on or off"),
+    host: str = HOST,
+    dashboard_port: int = DASHBOARD_PORT,
+    timeout: float = TIMEOUT,
+    as_json: bool = JSON,
+) -> None:
+    """Power the arm on or off (dashboard `power on|off`)."""
+    from kb.errors import InputError
+
+    if state not in ("on", "off"):
+        raise InputError(f"power takes on or off, got {state!r}", None, "M145")
+    _dashboard(f"power {state}", f"Powering {state}", host, dashboard_port, timeout, as_json)
+
+
+@robot_app.command("brake-release")
+def brake_cmd(
+    host: str = HOST, dashboard_port: int = DASHBOARD_PORT, timeout: float = TIMEOUT, as_json: bool = JSON
+) -> None:
+    """Release the brakes (dashboard `brake release`)."""
+    _dashboard("brake release", "Brake releasing", host, dashboard_port, timeout, as_json)
+
+
+@robot_app.command("unlock")
+def unlock_cmd(
+    host: str = HOST, dashboard_port: int = DASHBOARD_PORT, timeout: float = TIMEOUT, as_json: bool = JSON
+) -> None:
+    """Clear a protective stop once its cause is gone (dashboard `unlock protective stop`)."""
+    _dashboard("unlock protective stop", "Protective stop releasing", host, dashboard_port, timeout, as_json)
