@@ -152,6 +152,30 @@ VARIATIONS: tuple[Variation, ...] = (
     _v("push-away", "push-away", "grape croissant", {"(pushed croissant)"}),
     _v("push-away +carrot", "push-away", "grape croissant carrot", {"(pushed carrot)"}),
 )
+POOL = ("apple", "toy-train", "corn", "pear", "lemon")  # complex-1's grid: items taken in this order
+
+
+def generated() -> tuple[Variation, ...]:
+    """complex-1 over 0-5 items, with or without an extra basket, with or without a bottle as a
+    distractor: the accepted goal is every item in the box and the box at the person (the task's
+    meaning), whatever else stands on the table."""
+    out = []
+    for n in range(len(POOL) + 1):
+        for extra in ("", "basket"):
+            for distractor in ("", "blue-bottle"):
+                items = " ".join(POOL[:n])
+                objects = " ".join(w for w in ("plastic-box", extra, items, distractor, H) if w)
+                goal = (_in(items, "plastic-box") if n else set()) | {f"(at-hand plastic-box {H})"}
+                name = (
+                    f"complex-1 grid {n} item(s)"
+                    + (f" +{extra}" if extra else "")
+                    + (f" +{distractor}" if distractor else "")
+                )
+                out.append(_v(name, "complex-1", objects, goal))
+    return tuple(out)
+
+
+ALL = VARIATIONS + generated()
 GROUNDINGS = ("roles", "paper")
 
 
@@ -194,7 +218,7 @@ def validated(plan: Any, domain_name: str) -> bool:
         return bool(SequentialPlanValidator().validate(problem, ours).status == ValidationResultStatus.VALID)
 
 
-def report(variations: tuple[Variation, ...] = VARIATIONS, check: bool = True) -> list[Row]:
+def report(variations: tuple[Variation, ...] = ALL, check: bool = True) -> list[Row]:
     """Both groundings on every variation; `check` runs the independent validator on each plan."""
     from planner.domain import load_domain
 
@@ -213,11 +237,12 @@ def report(variations: tuple[Variation, ...] = VARIATIONS, check: bool = True) -
 
 
 def main(argv: list[str]) -> int:
-    rows = report(check="--no-validate" not in argv)
+    check = "--no-validate" not in argv
+    rows = report(check=check)
     print(f"| variation | {' | '.join(GROUNDINGS)} |")
     print("| --- |" + " --- |" * len(GROUNDINGS))
     by = {(r.variation, r.grounding): r for r in rows}
-    for v in VARIATIONS:
+    for v in ALL:
         cells = []
         for g in GROUNDINGS:
             r = by[(v.name, g)]
@@ -231,8 +256,13 @@ def main(argv: list[str]) -> int:
         base = [r for r in mine if r.variation in {v.task for v in VARIATIONS}]
         print(
             f"{g}: right {sum(r.right for r in mine)}/{len(mine)} (seven tasks {sum(r.right for r in base)}/"
-            f"{len(base)}), validated {sum(r.validated for r in mine)}/{len(mine)}, "
-            f"median {sorted(r.ms for r in mine)[len(mine) // 2]:.0f} ms a plan"
+            f"{len(base)}), "
+            + (
+                f"validated {sum(r.validated for r in mine)}/{len(mine)}, "
+                if check
+                else "validator not run, "
+            )
+            + f"median {sorted(r.ms for r in mine)[len(mine) // 2]:.0f} ms a plan"
         )
     if "-v" in argv:
         for r in rows:

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from bench.grounding import VARIATIONS, report
+from bench.grounding import ALL, VARIATIONS, report
 from kb.api import KnowledgeBase
 from mimic.cli import main
 from mimic.tasks import load_task
@@ -167,7 +167,7 @@ def test_role_plan_json_keeps_the_design_shape(kb: KnowledgeBase, domain: Domain
 
 def _check_report(validate: bool) -> None:
     rows = report(check=validate)
-    assert len(rows) == 2 * len(VARIATIONS) >= 50
+    assert len(rows) == 2 * len(ALL) >= 100
     assert all(r.validated for r in rows), [r for r in rows if not r.validated]
     roles = [r for r in rows if r.grounding == "roles"]
     assert all(r.right for r in roles), [r for r in roles if not r.right]
