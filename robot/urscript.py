@@ -173,7 +173,7 @@ def pose_matrix(p: Sequence[float]) -> np.ndarray:
     return T
 
 
-def tcp_of(q: Sequence[float], tcp_offset: Sequence[float]) -> np.ndarray:
+def tcp_of(q: Sequence[float] | np.ndarray, tcp_offset: Sequence[float]) -> np.ndarray:
     """The TCP pose in the base frame at joints `q` for a TCP `tcp_offset` from tool0."""
     return fk(np.asarray(q, dtype=float)) @ pose_matrix(tcp_offset)
 

@@ -180,6 +180,8 @@ def test_robot_cli_send_status_and_dashboard_commands(controller: StandIn, tmp_p
     assert sent.returncode == 0, sent.stderr
     doc = json.loads(sent.stdout)
     assert doc["sent"] and doc["finished"] and doc["program"] == "mimic_test"
+    assert not np.allclose(controller.q, Q0)  # it went to the program's last waypoint
+    controller.q = Q0  # jogged back to the start
     dry = mimic(
         "robot", "send", str(prog), "--host", "127.0.0.1", "--port", str(controller.secondary),
         "--realtime-port", str(controller.realtime), *ports, "--dry-run",

@@ -12,6 +12,7 @@ safetystatus query), "ignore" (never start the program).
 
 from __future__ import annotations
 
+import re
 import select
 import socket
 import struct
@@ -165,6 +166,9 @@ class StandIn:
                     text = received.decode()
                     self.programs.append(text)
                     program_at = time.monotonic()
+                    targets = re.findall(r"(?:movej|servoj)\(\[([^\]]*)\]", text)
+                    if targets and self.behaviour not in ("exception", "ignore"):
+                        self.q = np.array([float(v) for v in targets[-1].split(",")])  # it went there
                     if self.behaviour == "exception" and "mimic_stop" not in text:
                         conn.sendall(self._exception(5, "compile_error: name 'rg_grip' is not defined"))
             now = time.monotonic()
