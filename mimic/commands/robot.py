@@ -279,7 +279,7 @@ HOST = typer.Option(..., "--host", help="The controller's address (IP or name)."
 TIMEOUT = typer.Option(3.0, "--timeout", help="Seconds to connect and to wait for each answer.")
 DASHBOARD_PORT = typer.Option(29999, "--dashboard-port", help="The dashboard server's port.")
 REALTIME_PORT = typer.Option(30003, "--realtime-port", help="The real-time interface's port (joints).")
-PROGRAM_FILE = typer.Argument(..., help="A program written by `mimic urscript`.")
+PROGRAM_FILE = typer.Argument(..., help="A program from `mimic urscript`, or a --per-step folder (in order).")
 
 
 def _endpoint(host: str, port: int, dashboard: int, realtime: int, timeout: float) -> Any:
@@ -315,32 +315,57 @@ def send(
     from robot.ur_settings import load_settings
 
     settings = load_settings(settings_file)
+    endpoint = None if host is None else _endpoint(host, port, dashboard_port, realtime_port, timeout)
+    files = sorted(program.glob("*.script")) if program.is_dir() else [program]
+    if not files:
+        raise InputError(
+            f"{program} holds no .script files", "give a folder from `mimic urscript --per-step`", "M144"
+        )
+    texts = [(path, _read_program(path)) for path in files]
+    if len(texts) > 1:  # every program checked before the first one leaves
+        from robot.urscript_safety import check_program, parse_program
+
+        for path, text in texts:
+            check_program(parse_program(text, str(path)), settings)
+    reports = []
+    for path, text in texts:
+        # Each step's program is checked against where the arm stands now (read back from the
+        # real-time port) before it is sent: the closed loop's state readback.
+        report = send_file(text, str(path), endpoint, settings, dry_run=dry_run, wait=wait, progress=message)
+        reports.append(report)
+        if endpoint is None:
+            message(
+                f"{path}: {report.program} passed the safety check ({report.bytes} bytes);"
+                " no --host: not sent"
+            )
+        elif not report.sent:
+            message(
+                f"{path}: checked; the arm stands {report.start_deviation} rad from its start:"
+                " not sent (--dry-run)"
+            )
+        else:
+            done = "it ran to its end" if report.finished else f"still running after {wait:g} s"
+            message(f"sent {report.program} to {host}:{port}: {done}")
+        if dry_run and len(texts) > 1:
+            break  # the next program starts where this one ends: the arm is not there yet
+    if as_json:
+        emit_json(
+            reports[0].to_json() if not program.is_dir() else {"programs": [r.to_json() for r in reports]}
+        )
+
+
+def _read_program(path: Path) -> str:
+    from kb.errors import InputError
+
     try:
-        data = program.read_bytes()
+        data = path.read_bytes()
     except OSError as exc:
         raise InputError(
-            f"cannot read {program}: {exc.strerror or exc}", "give a file from `mimic urscript`", "M144"
+            f"cannot read {path}: {exc.strerror or exc}", "give a file from `mimic urscript`", "M144"
         ) from None
     if len(data) > 32 * 1024 * 1024:
-        raise InputError(f"{program}: {len(data)} bytes is too large for a program", None, "M144")
-    text = data.decode("utf-8", "replace")
-    endpoint = None if host is None else _endpoint(host, port, dashboard_port, realtime_port, timeout)
-    report = send_file(text, str(program), endpoint, settings, dry_run=dry_run, wait=wait, progress=message)
-    if as_json:
-        emit_json(report.to_json())
-    elif endpoint is None:
-        message(
-            f"{program}: {report.program} passed the safety check ({report.bytes} bytes);"
-            " no --host: nothing sent"
-        )
-    elif not report.sent:
-        message(
-            f"{program}: checked, and the arm stands {report.start_deviation} rad from its start:"
-            " not sent (--dry-run)"
-        )
-    else:
-        done = "it ran to its end" if report.finished else f"still running after {wait:g} s"
-        message(f"sent {report.program} to {host}:{port}: {done}")
+        raise InputError(f"{path}: {len(data)} bytes is too large for a program", None, "M144")
+    return data.decode("utf-8", "replace")
 
 
 @robot_app.command("status")

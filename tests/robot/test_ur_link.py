@@ -215,3 +215,27 @@ def test_robot_cli_errors_exit_1_or_2_without_a_traceback(tmp_path: Path) -> Non
     assert unsafe.returncode == 2 and json.loads(unsafe.stdout)["error"]["code"] == "R201"
     checked = mimic("robot", "send", str(tmp_path / "missing.script"))
     assert checked.returncode == 2 and "cannot read" in checked.stderr
+
+
+def test_robot_cli_sends_a_per_step_folder_in_order_reading_the_arm_back(
+    controller: StandIn, tmp_path: Path
+) -> None:
+    q1 = Q0 + np.array([0.3, 0.1, -0.1, 0.0, 0.0, 0.2])  # where the first program ends
+    folder = tmp_path / "steps"
+    folder.mkdir()
+    (folder / "01-move.script").write_text(_program(Q0))
+    (folder / "02-move.script").write_text(_program(q1))
+    ports = ["--dashboard-port", str(controller.dashboard), "--realtime-port", str(controller.realtime)]
+    args = ["robot", "send", str(folder), "--host", "127.0.0.1", "--port", str(controller.secondary), *ports]
+    sent = mimic(*args, "--timeout", "1", "--json")
+    assert sent.returncode == 0, sent.stderr
+    assert [p["sent"] for p in json.loads(sent.stdout)["programs"]] == [True, True]
+    assert len(controller.programs) == 2
+    controller.q = Q0  # back at the start: the second program's start is now far from the arm
+    (folder / "01-move.script").unlink()
+    refused = mimic(*args, "--timeout", "1")
+    assert (
+        refused.returncode == 1
+        and "the arm stands 0.300 rad from the program's first waypoint" in refused.stderr
+    )
+    assert len(controller.programs) == 2
