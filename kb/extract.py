@@ -12,10 +12,19 @@ Pure over the dependency tree: it reads tokens (`lower_`, `lemma_`, `pos_`, `dep
   plastic box" → plastic-box, attribute small), through parts ("cap of the black bottle"),
   quantities ("a bunch of grapes") and pronouns (the last object of the sentence; a target's pronoun
   skips its own fact's objects: "put the banana in it" has no target);
-- the target is the first destination phrase (place, push, tilt; the dative of give/hand) or the
-  source phrase (pick: "from the plate"); pour-like verbs take the vessel from the source phrase
-  when their object is the content ("pour the water from the blue bottle"); a path ("across the
-  table") is the target only when no end point follows ("... to the person");
+- the target is only ever a destination: the first destination phrase (place, push, tilt, move;
+  the dative of give/hand); where the object comes from ("out of the box") is its source, so a
+  pick's target is null; pour-like verbs take the vessel from the source phrase when their object
+  is the content ("pour the water from the blue bottle"); a path ("across the table") is the target
+  only when no end point follows ("... to the person");
+- idle and move name no object ("wait a moment", "go to the bowl"); a verb of `without_object`
+  with none ("move over to the bowl", "move your arm above the cup") is a move; a thing that goes
+  ("the roll goes into the basket") is no move of the hand;
+- one act is one fact: a purpose or means clause of the same primitive ("tip the bottle to pour
+  into the bowl", "open it by turning its cap") lends its roles to the main verb; of another
+  primitive it is a second act on the verb's object ("pick up the bottle to pour into the cup");
+  a conjoined verb that only retells its head ("grasp the pear and lift it") adds nothing, unless
+  a word makes it a second act ("then close it again");
 - misreadings of the small model repaired from the tree: a double object however labelled ("hand
   me the croissant", "hand somebody the grapes": the first noun a person → the target); a noun
   read beside the object ("soda" + modal "can", "toy" + "locomotive"); a passive preposition read
@@ -45,6 +54,8 @@ NOT_VERB_DEPS = {"aux", "auxpass", "compound", "amod", "det", "poss", "pobj", "n
 MODIFIER_DEPS = {"amod", "compound", "nmod"}
 # Destinations that turn a with_destination verb ("take") into its other primitive ("take ... to").
 SHIFT_PREPOSITIONS = {"to", "into", "onto", "towards", "toward", "on top of", "inside", "over to"}
+# Words that make a conjoined verb of the same primitive a second act, not the first one retold.
+SEQUENCE_WORDS = frozenset("then again next afterwards later after before twice back".split())
 # "go ahead and grab the lemon": a way of saying please, not a move.
 FILLER_ADVERBS = {"ahead"}
 # Where a purpose clause ("tip the bottle to pour into the bowl") hangs: on the verb, or on its object.
@@ -127,6 +138,7 @@ class Extractor:
         ]
         self._tokens = tokens
         used = set()
+        told: dict[int, list[Fact]] = {}  # verb index -> its facts, for a conjunct that retells them
         for verb in verbs:
             if verb.i in state.consumed:
                 continue
@@ -139,6 +151,9 @@ class Extractor:
             got = [f for f in got if f.primitive in OBJECTLESS or f.object or f.target or f.source]
             if got:
                 used.add(verb.i)
+            if self._retold(verb, got, told):
+                continue  # one act is one fact
+            told[verb.i] = got
             facts.extend(got)
         first = self.first_word(tokens)
         missed = first is not None and self._opens_verb(first) and first.i not in used
@@ -202,7 +217,7 @@ class Extractor:
         """The lexicon verbs of `verb`'s purpose clauses ("... to pour into the bowl"), on the verb
         or on its object (the small model hangs them on either)."""
         heads = [verb, *[c for c in self._kids[verb.i] if c.dep_ in ("dobj", "obj")]]
-        return [
+        found = [
             c
             for h in heads
             for c in self._kids[h.i]
@@ -211,6 +226,25 @@ class Extractor:
             and self._opens_verb(c)
             and any(a.dep_ == "aux" and a.lower_ == "to" for a in self._kids[c.i])
         ]
+        # "open the bottle by turning its cap": the means is the same act, told twice
+        for by in self._kids[verb.i]:
+            if by.dep_ == "prep" and by.lower_ == "by":
+                found += [c for c in self._kids[by.i] if c.dep_ == "pcomp" and self._opens_verb(c)]
+        return found
+
+    def _retold(self, verb: Token, got: list[Fact], told: dict[int, list[Fact]]) -> bool:
+        """Whether a conjoined verb only retells its head's act ("grasped the apple and lifted it",
+        "twist and open the bottle"): the same primitive and roles, with no word between them that
+        makes it a second act ("unscrew the bottle, then close it again")."""
+        head = verb.head
+        if verb.dep_ != "conj" or head.i not in told or not got:
+            return False
+        same = [(f.primitive, f.object, f.target, f.source) for f in told[head.i]]
+        if [(f.primitive, f.object, f.target, f.source) for f in got] != same:
+            return False
+        between = [t.lower_ for t in self._tokens[head.i + 1 : verb.i]]
+        again = [c.lower_ for c in self._kids[verb.i] if c.dep_ == "advmod"]
+        return not SEQUENCE_WORDS.intersection(between + again)
 
     def _effector(self, noun: Token) -> bool:
         """Whether a noun is the demonstrator's own hand ("your arm"), not an object to act on."""
@@ -277,7 +311,7 @@ class Extractor:
         if primitive in OBJECTLESS:
             return self._objectless_fact(verb, primitive, entry, particle, state)
         shifts_alone = entry in self.lexicon.without_object
-        objects = self._object_tokens(verb, state, skip=moved[1].i if moved else -1, share=not shifts_alone)
+        objects = self._object_tokens(verb, state, skip=moved[1].i if moved else -1)
         if shifts_alone and all(self._effector(t) for t in objects):
             # "move over to the bowl", "move your arm above the cup": the hand travels, no object
             return self._objectless_fact(verb, self.lexicon.without_object[entry], entry, particle, state)
@@ -291,7 +325,7 @@ class Extractor:
                     break
                 # "twist open the bottle": the particle was read as a verb of its own, with the object.
                 if (
-                    child.dep_ in ("xcomp", "ccomp")
+                    child.dep_ in ("xcomp", "ccomp", "acomp")
                     and child.i == verb.i + 1
                     and (f"{base} {child.lower_}" in self.lexicon.verbs)
                 ):
@@ -301,6 +335,8 @@ class Extractor:
                         primitive, entry = self.lexicon.primitive(base, child.lower_) or found
                         state.consumed.add(child.i)
                         break
+        if not objects and not shifts_alone:
+            objects = self._shared_objects(verb)  # after the particle: "twist open ... and empty it"
         double = None
         if primitive == "place" or entry in self.lexicon.with_destination:
             double = self._double_object(verb, state)
@@ -423,7 +459,7 @@ class Extractor:
             return None
         return (recipient, None), _with_conjuncts(self._kids, slots[1])
 
-    def _object_tokens(self, verb: Token, state: _State, skip: int = -1, share: bool = True) -> list[Token]:
+    def _object_tokens(self, verb: Token, state: _State, skip: int = -1) -> list[Token]:
         direct = [c for c in self._kids[verb.i] if c.dep_ in ("dobj", "nsubjpass", "obj") and c.i != skip]
         if not direct and verb.dep_ == "acomp":
             direct = [c for c in self._kids[verb.head.i] if c.dep_ in ("nsubj", "nsubjpass")]
@@ -464,17 +500,19 @@ class Extractor:
                 and c.dep_ in ("appos", "npadvmod", "oprd", "attr")
                 and c.pos_ in ("NOUN", "PROPN")
             ][:1]
-        if not direct and share:
-            # "pick up and place the banana": share the conjunct verb's object.
-            for other in [
-                *[c for c in self._kids[verb.i] if c.dep_ == "conj"],
-                verb.head if verb.dep_ == "conj" else None,
-            ]:
-                if other is not None and other.i != verb.i and self._opens_verb(other):
-                    direct = [c for c in self._kids[other.i] if c.dep_ in ("dobj", "nsubjpass")]
-                    if direct:
-                        break
         return [t for d in direct for t in _with_conjuncts(self._kids, d)]
+
+    def _shared_objects(self, verb: Token) -> list[Token]:
+        """ "pick up and place the banana": a verb without an object shares its conjunct's."""
+        for other in [
+            *[c for c in self._kids[verb.i] if c.dep_ == "conj"],
+            verb.head if verb.dep_ == "conj" else None,
+        ]:
+            if other is not None and other.i != verb.i and self._opens_verb(other):
+                direct = [c for c in self._kids[other.i] if c.dep_ in ("dobj", "nsubjpass")]
+                if direct:
+                    return [t for d in direct for t in _with_conjuncts(self._kids, d)]
+        return []
 
     def _glues(self, noun: Token, after: Token) -> bool:
         """Whether `after` is the head of `noun`'s phrase: alone `noun` names nothing, or only a

@@ -160,6 +160,34 @@ def test_objectless_sources_and_purposes(
     assert facts_of(text) == want
 
 
-def test_one_act_is_one_fact(facts_of: Callable[[str], list[tuple]]) -> None:
-    got = facts_of("Turn the lid of the black bottle to unscrew it.")
-    assert got == [("rotate", "turn", "black-bottle", None, None, ())]
+@pytest.mark.parametrize(
+    "text, want",
+    [
+        (
+            "Turn the lid of the black bottle to unscrew it.",
+            [("rotate", "turn", "black-bottle", None, None, ())],
+        ),
+        # a means clause retells the act
+        ("Open the black bottle by twisting its cap.", [("rotate", "open", "black-bottle", None, None, ())]),
+        # a conjoined verb of the same primitive and roles retells it ...
+        ("Grasp the pear and lift it.", [("pick", "grasp", "pear", None, None, ())]),
+        ("Twist and open the blue bottle.", [("rotate", "twist", "blue-bottle", None, None, ())]),
+        (
+            "Twist open the blue bottle and pour it into the cup.",
+            [
+                ("rotate", "twist open", "blue-bottle", None, None, ()),
+                ("tilt", "pour", "blue-bottle", "cup", "into", ()),
+            ],
+        ),
+        # ... unless a word makes it a second act
+        (
+            "Open the blue bottle, then close it again.",
+            [
+                ("rotate", "open", "blue-bottle", None, None, ()),
+                ("rotate", "close", "blue-bottle", None, None, ()),
+            ],
+        ),
+    ],
+)
+def test_one_act_is_one_fact(facts_of: Callable[[str], list[tuple]], text: str, want: list[tuple]) -> None:
+    assert facts_of(text) == want
