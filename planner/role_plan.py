@@ -187,6 +187,10 @@ def make_role_plan(
             if tried >= MAX_TRIED:
                 break
             steps, notes, items = _expand(acts, binding, repeated, binder, generalize)
+            if not steps:
+                assert repeated is not None  # only a repeated role can bind to nothing
+                plan.errors.append(f"the workspace has nothing that can be {repeated.describe()}")
+                return plan
             failure = _runs(steps, scene.init, domain)
             if failure is None:
                 plan.generalized = notes

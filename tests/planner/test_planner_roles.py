@@ -93,6 +93,23 @@ def test_a_role_nothing_can_play_is_a_clear_failure(kb: KnowledgeBase, domain: D
     assert "nothing that can be the container every item went into" in plan.errors[0]
 
 
+def test_a_repeated_role_with_nothing_to_bind_is_a_failure_not_an_empty_plan(
+    kb: KnowledgeBase, domain: Domain
+) -> None:
+    steps = (
+        ("pick", ("apple",)),
+        ("place", ("apple", "plate")),
+        ("pick", ("pear",)),
+        ("place", ("pear", "plate")),
+    )
+    plan = make_role_plan(
+        Demonstration(("apple", "pear", "plate"), steps), ["plate", "blue-bottle"], kb, domain
+    )
+    assert not plan.valid and "an item put into a container" in plan.errors[0]
+    plan = make_role_plan(Demonstration(("apple", "pear", "plate"), steps), ["plate", "lemon"], kb, domain)
+    assert [s.call for s in plan.steps] == ["pick(lemon)", "place(lemon, plate)"]
+
+
 def test_steps_naming_objects_the_demonstration_lacks_are_refused(kb: KnowledgeBase) -> None:
     from planner.errors import PlanInputError
 
