@@ -119,10 +119,6 @@ def make_programs(
         quiet_imports,
     )
     from mimic.tasks import load_task
-    from robot.motion import PLANNERS
-    from robot.rehearsal import rehearse
-    from robot.scenes import Scene
-    from robot.success import Check
     from robot.ur_settings import load_settings
     from robot.urscript import DENSE, build_program, program_name
     from robot.urscript_safety import check_names, check_program, check_rehearsal, parse_program
@@ -131,10 +127,17 @@ def make_programs(
     settings = load_settings(settings_file).with_speed(speed)  # bad settings: before any planning
     if dense not in DENSE:
         raise InputError(f"unknown --dense {dense!r}", f"use one of {', '.join(DENSE)}", "M141")
+    check_seed(seed)
+    if output is not None and not output.parent.is_dir():  # before seconds of simulation
+        raise InputError(f"cannot write {output}: no folder {output.parent}", "make the folder first", "M142")
+    quiet_imports()  # pybullet's banner swallowed before anything imports it
+    from robot.motion import PLANNERS
+    from robot.rehearsal import rehearse
+    from robot.scenes import Scene
+    from robot.success import Check
+
     if planner not in PLANNERS:
         raise InputError(f"unknown planner {planner!r}", f"choose one of: {', '.join(PLANNERS)}", "M106")
-    check_seed(seed)
-    quiet_imports()
     spec = load_task(task_ref, domains)
     specs = object_specs(spec.workspace_objects, domains)
     if scene_file is not None:

@@ -118,3 +118,14 @@ def test_urscript_cli_names_the_line_of_a_bad_settings_file(tmp_path: Path) -> N
     assert "hint: give a value in [3.0, 40.0] N" in result.stderr
     nothing = mimic("urscript", "--task", "pick-place")
     assert nothing.returncode == 2 and "nothing to write" in nothing.stderr
+
+
+def test_urscript_cli_exits_1_when_the_rehearsal_fails_and_writes_nothing(tmp_path: Path) -> None:
+    out = tmp_path / "x.script"
+    result = mimic("urscript", "--task", "pick-place", "-o", str(out), "--time-limit", "0.000001", "--json")
+    assert result.returncode == 1
+    assert "error[R110]: the simulated rehearsal failed at pick(banana): timeout" in result.stderr
+    assert json.loads(result.stdout)["error"]["code"] == "R110" and not out.exists()
+    assert "pybullet build time" not in result.stderr
+    missing = mimic("urscript", "--task", "pick-place", "-o", str(tmp_path / "no" / "x.script"))
+    assert missing.returncode == 2 and "no folder" in missing.stderr
