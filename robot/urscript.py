@@ -331,7 +331,11 @@ def build_program(
         Command("set_tcp", where0, tuple(map(float, settings.tcp_offset))),
         Command("set_payload", where0, tuple(map(float, settings.payload_cog)), a=settings.payload_mass),
         Command(
-            "movej", Where("start", "", 1), tuple(map(float, start_q)), a=START_SPEED[0], v=START_SPEED[1]
+            "movej",
+            Where("start", "", 1),
+            tuple(map(float, start_q)),
+            a=min(START_SPEED[0], settings.joint_accel_cap),
+            v=min(START_SPEED[1], settings.joint_speed_cap),
         ),
     ]
     opening = 0.110  # the skills start open; only tool_digital needs to know

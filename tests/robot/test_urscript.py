@@ -216,3 +216,11 @@ def test_settings_errors_name_file_line_and_column() -> None:
     ):
         parse_settings("workspace:\n  z: [-0.1, 0.5]\n  x: [0, 1]\n  y: [-1, 1]\n", "r.yaml")
     assert parse_settings("controller: e-series\n").servo_period == 0.002
+
+
+def test_tighter_caps_in_the_settings_bind_the_first_move_too() -> None:
+    slow = replace(SETTINGS, joint_speed_cap=0.1, joint_accel_cap=0.2, speed_scale=0.02)
+    program = build_program("mimic_t", _pick_steps(), slow, HOME_Q)
+    check_program(program, slow)
+    start = next(c for c in program.commands if c.op == "movej")
+    assert (start.a, start.v) == (0.2, 0.1)
