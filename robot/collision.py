@@ -47,10 +47,13 @@ _HIT = "hit"  # is_valid() only needs to know that something touched, not what
 
 @dataclass(frozen=True)
 class Attached:
-    """A held object: its body and the fixed pose of its base frame in the TCP frame (4x4)."""
+    """A held object: its body and the fixed pose of its base frame in the TCP frame (4x4), and
+    what rides in it (a carried box's contents), each with its own pose in the TCP frame: they
+    move with the hand in every check instead of standing where they were as obstacles."""
 
     body: int
     tcp_to_object: np.ndarray
+    riders: tuple[tuple[int, np.ndarray], ...] = ()
 
 
 Box = tuple[Sequence[float], Sequence[float]]  # axis-aligned: (min xyz, max xyz)
@@ -200,7 +203,9 @@ class CollisionChecker:
         self.names = dict(names or {})
         self.topology = _topology(arm)
         held = attached.body if attached else None
-        self.obstacles = [b for b in dict.fromkeys(obstacles) if b not in (arm.body, held)]
+        self.riders = [b for b, _ in attached.riders] if attached else []
+        carried = {arm.body, held, *self.riders}
+        self.obstacles = [b for b in dict.fromkeys(obstacles) if b not in carried]
         self.arm_obstacles = [b for b in self.obstacles if not self._is_allowed(arm.body, b)]
         self.held_obstacles = [
             b for b in self.obstacles if held is not None and not self._is_allowed(held, b)
@@ -227,12 +232,16 @@ class CollisionChecker:
         arm, cid = self.arm, self.cid
         joints = p.getJointStates(arm.body, arm.arm_joints, physicsClientId=cid)
         held = None
+        carried = [self.attached.body, *self.riders] if self.attached is not None else []
         if self.attached is not None:
-            b = self.attached.body
-            held = (
-                p.getBasePositionAndOrientation(b, physicsClientId=cid),
-                p.getBaseVelocity(b, physicsClientId=cid),
-            )
+            held = [
+                (
+                    b,
+                    p.getBasePositionAndOrientation(b, physicsClientId=cid),
+                    p.getBaseVelocity(b, physicsClientId=cid),
+                )
+                for b in carried
+            ]
         self._depth = 1
         self._refresh_obstacle_boxes()
         try:
@@ -241,9 +250,7 @@ class CollisionChecker:
             self._depth = 0
             for j, s in zip(arm.arm_joints, joints, strict=True):
                 p.resetJointState(arm.body, j, s[0], s[1], physicsClientId=cid)
-            if held is not None and self.attached is not None:
-                (pos, orn), (lin, ang) = held
-                b = self.attached.body
+            for b, (pos, orn), (lin, ang) in held or []:
                 p.resetBasePositionAndOrientation(b, pos, orn, physicsClientId=cid)
                 p.resetBaseVelocity(b, lin, ang, physicsClientId=cid)
 
@@ -357,6 +364,22 @@ class CollisionChecker:
                         f"the held object {self._name(held)} comes within {d:.3f} m of {self._name(obs)}"
                         f" (clearance {m:.3f} m)"
                     )
+            for rider, tcp_to_rider in self.attached.riders:
+                pos, orn = _matrix_to_pose(self._tcp_pose() @ tcp_to_rider)
+                p.resetBasePositionAndOrientation(rider, pos, orn, physicsClientId=cid)
+                for obs in self.held_obstacles:
+                    pts = p.getClosestPoints(rider, obs, m, physicsClientId=cid)
+                    if pts:
+                        if not explain:
+                            return _HIT
+                        return (
+                            f"{self._name(rider)}, carried in {self._name(held)}, comes within "
+                            f"{min(pt[8] for pt in pts):.3f} m of {self._name(obs)} (clearance {m:.3f} m)"
+                        )
+                if p.getClosestPoints(rider, body, sm, physicsClientId=cid):
+                    if not explain:
+                        return _HIT
+                    return f"{self._name(rider)}, carried in {self._name(held)}, hits the arm"
             if self.held_vs_arm:
                 for pt in p.getClosestPoints(held, body, sm, physicsClientId=cid):
                     link = pt[4]

@@ -150,12 +150,14 @@ def _speed(world: World, body: int) -> float:
 
 def _sits_above_floor(world: World, obj: SimObject, container: SimObject) -> bool:
     """An object in a container starts above the container's bottom; without this test a box
-    standing round a banana would count as "inside the banana" (their centres coincide)."""
+    standing round a banana would count as "inside the banana" (their centres coincide). Measured
+    as the object's exact distance to the table (bounding boxes are inflated, a sphere's by 6 mm)."""
     if container.spec.shape == "zone":  # a patch marked on the table: the table is its floor
         return True
-    obj_low = _aabb(world, obj.body)[0][2]
-    box_low = _aabb(world, container.body)[0][2]
-    return obj_low >= box_low + FLOOR_TOLERANCE
+    floor = float(world.pose(container.name)[0][2]) + float(container.spec.extra.get("wall", 0.0))
+    pts = p.getClosestPoints(obj.body, world.table, floor + 0.01, physicsClientId=world.client)
+    gap = min((float(pt[8]) for pt in pts), default=math.inf)
+    return gap >= floor - FLOOR_TOLERANCE
 
 
 def _held_up_inside(world: World, box: SimObject) -> set[int]:

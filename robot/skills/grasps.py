@@ -27,6 +27,7 @@ class Held:
     yaw_offset: float  # object yaw - tool yaw (rad)
     side: bool = False  # held from the side (tool z horizontal), not from above
     grasp_tcp: np.ndarray | None = None  # the TCP pose of the grasp (4x4), for putting it back
+    riders: tuple[tuple[int, np.ndarray], ...] = ()  # what lies in it, each with its pose in the TCP frame
 
 
 def grip_width(obj: SimObject) -> float:

@@ -79,6 +79,14 @@ class Motions:
         pos, quat = p.getBasePositionAndOrientation(body, physicsClientId=self.world.client)
         return pose_matrix(pos, quat)
 
+    def body_box(self, body: int) -> tuple[np.ndarray, np.ndarray]:
+        """The model's axis-aligned bounds of a body, every link: (min xyz, max xyz)."""
+        import pybullet as p
+
+        cid = self.world.client
+        parts = [p.getAABB(body, link, physicsClientId=cid) for link in range(-1, p.getNumJoints(body, physicsClientId=cid))]
+        return np.min([a for a, _ in parts], axis=0), np.max([b for _, b in parts], axis=0)
+
     def check_in_hand(self, held: Held, what: str) -> None:
         """The object is still where the grasp put it relative to the TCP (within 3 cm)."""
         expect = self.executor.tcp() @ held.tcp_to_object
@@ -139,7 +147,7 @@ class Motions:
         margin: float | None = None,
     ) -> CollisionChecker:
         held = attached.body if attached else (self.held.body if self.held else None)
-        att = Attached(attached.body, attached.tcp_to_object) if attached else None
+        att = Attached(attached.body, attached.tcp_to_object, attached.riders) if attached else None
         allowed = set(allowed or set())
         for obj in self.world.objects.values():  # a bottle leaves and re-enters its own holder
             if obj.holder is not None and obj.body == held:

@@ -9,7 +9,16 @@ import numpy as np
 from robot.arm import GRIPPER_STROKE
 from robot.objects import SimObject
 from robot.scenes import ObjectPose, push_direction, top_grasp_tcp
-from robot.skills.grasps import APPROACH, Held, around, grasp_z, grip_width, side_grasp_tcp, yaw_choices
+from robot.skills.grasps import (
+    APPROACH,
+    CONTAINER_SHAPES,
+    Held,
+    around,
+    grasp_z,
+    grip_width,
+    side_grasp_tcp,
+    yaw_choices,
+)
 from robot.skills.motions import Motions
 from robot.skills.result import SkillFailed, SkillStatus
 from robot.world import wrap_angle
@@ -67,9 +76,10 @@ def close_on(
     T_tcp = m.tcp()
     T_obj = m.object_matrix(obj)
     z_offset = float(T_tcp[2, 3] - T_obj[2, 3])
-    m.held = Held(
-        obj.name, obj.body, np.linalg.inv(T_tcp) @ T_obj, opening, pose, z_offset, yaw_offset, side, T_tcp
-    )
+    inv = np.linalg.inv(T_tcp)
+    # A container's contents go with it: carried in the collision model, not left as obstacles.
+    riders = tuple((b, inv @ m.body_matrix(b)) for b in m.contents(obj, "")) if obj.spec.shape in CONTAINER_SHAPES else ()
+    m.held = Held(obj.name, obj.body, inv @ T_obj, opening, pose, z_offset, yaw_offset, side, T_tcp, riders)
     return T_tcp, T_obj
 
 

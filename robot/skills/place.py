@@ -1,16 +1,32 @@
-"""place: above the destination (a container's centre, on top of what it already holds; the hand
-zone; or back where it was picked for `table`), lower, open, retreat. An elongated object's long
-axis is turned along the container's, a round one's fingers go lengthwise."""
+"""place: above the destination (a free spot on a box's floor, robot.skills.packing, else on top of
+what it already holds; the person's palm; or back where it was picked for `table`), lower, open,
+retreat. An elongated object's long axis is turned along the container's, a round one's fingers go
+lengthwise. The TCP goes where the object's centre lands where wanted: an object held off its
+centre (a box by its wall) is set down where it should be, not where the fingers are."""
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
 from robot.arm import GRIPPER_STROKE
 from robot.objects import SimObject
 from robot.scenes import ObjectPose, push_direction, top_grasp_tcp
-from robot.skills.grasps import APPROACH, CONTAINER_SHAPES, Held, around, place_yaws, side_grasp_tcp
+from robot.skills.grasps import (
+    APPROACH,
+    CONTAINER_SHAPES,
+    ROUND_SHAPES,
+    Held,
+    around,
+    place_yaws,
+    side_grasp_tcp,
+)
 from robot.skills.motions import Motions
+from robot.skills.packing import Item, Rect, free_spot
+
+DROP_CLEARANCE = 0.006  # m between the fingertips and the rim when an item is let fall into a box
+FINGERTIP_BELOW_TCP = 0.015  # m (robot.arm: the TCP sits 15 mm above the fingertips)
 
 
 def place(m: Motions, name: str, dest: str) -> None:
@@ -25,9 +41,22 @@ def place(m: Motions, name: str, dest: str) -> None:
         if box.spec.shape == "zone":  # a patch on the table, or the person's palm held out over it
             floor, yaw_goal = (box.surface_z or 0.0), None
         elif box.spec.shape in CONTAINER_SHAPES:
-            # Drop it on whatever the container already holds (a pile is still inside).
-            floor = max(float(box.spec.extra.get("wall", 0.006)), m.contents_top(box, held.name))
             yaw_goal = target.theta
+            wall = float(box.spec.extra.get("wall", 0.006))
+            boxed = box.spec.shape == "open-box"
+            spot = _free_spot(m, box, obj, target, fingers=True) if boxed else None
+            drop = _free_spot(m, box, obj, target, fingers=False) if boxed and spot is None else None
+            if spot is not None:  # on the floor, beside what is there
+                target = ObjectPose(target.cls, spot[0], spot[1], target.theta)
+                floor = wall
+            elif drop is not None:
+                # Room on the floor for it, not for the fingers beside it: let it go with the
+                # fingertips just above the rim, as a person drops a small thing into a full box.
+                target = ObjectPose(target.cls, drop[0], drop[1], target.theta)
+                rim = float(m.world.pose(dest)[0][2]) + box.spec.height
+                floor = max(wall, rim + DROP_CLEARANCE + FINGERTIP_BELOW_TCP - held.z_offset - 0.012)
+            else:  # no room on the floor: on whatever the container already holds
+                floor = max(wall, m.contents_top(box, held.name))
         else:  # on top of another object
             floor, yaw_goal = box.spec.height, None
     release_z = floor + 0.012 + held.z_offset
@@ -36,14 +65,18 @@ def place(m: Motions, name: str, dest: str) -> None:
         return
     tool_yaws = place_yaws(held, m.world.objects[held.name].spec.shape, yaw_goal, m.tcp())
     carry = m.checker(attached=held)
-    yaw = m.go_above(target.x, target.y, release_z + APPROACH, tool_yaws, carry, f"carry {name} to {dest}")
+    poses = [_tcp_for(held, target.x, target.y, release_z + APPROACH, yaw) for yaw in tool_yaws]
+    T_above = m.go_to(poses, carry, f"carry {name} to {dest}")
+    yaw = tool_yaws[next(i for i, P in enumerate(poses) if P is T_above)]
     m.check_in_hand(held, f"carrying {name} to {dest}")
     allowed = {(held.body, m.world.table)}
     if dest != "table":
         allowed.add((held.body, m.object(dest).body))
         allowed |= {(held.body, b) for b in m.contents(m.object(dest), held.name)}
     lower = m.checker(attached=held, allowed=allowed, margin=0.004)
-    m.line(top_grasp_tcp(target.x, target.y, release_z, yaw), lower, f"lower {name} into {dest}", speed=0.4)
+    T_low = T_above.copy()
+    T_low[2, 3] = release_z
+    m.line(T_low, lower, f"lower {name} into {dest}", speed=0.4)
     # Open just enough to let go: inside a box the fingers must stay clear of its walls.
     m.grip(min(GRIPPER_STROKE, held.width + 0.016))
     m.held = None
@@ -56,6 +89,42 @@ def place(m: Motions, name: str, dest: str) -> None:
     m.line(
         top_grasp_tcp(T[0, 3], T[1, 3], release_z + APPROACH, yaw), away, f"retreat from {dest}", speed=0.5
     )
+
+
+def _tcp_for(held: Held, x: float, y: float, z: float, yaw: float) -> np.ndarray:
+    """The top-down TCP pose at height z and tool yaw that puts the held object's centre over (x, y)."""
+    T = top_grasp_tcp(x, y, z, yaw)
+    offset = (T @ held.tcp_to_object)[:2, 3] - T[:2, 3]
+    return top_grasp_tcp(x - float(offset[0]), y - float(offset[1]), z, yaw)
+
+
+def _free_spot(
+    m: Motions, box: SimObject, obj: SimObject, at: ObjectPose, fingers: bool
+) -> tuple[float, float] | None:
+    """A free spot (world x, y) on the box's floor for `obj`, laid along the box as place lays it."""
+    wall = float(box.spec.extra.get("wall", 0.006))
+    inner = (box.spec.size[0] / 2 - wall, box.spec.size[1] / 2 - wall)
+    c, s = math.cos(at.theta), math.sin(at.theta)
+    occupied = []
+    for body in m.contents(box, obj.name):
+        xs, ys = [], []
+        lo, hi = m.body_box(body)
+        for wx in (lo[0], hi[0]):
+            for wy in (lo[1], hi[1]):
+                dx, dy = wx - at.x, wy - at.y
+                xs.append(c * dx + s * dy)
+                ys.append(-s * dx + c * dy)
+        occupied.append(Rect((min(xs) + max(xs)) / 2, (min(ys) + max(ys)) / 2, (max(xs) - min(xs)) / 2, (max(ys) - min(ys)) / 2))
+    sx, sy = float(obj.spec.size[0]), float(obj.spec.size[1])
+    if obj.spec.shape in ROUND_SHAPES:  # fingers along the box's length (place_yaws)
+        item = Item(0.5 * min(sx, sy), 0.5 * min(sx, sy), "x" if fingers else "")
+    else:  # the long axis along the box's, the fingers across it
+        item = Item(sx / 2, sy / 2, "y" if fingers else "")
+    spot = free_spot(inner[0], inner[1], occupied, item)
+    if spot is None:
+        return None
+    lx, ly = spot
+    return at.x + c * lx - s * ly, at.y + s * lx + c * ly
 
 
 def _place_side(

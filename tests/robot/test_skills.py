@@ -192,25 +192,27 @@ def test_closing_on_nothing_is_a_failed_grasp(world: World) -> None:
     assert skills.held is None
 
 
-def test_a_second_object_is_set_down_on_what_the_box_already_holds(world: World) -> None:
+def test_a_second_object_is_set_down_beside_what_the_box_already_holds(world: World) -> None:
     apple = ObjectSpec("apple", "sphere", (0.07, 0.07, 0.07), (0.8, 0.1, 0.1), 0.15)
-    skills = _skills(world, (BOX, 0.55, 0.12, 0.4), (apple, 0.40, -0.15, 0.0), (BANANA, 0.45, -0.0, 1.2))
+    grape = ObjectSpec("grape", "ellipsoid", (0.05, 0.04, 0.035), (0.45, 0.1, 0.45), 0.05)
+    skills = _skills(world, (BOX, 0.58, 0.15, 0.4), (apple, 0.40, -0.15, 0.0), (grape, 0.45, -0.02, 1.2))
     for action, args in (
         ("pick", ["apple"]),
         ("place", ["apple", "plastic-box"]),
-        ("pick", ["banana"]),
-        ("place", ["banana", "plastic-box"]),
+        ("pick", ["grape"]),
+        ("place", ["grape", "plastic-box"]),
     ):
         result = skills.run(action, args)
         assert result.ok, str(result)
     world.settle(1.0)
     from robot.success import Check, evaluate, snapshot
 
-    for name in ("apple", "banana"):
-        check = evaluate(
-            world, Check("inside", {"object": name, "container": "plastic-box"}), snapshot(world)
-        )
+    for name in ("apple", "grape"):
+        check = evaluate(world, Check("inside", {"object": name, "container": "plastic-box"}), snapshot(world))
         assert check.ok, check.reason
+    # On the floor beside it, not on top of it (the old skill lowered both onto the box's centre).
+    apart = world.pose("apple")[0] - world.pose("grape")[0]
+    assert float(np.hypot(apart[0], apart[1])) > 0.05 and world.pose("grape")[0][2] < 0.01
 
 
 def test_an_object_3_cm_beside_another_can_be_picked(world: World) -> None:

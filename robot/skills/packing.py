@@ -1,0 +1,75 @@
+"""Where in a container to set the next item down: a free spot on its floor, as a person would.
+
+Pure geometry in the container's frame (x along its long side): the floor inside the walls, the
+footprints of what already lies there (axis-aligned rectangles), and what the next item needs:
+its own footprint and, around its grasp, the bar the open fingers sweep as they let go. Spots
+are tried on a 5 mm grid; the first free one in packing order wins: a row along one long wall,
+from one end, then the next row, so that what comes later still finds room.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+GRID = 0.005  # m
+GAP = 0.004  # m kept between footprints, and from the walls
+FINGER_HALF_WIDTH = 0.011  # m: an RG2 finger is 22 mm wide
+FINGER_REACH = 0.020  # m beyond the item's side: the release opening (+8 mm) and a 12 mm finger
+
+
+@dataclass(frozen=True)
+class Rect:
+    """An axis-aligned rectangle: centre (x, y) and half extents (hx, hy), in m."""
+
+    x: float
+    y: float
+    hx: float
+    hy: float
+
+    def overlaps(self, other: Rect, gap: float = 0.0) -> bool:
+        return abs(self.x - other.x) < self.hx + other.hx + gap and abs(self.y - other.y) < self.hy + other.hy + gap
+
+
+@dataclass(frozen=True)
+class Item:
+    """The next item's footprint half extents and the fingers' closing axis ("x" or "y")."""
+
+    hx: float
+    hy: float
+    close_along: str  # "x", "y", or "" when the fingers stay above the rim (the item is let fall)
+
+    def parts(self, x: float, y: float) -> tuple[Rect, Rect]:
+        body = Rect(x, y, self.hx, self.hy)
+        if not self.close_along:
+            return body, body
+        if self.close_along == "y":
+            fingers = Rect(x, y, FINGER_HALF_WIDTH, self.hy + FINGER_REACH)
+        else:
+            fingers = Rect(x, y, self.hx + FINGER_REACH, FINGER_HALF_WIDTH)
+        return body, fingers
+
+
+def free_spot(
+    inner_hx: float, inner_hy: float, occupied: list[Rect], item: Item
+) -> tuple[float, float] | None:
+    """The first free spot (x, y) for `item` on a floor of half extents (inner_hx, inner_hy)."""
+    spots = []
+    nx, ny = int(inner_hx / GRID), int(inner_hy / GRID)
+    for i in range(-nx, nx + 1):
+        for j in range(-ny, ny + 1):
+            x, y = i * GRID, j * GRID
+            body, fingers = item.parts(x, y)
+            if not all(_within(r, inner_hx, inner_hy) for r in (body, fingers)):
+                continue
+            if any(r.overlaps(o, GAP) for r in (body, fingers) for o in occupied):
+                continue
+            # Packing order: a row along the -y long wall from the -x end, then the next row.
+            spots.append((y, x, x, y))
+    if not spots:
+        return None
+    _, _, x, y = min(spots)
+    return x, y
+
+
+def _within(r: Rect, hx: float, hy: float) -> bool:
+    return abs(r.x) + r.hx <= hx - GAP + 1e-9 and abs(r.y) + r.hy <= hy - GAP + 1e-9  # 1 nm: float round-off

@@ -1,0 +1,35 @@
+"""Free spots on a container's floor: pure geometry, no physics."""
+
+from __future__ import annotations
+
+from robot.skills.packing import GAP, Item, Rect, free_spot
+
+BOX = (0.104, 0.044)  # the plastic box's inner floor, half extents (m)
+
+
+def test_the_first_item_goes_to_one_end_of_the_box() -> None:
+    spot = free_spot(*BOX, [], Item(0.08, 0.0175, "y"))
+    assert spot is not None
+    x, y = spot
+    assert x - 0.08 <= -BOX[0] + GAP + 0.005  # against the -x end wall
+
+
+def test_the_next_item_keeps_clear_of_what_lies_there() -> None:
+    apple = Rect(-0.06, 0.0, 0.035, 0.035)
+    grape = Item(0.025, 0.02, "y")
+    spot = free_spot(*BOX, [apple], grape)
+    assert spot is not None
+    body, fingers = grape.parts(*spot)
+    assert not body.overlaps(apple, GAP) and not fingers.overlaps(apple, GAP)
+
+
+def test_the_fingers_need_room_beside_the_item_unless_it_is_let_fall() -> None:
+    # A 5 cm block across most of the box's width: its fingers (closing across) hit the walls.
+    block = Item(0.025, 0.025, "y")
+    assert free_spot(*BOX, [], block) is None
+    assert free_spot(*BOX, [], Item(0.025, 0.025, "")) is not None
+
+
+def test_a_full_floor_has_no_spot() -> None:
+    full = [Rect(0.0, 0.0, BOX[0], BOX[1])]
+    assert free_spot(*BOX, full, Item(0.01, 0.01, "")) is None
