@@ -190,7 +190,8 @@ class Row:
     ms: float
 
 
-def plan_of(v: Variation, grounding: str, kb: Any, domain: Any) -> Any:
+def plan_of(v: Variation, grounding: str) -> Any:
+    """The plan `mimic plan --task TASK --objects ... --grounding G` makes."""
     from mimic.pipeline import plan_task
     from mimic.tasks import load_task
 
@@ -227,7 +228,7 @@ def report(variations: tuple[Variation, ...] = ALL, check: bool = True) -> list[
     for v in variations:
         for grounding in GROUNDINGS:
             t = time.perf_counter()
-            plan = plan_of(v, grounding, None, domain)
+            plan = plan_of(v, grounding)
             ms = (time.perf_counter() - t) * 1e3
             ok = plan.valid and (not check or validated(plan, domain.name))
             right = plan.valid and frozenset(plan.goal) in v.accept
