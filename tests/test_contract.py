@@ -99,3 +99,41 @@ def test_each_package_imports_only_what_design_allows(package: str) -> None:
         if extra:
             bad.append(f"{path.relative_to(ROOT)} imports {', '.join(sorted(extra))}")
     assert not bad, "\n".join(bad)
+
+
+def module_graph(package: str, root: Path = ROOT) -> dict[str, set[str]]:
+    """Which modules of `package` each of its modules imports (anywhere in the file)."""
+    graph: dict[str, set[str]] = {}
+    for path in sorted((root / package).rglob("*.py")):
+        name = ".".join(path.relative_to(root).with_suffix("").parts).removesuffix(".__init__")
+        found = graph.setdefault(name, set())
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                if node.module == package:
+                    found |= {f"{package}.{a.name}" for a in node.names}
+                elif node.module.startswith(package + "."):
+                    found.add(node.module)
+            elif isinstance(node, ast.Import):
+                found |= {a.name for a in node.names if a.name.startswith(package + ".")}
+    return graph
+
+
+def cycles(package: str, root: Path = ROOT) -> list[list[str]]:
+    import networkx as nx
+
+    graph = nx.DiGraph([(a, b) for a, bs in module_graph(package, root).items() for b in bs])
+    return list(nx.simple_cycles(graph))
+
+
+@pytest.mark.parametrize("package", ["kb", "planner"])
+def test_no_import_cycles_inside(package: str) -> None:
+    """planner.ground and planner.repair imported each other once; no module may do that again."""
+    assert cycles(package) == []
+
+
+def test_the_cycle_check_sees_a_type_checking_import(tmp_path: Path) -> None:
+    (tmp_path / "pkg").mkdir()
+    (tmp_path / "pkg" / "ground.py").write_text("from pkg.repair import local_repair\n")
+    (tmp_path / "pkg" / "repair.py").write_text("if TYPE_CHECKING:\n    from pkg.ground import Grounder\n")
+    (found,) = cycles("pkg", tmp_path)
+    assert sorted(found) == ["pkg.ground", "pkg.repair"]
