@@ -25,6 +25,13 @@ from robot.objects import ObjectSpec, SimObject, spawn_object
 from robot.scenes import HAND_ZONE_CENTRE, WORK_AREA
 
 PHYSICS_HZ = 240
+# The gripper pads' contact settings, set here over robot.arm's (1.5 with bullet's friction anchor)
+# so that a sensitivity run can vary them (bench/physics.py). pybullet multiplies the two bodies'
+# coefficients: pad x object (1.0) = 1.0, rubber on plastic or fruit. The anchor is off: it pins
+# a contact point against drift and so held more than Coulomb friction allows (a 50 N*m cap
+# thread turned); without it the pads slip at mu * 40 N, as an RG2's do.
+PAD_FRICTION = 1.0
+PAD_FRICTION_ANCHOR = False
 TABLE_SIZE = (1.30, 1.40, 0.05)  # x, y, thickness (m)
 TABLE_CENTRE = (0.35, 0.0)
 CAMERA_HEIGHT = 1.0  # m above the table
@@ -161,6 +168,10 @@ def make_world(gui: bool = False) -> World:
         p.resetDebugVisualizerCamera(1.4, 50, -35, (0.45, -0.1, 0.0), physicsClientId=client)
     table = _table(client)
     arm = load_arm(client)
+    for link in arm.finger_links:
+        p.changeDynamics(
+            arm.body, link, lateralFriction=PAD_FRICTION, frictionAnchor=PAD_FRICTION_ANCHOR, physicsClientId=client
+        )
     hold_arm(arm)
     world = World(client, arm, table)
     _hand_zone_marker(client, world.hand_zone)
