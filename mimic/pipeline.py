@@ -7,13 +7,14 @@ domain once per file version (planner.domain caches it).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from mimic.tasks import GroundStep, Task
     from planner.plan import Plan
+    from planner.role_plan import Demonstration
 
 
 def plan_primitives(
@@ -79,6 +80,24 @@ def plan_task(
     domain = load_domain(domain_file or Path(domains) / "manipulation.pddl")
     kb = KnowledgeBase.load(Path(domains), None, cache_dir)
     return make_role_plan(demo, objs, kb, domain, generalize=generalize)
+
+
+def demonstration_from_segments(segments: Sequence[Mapping[str, Any]]) -> Demonstration | None:
+    """The demonstration a perceived video shows (`mimic perceive`'s `segments`), for role grounding;
+    None while perception cannot tell an acting segment's objects (then the paper's grounding)."""
+    from planner.domain import ACTING_PARAMS
+    from planner.role_plan import Demonstration
+
+    steps: list[tuple[str, tuple[str, ...]]] = []
+    for seg in segments:
+        primitive = str(seg.get("primitive"))
+        arity = len(ACTING_PARAMS.get(primitive, ()))
+        args = tuple(str(seg[k]) for k in ("object", "target")[:arity] if seg.get(k) is not None)
+        if len(args) != arity:
+            return None
+        steps.append((primitive, args))
+    objects = tuple(dict.fromkeys(a for _, args in steps for a in args if a != "table"))
+    return Demonstration(objects, tuple(steps))
 
 
 def executable_steps(plan: Plan) -> list[GroundStep]:

@@ -218,3 +218,21 @@ def test_role_plans_of_complex_1_pass_the_independent_validator(kb: KnowledgeBas
     ):
         plan = make_role_plan(_demo("complex-1"), objects, kb, domain)
         assert plan.valid and validated(plan, domain.name)
+
+
+def test_a_perceived_video_with_objects_grounds_by_roles(kb: KnowledgeBase, domain: Domain) -> None:
+    from mimic.pipeline import demonstration_from_segments
+
+    seg = [
+        {"primitive": "idle", "object": None, "target": None},
+        {"primitive": "pick", "object": "apple", "target": None},
+        {"primitive": "place", "object": "apple", "target": "plate"},
+    ]
+    demo = demonstration_from_segments(seg)
+    assert demo == Demonstration(
+        ("apple", "plate"), (("idle", ()), ("pick", ("apple",)), ("place", ("apple", "plate")))
+    )
+    plan = make_role_plan(demo, ["plastic-box", "tray", "banana"], kb, domain)
+    assert [s.call for s in plan.steps] == ["pick(banana)", "place(banana, tray)"]
+    # until perception can tell an acting segment's objects, there is no demonstration to read
+    assert demonstration_from_segments([{**seg[2], "target": None}]) is None
