@@ -4,8 +4,8 @@ the gripper pads' contact settings, and simulation speed (simulated s per wall s
     python -m bench physics [--trials=N] [--tasks=a,b] [--sensitivity=N] [--json=PATH]
 
 Trials use the simulator's own poses (the oracle), seeds 0..N-1, as `mimic sim run` does. The
-sensitivity table runs the five simple tasks with robot.world's pad settings varied: the defaults,
-the friction anchor off, pad friction 0.8.
+sensitivity table runs the five simple tasks with robot.world's pad settings varied: the defaults
+(friction 1.0, anchor off), the anchor on, pad friction 0.8, and the old 1.5 with the anchor.
 """
 
 from __future__ import annotations
@@ -30,8 +30,11 @@ def cause(reason: str) -> str:
     m = re.match(r"(\w+)\([^)]*\): ([a-z ]+):", reason)
     if m:
         return f"{m.group(1)}: {m.group(2)}"
-    m = re.search(r"is not inside [\w-]+: [a-z ]+|not held up from inside|still on its thread|"
-                  r"does not touch|touches [\w-]+ but also the table|content pieces", reason)
+    m = re.search(
+        r"is not inside [\w-]+: [a-z ]+|not held up from inside|still on its thread|"
+        r"does not touch|touches [\w-]+ but also the table|content pieces",
+        reason,
+    )
     return m.group(0) if m else reason[:60]
 
 
@@ -74,24 +77,40 @@ def main(argv: list[str]) -> int:
     quiet_imports()
     import robot.world as world
 
-    doc: dict[str, object] = {"load_average": os.getloadavg()[0], "pad_friction": world.PAD_FRICTION,
-                              "friction_anchor": world.PAD_FRICTION_ANCHOR, "tasks": []}
+    rows: list[dict[str, object]] = []
+    doc: dict[str, object] = {
+        "load_average": os.getloadavg()[0],
+        "pad_friction": world.PAD_FRICTION,
+        "friction_anchor": world.PAD_FRICTION_ANCHOR,
+        "tasks": rows,
+    }
     print(f"{'task':16} {'ok':>7} {'sim/wall':>8} {'sim/CPU':>8}  failures by cause")
     for task in tasks:
         row = run(task, trials)
-        doc["tasks"].append(row)  # type: ignore[union-attr]
-        print(f"{task:16} {row['successes']:>3}/{row['trials']:<3} {row['sim_per_wall']:>7.1f}x "
-              f"{row['sim_per_cpu']:>7.1f}x  {row['failures'] or ''}", flush=True)
+        rows.append(row)
+        print(
+            f"{task:16} {row['successes']:>3}/{row['trials']:<3} {row['sim_per_wall']:>7.1f}x "
+            f"{row['sim_per_cpu']:>7.1f}x  {row['failures'] or ''}",
+            flush=True,
+        )
     if sens:
         default = (world.PAD_FRICTION, world.PAD_FRICTION_ANCHOR)
-        variants = {"defaults": default, "anchor off": (default[0], False), "pad friction 0.8": (0.8, default[1])}
+        variants = {
+            "defaults": default,
+            "anchor on": (default[0], True),
+            "pad friction 0.8": (0.8, default[1]),
+            "old: 1.5 + anchor": (1.5, True),
+        }
         table: dict[str, dict[str, str]] = {}
         for label, (mu, anchor) in variants.items():
             world.PAD_FRICTION, world.PAD_FRICTION_ANCHOR = mu, anchor
             for task in SIMPLE:
                 row = run(task, sens)
                 table.setdefault(task, {})[label] = f"{row['successes']}/{row['trials']}"
-                print(f"  {label:16} {task:16} {row['successes']}/{row['trials']} {row['failures'] or ''}", flush=True)
+                print(
+                    f"  {label:16} {task:16} {row['successes']}/{row['trials']} {row['failures'] or ''}",
+                    flush=True,
+                )
         world.PAD_FRICTION, world.PAD_FRICTION_ANCHOR = default
         doc["sensitivity"] = table
         print(f"\n{'task':16} " + " ".join(f"{k:>16}" for k in variants))

@@ -554,13 +554,22 @@ class Thread:
     def release(self) -> None:
         """The thread lets go: a free cap body replaces the cap link where it is, as it moves."""
         state = p.getLinkState(
-            self.body, self.cap, computeLinkVelocity=1, computeForwardKinematics=1, physicsClientId=self.client
+            self.body,
+            self.cap,
+            computeLinkVelocity=1,
+            computeForwardKinematics=1,
+            physicsClientId=self.client,
         )
         pos, quat, lin, ang = state[4], state[5], state[6], state[7]
         p.setCollisionFilterGroupMask(self.body, self.cap, 0, 0, physicsClientId=self.client)
         p.changeVisualShape(self.body, self.cap, rgbaColor=[0, 0, 0, 0], physicsClientId=self.client)
         p.setJointMotorControl2(
-            self.body, self.cap, p.VELOCITY_CONTROL, targetVelocity=0.0, force=0.0, physicsClientId=self.client
+            self.body,
+            self.cap,
+            p.VELOCITY_CONTROL,
+            targetVelocity=0.0,
+            force=0.0,
+            physicsClientId=self.client,
         )
         g = self.geometry
         cap = p.createMultiBody(
@@ -603,7 +612,9 @@ def _fill(client: int, bottle: int, g: BottleGeometry, n: int) -> list[int]:
         )
         # Content never meets content: the costly pairs go, it still collides with the bottle,
         # the container and the table (every other body keeps the default group and mask).
-        p.setCollisionFilterGroupMask(body, -1, CONTENT_GROUP, ~CONTENT_GROUP & 0xFFFF, physicsClientId=client)
+        p.setCollisionFilterGroupMask(
+            body, -1, CONTENT_GROUP, ~CONTENT_GROUP & 0xFFFF, physicsClientId=client
+        )
         p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING, physicsClientId=client)
         spheres.append(body)
     return spheres

@@ -32,7 +32,15 @@ def spawn_receiving_hand(client: int, spec: ObjectSpec, x: float, y: float) -> S
     hand.drive(np.array(pos), np.array(quat))
     hand.close(CUP, snap=True)
     hold = p.createConstraint(
-        hand.body, -1, -1, -1, p.JOINT_FIXED, (0, 0, 0), (0, 0, 0), pos, childFrameOrientation=quat,
+        hand.body,
+        -1,
+        -1,
+        -1,
+        p.JOINT_FIXED,
+        (0, 0, 0),
+        (0, 0, 0),
+        pos,
+        childFrameOrientation=quat,
         physicsClientId=client,
     )
     p.changeConstraint(hold, maxForce=HOLD_FORCE, physicsClientId=client)

@@ -165,7 +165,7 @@ def _held_up_inside(world: World, box: SimObject) -> set[int]:
     rim, or lying on one that does (to a fixed point), each centred over the floor below the rim."""
     rim = _rim(world, box)
     candidates = {}
-    for name, other in world.objects.items():
+    for other in world.objects.values():
         if other is box or other.spec.shape == "zone":
             continue
         ok, _ = _in_footprint(world, _centre(world, other.body), box)

@@ -119,7 +119,9 @@ class World:
         return bodies
 
     def step(self, n: int = 1) -> None:
-        threads = [o.thread for o in self.objects.values() if o.thread is not None and o.thread.free_cap is None]
+        threads = [
+            o.thread for o in self.objects.values() if o.thread is not None and o.thread.free_cap is None
+        ]
         for _ in range(n):
             for thread in threads:  # the helix and the release, every step (robot.objects.Thread)
                 thread.update()
@@ -170,7 +172,11 @@ def make_world(gui: bool = False) -> World:
     arm = load_arm(client)
     for link in arm.finger_links:
         p.changeDynamics(
-            arm.body, link, lateralFriction=PAD_FRICTION, frictionAnchor=PAD_FRICTION_ANCHOR, physicsClientId=client
+            arm.body,
+            link,
+            lateralFriction=PAD_FRICTION,
+            frictionAnchor=PAD_FRICTION_ANCHOR,
+            physicsClientId=client,
         )
     hold_arm(arm)
     world = World(client, arm, table)

@@ -84,7 +84,10 @@ class Motions:
         import pybullet as p
 
         cid = self.world.client
-        parts = [p.getAABB(body, link, physicsClientId=cid) for link in range(-1, p.getNumJoints(body, physicsClientId=cid))]
+        parts = [
+            p.getAABB(body, link, physicsClientId=cid)
+            for link in range(-1, p.getNumJoints(body, physicsClientId=cid))
+        ]
         return np.min([a for a, _ in parts], axis=0), np.max([b for _, b in parts], axis=0)
 
     def check_in_hand(self, held: Held, what: str) -> None:

@@ -27,7 +27,10 @@ class Rect:
     hy: float
 
     def overlaps(self, other: Rect, gap: float = 0.0) -> bool:
-        return abs(self.x - other.x) < self.hx + other.hx + gap and abs(self.y - other.y) < self.hy + other.hy + gap
+        return (
+            abs(self.x - other.x) < self.hx + other.hx + gap
+            and abs(self.y - other.y) < self.hy + other.hy + gap
+        )
 
 
 @dataclass(frozen=True)

@@ -78,7 +78,11 @@ def close_on(
     z_offset = float(T_tcp[2, 3] - T_obj[2, 3])
     inv = np.linalg.inv(T_tcp)
     # A container's contents go with it: carried in the collision model, not left as obstacles.
-    riders = tuple((b, inv @ m.body_matrix(b)) for b in m.contents(obj, "")) if obj.spec.shape in CONTAINER_SHAPES else ()
+    riders = (
+        tuple((b, inv @ m.body_matrix(b)) for b in m.contents(obj, ""))
+        if obj.spec.shape in CONTAINER_SHAPES
+        else ()
+    )
     m.held = Held(obj.name, obj.body, inv @ T_obj, opening, pose, z_offset, yaw_offset, side, T_tcp, riders)
     return T_tcp, T_obj
 

@@ -114,7 +114,14 @@ def _free_spot(
                 dx, dy = wx - at.x, wy - at.y
                 xs.append(c * dx + s * dy)
                 ys.append(-s * dx + c * dy)
-        occupied.append(Rect((min(xs) + max(xs)) / 2, (min(ys) + max(ys)) / 2, (max(xs) - min(xs)) / 2, (max(ys) - min(ys)) / 2))
+        occupied.append(
+            Rect(
+                (min(xs) + max(xs)) / 2,
+                (min(ys) + max(ys)) / 2,
+                (max(xs) - min(xs)) / 2,
+                (max(ys) - min(ys)) / 2,
+            )
+        )
     sx, sy = float(obj.spec.size[0]), float(obj.spec.size[1])
     if obj.spec.shape in ROUND_SHAPES:  # fingers along the box's length (place_yaws)
         item = Item(0.5 * min(sx, sy), 0.5 * min(sx, sy), "x" if fingers else "")

@@ -44,7 +44,9 @@ def rotate(m: Motions, name: str) -> None:
     for k in range(CAP_STROKES):
         closed = m.grip(0.0)
         if closed < 2 * g.neck_radius - 0.01:
-            raise SkillFailed(SkillStatus.GRASP_FAILED, f"stroke {k + 1}: the fingers missed the cap of {name}")
+            raise SkillFailed(
+                SkillStatus.GRASP_FAILED, f"stroke {k + 1}: the fingers missed the cap of {name}"
+            )
         if obj.cap_body is not None:
             break
         # Tool z points down, so turning wrist_3 negatively turns the cap anticlockwise seen from above.
@@ -83,7 +85,9 @@ def _set_cap_down(m: Motions, bottle: SimObject, pose: ObjectPose, yaw: float) -
     low = max(offset + g.cap_height / 2 + 0.004, FINGERTIP_BELOW_TCP + 0.002)
     spots = _free_spots(m, bottle, pose)
     if not spots:
-        raise SkillFailed(SkillStatus.UNREACHABLE, f"no clear spot on the table beside {bottle.name} for its cap")
+        raise SkillFailed(
+            SkillStatus.UNREACHABLE, f"no clear spot on the table beside {bottle.name} for its cap"
+        )
     carry = m.checker(attached=held)
     down = m.checker(attached=held, allowed={(cap, m.world.table), (m.arm.body, m.world.table)}, margin=0.001)
     yaws = [yaw + k * math.pi / 2 for k in range(4)]  # a round cap: any quarter turn of the hand
@@ -92,7 +96,9 @@ def _set_cap_down(m: Motions, bottle: SimObject, pose: ObjectPose, yaw: float) -
         try:
             m.go_above(x, y, low + APPROACH, yaws, carry, f"carry {name} aside")
             T = m.tcp()
-            m.line(top_grasp_tcp(x, y, low, math.atan2(T[1, 0], T[0, 0])), down, f"set {name} down", speed=0.3)
+            m.line(
+                top_grasp_tcp(x, y, low, math.atan2(T[1, 0], T[0, 0])), down, f"set {name} down", speed=0.3
+            )
             break
         except SkillFailed as exc:  # that spot's way down is blocked: the next one
             last = exc
@@ -104,7 +110,12 @@ def _set_cap_down(m: Motions, bottle: SimObject, pose: ObjectPose, yaw: float) -
     m.wait(0.2)
     T = m.tcp()
     away = m.checker(allowed={(m.arm.body, cap), (m.arm.body, m.world.table)}, margin=0.002)
-    m.line(top_grasp_tcp(T[0, 3], T[1, 3], low + APPROACH, math.atan2(T[1, 0], T[0, 0])), away, f"back off from {name}", speed=0.5)
+    m.line(
+        top_grasp_tcp(T[0, 3], T[1, 3], low + APPROACH, math.atan2(T[1, 0], T[0, 0])),
+        away,
+        f"back off from {name}",
+        speed=0.5,
+    )
 
 
 def _free_spots(m: Motions, bottle: SimObject, pose: ObjectPose) -> list[tuple[float, float]]:

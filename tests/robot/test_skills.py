@@ -117,7 +117,9 @@ def test_pick_tilt_place_pours_the_content_into_the_box(world: World) -> None:
 
 def test_deliver_lays_the_object_on_the_persons_palm(world: World) -> None:
     grape = ObjectSpec("grape", "ellipsoid", (0.05, 0.04, 0.035), (0.45, 0.1, 0.45), 0.05)
-    skills = _skills(world, (HAND, 0.42, -0.45, 0.0), (grape, 0.5, 0.1, 1.0), **{"human-hand": {"receiving_hand": True}})
+    skills = _skills(
+        world, (HAND, 0.42, -0.45, 0.0), (grape, 0.5, 0.1, 1.0), **{"human-hand": {"receiving_hand": True}}
+    )
     assert skills.run("pick", ["grape"]).ok
     result = skills.run("place", ["grape", "human-hand"])
     assert result.ok, str(result)
@@ -208,7 +210,9 @@ def test_a_second_object_is_set_down_beside_what_the_box_already_holds(world: Wo
     from robot.success import Check, evaluate, snapshot
 
     for name in ("apple", "grape"):
-        check = evaluate(world, Check("inside", {"object": name, "container": "plastic-box"}), snapshot(world))
+        check = evaluate(
+            world, Check("inside", {"object": name, "container": "plastic-box"}), snapshot(world)
+        )
         assert check.ok, check.reason
     # On the floor beside it, not on top of it (the old skill lowered both onto the box's centre).
     apart = world.pose("apple")[0] - world.pose("grape")[0]

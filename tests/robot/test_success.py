@@ -56,7 +56,9 @@ def test_a_tower_on_what_the_box_holds_is_not_inside(world: World) -> None:
     # A sponge on the floor, a train on it, a second train on that: only the sponge is inside.
     world.spawn(SPONGE, 0.55, 0.1, 0.5, z=0.0065)
     world.spawn(TRAIN, 0.55, 0.1, 0.5, z=0.0375)
-    world.spawn(ObjectSpec("toy-train#2", "box", TRAIN.size, TRAIN.colour, TRAIN.mass), 0.55, 0.1, 0.5, z=0.088)
+    world.spawn(
+        ObjectSpec("toy-train#2", "box", TRAIN.size, TRAIN.colour, TRAIN.mass), 0.55, 0.1, 0.5, z=0.088
+    )
     wait(world, 1.0)
     assert world.pose("toy-train#2")[0][2] > 0.08  # the tower stands
     start = snapshot(world)
@@ -86,13 +88,17 @@ def test_something_lying_on_the_box_but_touching_the_table_is_not_inside(world: 
 def test_resting_on_needs_contact_and_no_table(world: World) -> None:
     world.spawn(BANANA, 0.55, 0.1, 0.5, z=0.01)
     wait(world, 1.0)
-    on_box = evaluate(world, Check("resting-on", {"object": "banana", "support": "plastic-box"}), snapshot(world))
+    on_box = evaluate(
+        world, Check("resting-on", {"object": "banana", "support": "plastic-box"}), snapshot(world)
+    )
     assert on_box.ok, on_box.reason
     p.resetBasePositionAndOrientation(
         world.objects["banana"].body, (0.40, -0.1, 0.0), (0, 0, 0, 1), physicsClientId=world.client
     )
     wait(world, 0.5)
-    off = evaluate(world, Check("resting-on", {"object": "banana", "support": "plastic-box"}), snapshot(world))
+    off = evaluate(
+        world, Check("resting-on", {"object": "banana", "support": "plastic-box"}), snapshot(world)
+    )
     assert not off.ok and "does not touch" in off.reason
 
 
@@ -127,12 +133,16 @@ def test_cap_off_needs_the_thread_to_let_go_and_the_cap_away(world: World) -> No
     r = evaluate(world, check, start)
     assert not r.ok and "still on its thread" in r.reason
     assert bottle.thread is not None
-    p.resetJointState(bottle.body, bottle.cap_joint, bottle.thread.free_angle + 0.1, physicsClientId=world.client)
+    p.resetJointState(
+        bottle.body, bottle.cap_joint, bottle.thread.free_angle + 0.1, physicsClientId=world.client
+    )
     wait(world, 0.3)
     assert bottle.cap_body is not None  # past its turns the thread let go: a free cap sits on the neck
     r = evaluate(world, check, start)
     assert not r.ok and "only" in r.reason
-    p.resetBasePositionAndOrientation(bottle.cap_body, (0.4, 0.0, 0.02), (0, 0, 0, 1), physicsClientId=world.client)
+    p.resetBasePositionAndOrientation(
+        bottle.cap_body, (0.4, 0.0, 0.02), (0, 0, 0, 1), physicsClientId=world.client
+    )
     wait(world, 0.5)
     r = evaluate(world, check, start)
     assert r.ok, r.reason

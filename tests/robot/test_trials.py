@@ -1,6 +1,7 @@
 """Whole trials: the paper's five simple tasks, random scenes, success read from the physics state.
 
-The 20-trial runs are slow (CI runs them: `make test-slow`); one fast trial checks the wiring.
+The 20-trial runs of the simple tasks and 10 of complex-2 are slow (CI runs them: `make test-slow`);
+one fast trial checks the wiring.
 """
 
 from __future__ import annotations
@@ -48,7 +49,30 @@ def test_a_failing_step_stops_the_trial_with_its_cause() -> None:
 
 @pytest.mark.slow
 @pytest.mark.parametrize("task", ["pick-place", "push-away", "open-bottle", "pour-water", "deliver-object"])
-def test_twenty_random_trials_succeed_at_least_95_percent(task: str) -> None:
+def test_twenty_random_trials_of_each_simple_task_all_succeed(task: str) -> None:
+    # 20, not the issue's 50, to keep CI's slow suite near 15 minutes on two cores; the 50-trial
+    # figures come from `python -m bench physics --trials=50` (bench/README.md).
     report = simulate(task, trials=20, seed=1000, domains=REPO / "domains")
     failures = [f"seed {t.seed}: {t.reason}" for t in report.trials if not t.success]
-    assert report.success_rate >= 0.95, failures
+    assert not failures, failures
+
+
+@pytest.mark.slow
+def test_complex_2_opens_pours_and_delivers_in_ten_random_trials() -> None:
+    # Ten trials (about 20 s each); the issue's bar is 98% over 50 (bench/physics.py).
+    report = simulate("complex-2", trials=10, seed=1000, domains=REPO / "domains")
+    failures = [f"seed {t.seed}: {t.reason}" for t in report.trials if not t.success]
+    assert report.success_rate >= 0.9, failures
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(
+    strict=True,
+    reason="complex-1's workspace cannot be done honestly: the plastic box's floor (20.8 x 8.8 cm inside) "
+    "has no room for the apple (7 cm) beside the corn (15 cm), so the third item lands on a pile, above "
+    "the rim; the graspable boxes of the catalog are all this narrow (issue 9's report)",
+)
+def test_complex_1_puts_three_items_in_the_box_and_delivers_it() -> None:
+    report = simulate("complex-1", trials=3, seed=1000, domains=REPO / "domains")
+    failures = [f"seed {t.seed}: {t.reason}" for t in report.trials if not t.success]
+    assert report.success_rate == 1.0, failures
