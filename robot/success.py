@@ -95,11 +95,11 @@ CONTAINERS_WITH_RIM = ("open-box", "bowl")
 
 
 def _local(world: World, point: np.ndarray, container: SimObject) -> np.ndarray:
-    """A world point in the container's frame (x along its long side), xy only."""
-    pos, yaw = world.pose(container.name)
-    d = point[:2] - pos[:2]
-    c, s = math.cos(yaw), math.sin(yaw)
-    return np.array([c * d[0] + s * d[1], -s * d[0] + c * d[1]])
+    """A world point in the container's frame (x along its long side, z up from its bottom): a
+    box lying tilted on a palm is judged in its own frame, not the table's."""
+    pos, quat = p.getBasePositionAndOrientation(container.body, physicsClientId=world.client)
+    R = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)
+    return np.asarray(R.T @ (np.asarray(point, dtype=float) - np.array(pos)))
 
 
 def _in_footprint(world: World, point: np.ndarray, container: SimObject) -> tuple[bool, str]:
@@ -108,16 +108,12 @@ def _in_footprint(world: World, point: np.ndarray, container: SimObject) -> tupl
     spec = container.spec
     wall = float(spec.extra.get("wall", 0.0)) if spec.shape != "zone" else 0.0
     if spec.shape == "bowl":
-        over = float(np.linalg.norm(local)) <= 0.5 * min(spec.size[:2]) - wall
+        over = float(np.linalg.norm(local[:2])) <= 0.5 * min(spec.size[:2]) - wall
     else:
         over = abs(local[0]) <= spec.size[0] / 2 - wall and abs(local[1]) <= spec.size[1] / 2 - wall
-    below = point[2] <= _rim(world, container) if spec.shape in CONTAINERS_WITH_RIM else True
+    below = local[2] <= spec.height if spec.shape in CONTAINERS_WITH_RIM else True
     where = f"({local[0]:+.3f}, {local[1]:+.3f}) m from its centre"
-    return over and below, where
-
-
-def _rim(world: World, container: SimObject) -> float:
-    return float(world.pose(container.name)[0][2]) + container.spec.height
+    return bool(over and below), where
 
 
 def _centre(world: World, body: int) -> np.ndarray:
@@ -135,11 +131,11 @@ def _aabb(world: World, body: int) -> tuple[np.ndarray, np.ndarray]:
     return np.min(np.array(los), axis=0), np.max(np.array(his), axis=0)
 
 
-def _touching(world: World, body: int) -> dict[int, list[float]]:
-    """Bodies in contact with `body` now, each with the heights of the contact points."""
-    out: dict[int, list[float]] = {}
+def _touching(world: World, body: int) -> dict[int, list[tuple[float, float, float]]]:
+    """Bodies in contact with `body` now, each with its contact points (world xyz, on the other body)."""
+    out: dict[int, list[tuple[float, float, float]]] = {}
     for c in p.getContactPoints(bodyA=body, physicsClientId=world.client):
-        out.setdefault(int(c[2]), []).append(float(c[5][2]))
+        out.setdefault(int(c[2]), []).append(tuple(c[6]))
     return out
 
 
@@ -149,21 +145,18 @@ def _speed(world: World, body: int) -> float:
 
 
 def _sits_above_floor(world: World, obj: SimObject, container: SimObject) -> bool:
-    """An object in a container starts above the container's bottom; without this test a box
-    standing round a banana would count as "inside the banana" (their centres coincide). Measured
-    as the object's exact distance to the table (bounding boxes are inflated, a sphere's by 6 mm)."""
+    """An object in a container lies above the container's floor; without this test a box standing
+    on a banana would count as "inside the banana" (their centres coincide). Its centre, in the
+    container's frame, must clear the floor's top."""
     if container.spec.shape == "zone":  # a patch marked on the table: the table is its floor
         return True
-    floor = float(world.pose(container.name)[0][2]) + float(container.spec.extra.get("wall", 0.0))
-    pts = p.getClosestPoints(obj.body, world.table, floor + 0.01, physicsClientId=world.client)
-    gap = min((float(pt[8]) for pt in pts), default=math.inf)
-    return gap >= floor - FLOOR_TOLERANCE
+    floor = float(container.spec.extra.get("wall", 0.0))
+    return bool(_local(world, _centre(world, obj.body), container)[2] >= floor + FLOOR_TOLERANCE)
 
 
 def _held_up_inside(world: World, box: SimObject) -> set[int]:
     """Bodies the container holds up from inside: touching its floor or its inner walls below the
     rim, or lying on one that does (to a fixed point), each centred over the floor below the rim."""
-    rim = _rim(world, box)
     candidates = {}
     for other in world.objects.values():
         if other is box or other.spec.shape == "zone":
@@ -179,7 +172,10 @@ def _held_up_inside(world: World, box: SimObject) -> set[int]:
         for body, touching in candidates.items():
             if body in inside:
                 continue
-            low_on_box = any(z < rim - RIM_SUPPORT for z in touching.get(box.body, []))
+            low_on_box = any(
+                _local(world, np.array(pt), box)[2] < box.spec.height - RIM_SUPPORT
+                for pt in touching.get(box.body, [])
+            )
             if low_on_box or any(b in inside for b in touching):
                 inside.add(body)
                 grew = True
@@ -193,10 +189,10 @@ def inside(world: World, params: Mapping[str, Any], start: Snapshot) -> tuple[bo
     centre = _centre(world, obj.body)
     over, where = _in_footprint(world, centre, box)
     if not over:
-        if box.spec.shape in CONTAINERS_WITH_RIM and centre[2] > _rim(world, box):
+        above = _local(world, centre, box)[2] - box.spec.height
+        if box.spec.shape in CONTAINERS_WITH_RIM and above > 0:
             return False, (
-                f"{obj.name} is not inside {box.name}: its centre is {centre[2] - _rim(world, box):.3f} m "
-                f"above the rim, {where}"
+                f"{obj.name} is not inside {box.name}: its centre is {above:.3f} m above the rim, {where}"
             )
         return False, f"{obj.name} is not inside {box.name}: {where}"
     if not _sits_above_floor(world, obj, box):
@@ -275,7 +271,8 @@ def poured(world: World, params: Mapping[str, Any], start: Snapshot) -> tuple[bo
 
 
 def _sits_above_floor_point(world: World, point: np.ndarray, box: SimObject) -> bool:
-    return box.spec.shape == "zone" or point[2] >= _aabb(world, box.body)[0][2] + FLOOR_TOLERANCE
+    floor = float(box.spec.extra.get("wall", 0.0))
+    return box.spec.shape == "zone" or bool(_local(world, point, box)[2] >= floor - FLOOR_TOLERANCE)
 
 
 def cap_off(world: World, params: Mapping[str, Any], start: Snapshot) -> tuple[bool, str]:

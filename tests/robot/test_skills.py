@@ -228,3 +228,39 @@ def test_an_object_3_cm_beside_another_can_be_picked(world: World) -> None:
     result = skills.run("pick", ["banana"])
     assert result.ok, str(result)
     assert np.linalg.norm(world.pose("red-block")[0] - before) < 0.005  # the neighbour was not touched
+
+
+def test_a_filled_box_is_carried_to_the_palm_with_its_contents_inside(world: World) -> None:
+    # Two items packed on the floor, the box taken across its width (10 cm, a 110 mm stroke) with
+    # its contents riding in the collision model, and laid on the person's palm.
+    apple = ObjectSpec("apple", "sphere", (0.07, 0.07, 0.07), (0.8, 0.1, 0.1), 0.15)
+    grape = ObjectSpec("grape", "ellipsoid", (0.05, 0.04, 0.035), (0.45, 0.1, 0.45), 0.05)
+    skills = _skills(
+        world,
+        (BOX, 0.58, 0.12, 0.3),
+        (apple, 0.40, -0.15, 0.0),
+        (grape, 0.45, -0.02, 1.2),
+        (HAND, 0.42, -0.45, 0.0),
+        **{"human-hand": {"receiving_hand": True}},
+    )
+    steps = [
+        ("pick", ["apple"]),
+        ("place", ["apple", "plastic-box"]),
+        ("pick", ["grape"]),
+        ("place", ["grape", "plastic-box"]),
+        ("pick", ["plastic-box"]),
+        ("place", ["plastic-box", "human-hand"]),
+        ("move", []),
+    ]
+    for action, args in steps:
+        result = skills.run(action, args)
+        assert result.ok, str(result)
+    world.settle(1.0)
+    from robot.success import Check, evaluate, snapshot
+
+    start = snapshot(world)
+    checks = [Check("resting-on", {"object": "plastic-box", "support": "human-hand"})]
+    checks += [Check("inside", {"object": n, "container": "plastic-box"}) for n in ("apple", "grape")]
+    for check in checks:
+        r = evaluate(world, check, start)
+        assert r.ok, r.reason
