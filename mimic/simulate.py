@@ -3,8 +3,8 @@
 The catalog (kb) gives each workspace object's size, shape, colour and mass; the robot receives
 them as plain `ObjectSpec` values. Trial i of `simulate(task, trials=N, seed=S)` draws its scene
 from seed S + i (or uses the scene file for all trials, the planner seeded by S + i).
-`ground(task, scene)` is the one place where a plan is chosen: the task's expected steps now; the
-planner plugs in here later.
+`ground(task, objects)` is the one place where a plan is chosen: the planner grounds the task's
+demonstration on the workspace's objects (by its roles where it gives steps).
 """
 
 from __future__ import annotations
@@ -93,14 +93,15 @@ def object_specs(names: Sequence[str], domains: Path = BUNDLED_DOMAINS) -> list[
 def ground(
     task: Task, objects: Sequence[str], domains: Path, cache_dir: Path | None = None
 ) -> list[GroundStep]:
-    """The steps the robot runs: the planner grounds the task's key primitives on these objects.
+    """The steps the robot runs: the planner grounds the task's demonstration on these objects, by
+    the roles its steps show (the paper's P(o|a) grounding where it gives only primitives).
 
     Grounding reads object classes only, never positions, so one plan serves every trial of a
     workspace; a sequence that cannot become a valid plan raises NoPlanError (exit 1).
     """
-    from mimic.pipeline import executable_steps, plan_primitives
+    from mimic.pipeline import executable_steps, plan_task
 
-    return executable_steps(plan_primitives(task.primitives, objects, domains, cache_dir=cache_dir))
+    return executable_steps(plan_task(task, objects, domains, cache_dir=cache_dir))
 
 
 def push_sweeps(steps: Sequence[GroundStep]) -> dict[str, float]:
