@@ -53,7 +53,7 @@ def run(task: str, trials: int) -> dict[str, object]:
         "trials": len(report.trials),
         "successes": sum(t.success for t in report.trials),
         "failures": dict(causes),
-        "failed_seeds": [t.seed for t in report.trials if not t.success],
+        "failed": {str(t.seed): t.reason for t in report.trials if not t.success},
         "sim_per_wall": sim / wall,  # whole trials: planning, checks and physics
         "sim_per_cpu": sim / cpu,
         "exec_per_cpu": totals["sim"] / totals["cpu"] if totals["cpu"] else float("nan"),

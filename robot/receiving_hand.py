@@ -17,7 +17,7 @@ import pybullet as p
 from robot.objects import ObjectSpec, SimObject
 from robot.person import HandLook, build_hand
 
-PALM_HEIGHT = 0.07  # m: the palm's centre above the table, the back of the hand 5.6 cm clear of it
+PALM_HEIGHT = 0.10  # m: the palm's centre above the table, the back of the hand 8.6 cm clear of it
 HOLD_FORCE = 60.0  # N: how hard the person's arm holds the hand where it is (lifts ~6 kg)
 CUP = 0.12  # finger closure (0 flat, 1 a fist): a flat hand curls a little
 SHOULDER = np.array([0.0, -0.75, 0.45])  # m from the palm: the person stands at the table's -y side
@@ -28,7 +28,8 @@ def spawn_receiving_hand(client: int, spec: ObjectSpec, x: float, y: float) -> S
     hand = build_hand(client, HandLook(), at=(x, y, PALM_HEIGHT))
     # Palm frame: x wrist -> fingertips, z out of the back of the hand. Fingers along +y, palm up.
     quat = p.getQuaternionFromEuler((math.pi, 0.0, math.pi / 2))
-    pos = (x, y - 0.02, PALM_HEIGHT)  # the fingers reach past the zone's centre: its middle is over it
+    # Palm 5 cm behind the zone's centre: the fingertips end 8 cm short of the work area (y -0.3).
+    pos = (x, y - 0.05, PALM_HEIGHT)
     hand.drive(np.array(pos), np.array(quat))
     hand.close(CUP, snap=True)
     hold = p.createConstraint(

@@ -77,6 +77,7 @@ def side_grasp_tcp(position: np.ndarray, approach: np.ndarray, up: bool) -> np.n
 
 
 def around(direction: np.ndarray) -> list[np.ndarray]:
-    """The direction, then turned by +-30 and +-60 deg: approach directions to try, best first."""
+    """The direction, then turned by +-30, +-60 and +-85 deg: approach directions to try, best first."""
     base = math.atan2(direction[1], direction[0])
-    return [np.array([math.cos(base + d), math.sin(base + d)]) for d in (0.0, 0.5, -0.5, 1.0, -1.0)]
+    turns = (0.0, 0.5, -0.5, 1.0, -1.0, 1.5, -1.5)
+    return [np.array([math.cos(base + d), math.sin(base + d)]) for d in turns]

@@ -24,6 +24,7 @@ from robot.skills.grasps import (
 )
 from robot.skills.motions import Motions
 from robot.skills.packing import Item, Rect, free_spot
+from robot.skills.result import SkillFailed, SkillStatus
 
 DROP_CLEARANCE = 0.006  # m between the fingertips and the rim when an item is let fall into a box
 FINGERTIP_BELOW_TCP = 0.015  # m (robot.arm: the TCP sits 15 mm above the fingertips)
@@ -66,17 +67,30 @@ def place(m: Motions, name: str, dest: str) -> None:
     tool_yaws = place_yaws(held, m.world.objects[held.name].spec.shape, yaw_goal, m.tcp())
     carry = m.checker(attached=held)
     poses = [_tcp_for(held, target.x, target.y, release_z + APPROACH, yaw) for yaw in tool_yaws]
-    T_above = m.go_to(poses, carry, f"carry {name} to {dest}")
-    yaw = tool_yaws[next(i for i, P in enumerate(poses) if P is T_above)]
-    m.check_in_hand(held, f"carrying {name} to {dest}")
     allowed = {(held.body, m.world.table)}
     if dest != "table":
         allowed.add((held.body, m.object(dest).body))
         allowed |= {(held.body, b) for b in m.contents(m.object(dest), held.name)}
     lower = m.checker(attached=held, allowed=allowed, margin=0.004)
-    T_low = T_above.copy()
-    T_low[2, 3] = release_z
-    m.line(T_low, lower, f"lower {name} into {dest}", speed=0.4)
+    options = list(zip(tool_yaws, poses, strict=True))
+    tried: SkillFailed | None = None
+    while options:  # the straight way down may be blocked from one arm pose: then from another
+        T_above = m.go_to([P for _, P in options], carry, f"carry {name} to {dest}")
+        yaw = next(y for y, P in options if P is T_above)
+        m.check_in_hand(held, f"carrying {name} to {dest}")
+        T_low = T_above.copy()
+        T_low[2, 3] = release_z
+        try:
+            m.line(T_low, lower, f"lower {name} into {dest}", speed=0.4)
+            break
+        except SkillFailed as exc:
+            if exc.status is SkillStatus.BLOCKED:  # it moved and hit something: not a planning matter
+                raise
+            tried = exc
+            options = [(y, P) for y, P in options if P is not T_above]
+    else:
+        assert tried is not None
+        raise tried
     # Open just enough to let go: inside a box the fingers must stay clear of its walls.
     m.grip(min(GRIPPER_STROKE, held.width + 0.016))
     m.held = None

@@ -21,7 +21,12 @@ CAP_STROKES = math.ceil(2 * math.pi * CAP_FREE_TURNS / CAP_STROKE) + 2
 FINGERTIP_BELOW_TCP = 0.015  # m (robot.arm: the TCP sits 15 mm above the tips)
 CAP_LIFT = 0.05  # m above the neck before carrying the cap aside
 CAP_SET_DOWN = 0.13  # m from the bottle's axis to where the cap is set down
-CAP_CLEARANCE = 0.03  # m between the set-down cap and anything else's footprint
+CAP_CLEARANCE = 0.03
+# Where a cap may be set down: the work area and a little more table round it (not the person's side).
+CAP_AREA = (
+    (WORK_AREA[0][0] - 0.05, WORK_AREA[0][1] + 0.05),
+    (WORK_AREA[1][0] - 0.02, WORK_AREA[1][1] + 0.08),
+)  # m between the set-down cap and anything else's footprint
 
 
 def rotate(m: Motions, name: str) -> None:
@@ -77,8 +82,28 @@ def _set_cap_down(m: Motions, bottle: SimObject, pose: ObjectPose, yaw: float) -
     up[2, 3] += CAP_LIFT
     m.line(up, lift, f"lift {name} off", speed=0.3)
     if float(m.body_matrix(cap)[2, 3]) < float(T_cap[2, 3]) + 0.5 * CAP_LIFT:
-        m.held = None
-        raise SkillFailed(SkillStatus.GRASP_LOST, f"{name} stayed on the neck while lifting")
+        # The pads slid up the cap: down again, a fresh grip, one more lift.
+        m.grip(held.width + 0.02)
+        m.line(
+            T_tcp,
+            m.checker(allowed={(m.arm.body, bottle.body), (m.arm.body, cap)}, margin=0.0),
+            f"regrip {name}",
+        )
+        m.grip(0.0)
+        T_tcp, T_cap = m.tcp(), m.body_matrix(cap)
+        held = Held(name, cap, np.linalg.inv(T_tcp) @ T_cap, m.executor.opening(), pose, 0.0, 0.0)
+        m.held = held
+        up = T_tcp.copy()
+        up[2, 3] += CAP_LIFT
+        m.line(
+            up,
+            m.checker(attached=held, allowed={(cap, bottle.body), (m.arm.body, bottle.body)}, margin=0.0),
+            f"lift {name} off again",
+            speed=0.3,
+        )
+        if float(m.body_matrix(cap)[2, 3]) < float(T_cap[2, 3]) + 0.5 * CAP_LIFT:
+            m.held = None
+            raise SkillFailed(SkillStatus.GRASP_LOST, f"{name} stayed on the neck while lifting")
     # The TCP height that puts the cap's lower face 4 mm above the table: it drops flat, and does not roll.
     # Read after the lift: the cap may have slid in the pads. The fingertips stay 2 mm up at least.
     offset = float(m.tcp()[2, 3] - m.body_matrix(cap)[2, 3])
@@ -92,7 +117,7 @@ def _set_cap_down(m: Motions, bottle: SimObject, pose: ObjectPose, yaw: float) -
     down = m.checker(attached=held, allowed={(cap, m.world.table), (m.arm.body, m.world.table)}, margin=0.001)
     yaws = [yaw + k * math.pi / 2 for k in range(4)]  # a round cap: any quarter turn of the hand
     last: SkillFailed | None = None
-    for x, y in spots[:4]:
+    for x, y in spots[:8]:
         try:
             m.go_above(x, y, low + APPROACH, yaws, carry, f"carry {name} aside")
             T = m.tcp()
@@ -119,9 +144,10 @@ def _set_cap_down(m: Motions, bottle: SimObject, pose: ObjectPose, yaw: float) -
 
 
 def _free_spots(m: Motions, bottle: SimObject, pose: ObjectPose) -> list[tuple[float, float]]:
-    """Spots CAP_SET_DOWN from the bottle, in the work area, clear of every other footprint;
-    those towards the robot first (the arm reaches them without crossing the bottle)."""
-    (x0, x1), (y0, y1) = WORK_AREA
+    """Spots CAP_SET_DOWN from the bottle, in the work area, clear of every other footprint; the
+    roomiest first (up to 8 cm of room), then those towards the robot (reached without crossing
+    the bottle)."""
+    (x0, x1), (y0, y1) = CAP_AREA
     toward = math.atan2(-pose.y, -pose.x)
     out = []
     for k in range(12):
@@ -129,14 +155,13 @@ def _free_spots(m: Motions, bottle: SimObject, pose: ObjectPose) -> list[tuple[f
         x, y = pose.x + CAP_SET_DOWN * math.cos(a), pose.y + CAP_SET_DOWN * math.sin(a)
         if not (x0 <= x <= x1 and y0 <= y <= y1):
             continue
-        clear = True
+        room = math.inf  # the spot's clearance from every other footprint
         for other_name, other in m.world.objects.items():
             if other is bottle or other.spec.shape == "zone":
                 continue
             o = m.pose(other_name)
-            if math.hypot(o.x - x, o.y - y) < other.spec.footprint_radius + CAP_CLEARANCE + 0.02:
-                clear = False
-                break
-        if clear:
-            out.append((x, y))
-    return out
+            room = min(room, math.hypot(o.x - x, o.y - y) - other.spec.footprint_radius - 0.02)
+        if room >= CAP_CLEARANCE:
+            out.append((room, k, x, y))
+    # Roomiest first: a cap set down against a box would be in the way when the box is carried.
+    return [(x, y) for _, _, x, y in sorted(out, key=lambda o: (-min(o[0], 0.08), o[1]))]
