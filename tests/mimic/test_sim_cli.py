@@ -63,7 +63,8 @@ def test_a_failed_trial_exits_1_with_its_reason(tmp_path: Path) -> None:
     )
     assert result.returncode == 1, result.stderr
     trial = json.loads(result.stdout)["trials"][0]
-    assert trial["success"] is False and "not inside banana" in trial["reason"]
+    assert trial["success"] is False
+    assert trial["reason"].startswith("plastic-box is") and "inside" in trial["reason"], trial["reason"]
 
 
 SCENE_HEAD = "version: 1\nseed: null\nobjects:\n"
