@@ -130,7 +130,8 @@ def _set_cap_down(m: Motions, bottle: SimObject, pose: ObjectPose, yaw: float) -
     else:
         assert last is not None
         raise last
-    m.grip(min(GRIPPER_STROKE, held.width + 0.02))
+    # Wide open: a cap that turned on its edge between the pads must fall out, not ride up with them.
+    m.grip(min(GRIPPER_STROKE, held.width + 0.05))
     m.held = None
     m.wait(0.2)
     T = m.tcp()
@@ -141,6 +142,9 @@ def _set_cap_down(m: Motions, bottle: SimObject, pose: ObjectPose, yaw: float) -
         f"back off from {name}",
         speed=0.5,
     )
+    if float(m.body_matrix(cap)[2, 3]) > low:  # it came up with the fingers: open all the way
+        m.grip(GRIPPER_STROKE)
+        m.wait(0.5)
 
 
 def _free_spots(m: Motions, bottle: SimObject, pose: ObjectPose) -> list[tuple[float, float]]:
