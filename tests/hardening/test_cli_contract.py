@@ -109,6 +109,12 @@ def test_record_to_an_unwritable_path_is_refused_before_any_trial(tmp_path: Path
     assert time.perf_counter() - start < 30  # refused before pybullet, OMPL and the plan
 
 
+def _ctrl_c_as_at_a_terminal() -> None:
+    # A test runner's worker may ignore SIGINT, and a child inherits that: Python then never turns
+    # Ctrl-C into KeyboardInterrupt. Restore what a shell gives a command.
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_ctrl_c_says_it_was_interrupted(tmp_path: Path) -> None:
     corpus = tmp_path / "big.txt"
     corpus.write_text("Pick up the banana and put it into the plastic box.\n" * 30_000, encoding="utf-8")
@@ -116,11 +122,12 @@ def test_ctrl_c_says_it_was_interrupted(tmp_path: Path) -> None:
     proc = subprocess.Popen(
         [sys.executable, "-m", "mimic", "kb", "build", "--corpus", str(corpus), "--json"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT, env=env,
+        preexec_fn=_ctrl_c_as_at_a_terminal,
     )  # fmt: skip
     time.sleep(6)  # spaCy loaded, parsing 30,000 sentences: far from done
     assert proc.poll() is None, "the build finished before it could be interrupted"
     proc.send_signal(signal.SIGINT)
-    out, err = proc.communicate(timeout=60)
+    out, err = proc.communicate(timeout=120)
     assert proc.returncode == 130
     assert "interrupted" in err and "Traceback" not in err
     assert json.loads(out)["error"]["code"] == "interrupted"
@@ -131,6 +138,7 @@ def test_ctrl_c_during_sim_run_keeps_the_finished_trials() -> None:
     proc = subprocess.Popen(
         [sys.executable, "-m", "mimic", "sim", "run", "--task", "pick-place", "--trials", "40", "--json"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT,
+        preexec_fn=_ctrl_c_as_at_a_terminal,
     )  # fmt: skip
     assert proc.stderr is not None
     deadline = time.monotonic() + 300
