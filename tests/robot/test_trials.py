@@ -60,9 +60,8 @@ def test_twenty_random_trials_of_each_simple_task_all_succeed(task: str) -> None
 @pytest.mark.slow
 def test_complex_2_opens_pours_and_delivers_in_ten_random_trials() -> None:
     # Ten trials (about 20 s each): a guard against regressions, not the bar (98% over 50,
-    # measured by bench/physics.py; 48/50 before fcd348d). After it these seeds gave 8/10 (a side
-    # approach to the bottle grazing the set-down cap or the holder), and planning under a time
-    # limit makes a trial's outcome depend on the machine's load: 7 of 10 is the floor.
+    # measured by bench/physics.py; 48/50 before fcd348d). After it these seeds give 8/10 in two
+    # runs (seed 1006: the side approach to the bottle grazes a body by 1 mm); 7 of 10 is the floor.
     report = simulate("complex-2", trials=10, seed=1000, domains=REPO / "domains")
     failures = [f"seed {t.seed}: {t.reason}" for t in report.trials if not t.success]
     assert report.success_rate >= 0.7, failures
