@@ -12,6 +12,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from robot.arm import GRIPPER_STROKE
 from robot.collision import Attached, CollisionChecker
 from robot.kinematics import MAX_JOINT_ACCEL, MAX_JOINT_SPEED, ik_closest, within_limits
 from robot.motion import MotionPlanner, MotionResult
@@ -132,6 +133,12 @@ class Motions:
 
     def wait(self, seconds: float) -> None:
         self.executor.wait(seconds)
+
+    def let_go(self, held: Held, margin: float) -> None:
+        """Open to the held object's width + `margin` (within the stroke), forget it, let it settle."""
+        self.grip(min(GRIPPER_STROKE, held.width + margin))
+        self.held = None
+        self.wait(0.2)
 
     def joints(self) -> np.ndarray:
         return self.executor.joints()

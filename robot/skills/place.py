@@ -10,7 +10,6 @@ import math
 
 import numpy as np
 
-from robot.arm import GRIPPER_STROKE
 from robot.objects import SimObject
 from robot.scenes import ObjectPose, push_direction, top_grasp_tcp
 from robot.skills.grasps import (
@@ -92,9 +91,7 @@ def place(m: Motions, name: str, dest: str) -> None:
         assert tried is not None
         raise tried
     # Open just enough to let go: inside a box the fingers must stay clear of its walls.
-    m.grip(min(GRIPPER_STROKE, held.width + 0.016))
-    m.held = None
-    m.wait(0.2)
+    m.let_go(held, 0.016)
     T = m.tcp()
     allowed = {(m.arm.body, obj.body), (m.arm.body, m.world.table)}
     if dest != "table":
@@ -172,9 +169,7 @@ def _place_side(
     T_down = T.copy()
     T_down[2, 3] = release_z
     m.line(T_down, m.checker(attached=held, allowed=allowed, margin=0.004), f"set {name} down", speed=0.4)
-    m.grip(min(GRIPPER_STROKE, held.width + 0.03))
-    m.held = None
-    m.wait(0.2)
+    m.let_go(held, 0.03)
     T_back = m.tcp()
     T_back[:3, 3] += -APPROACH * T_back[:3, 2] + np.array([0.0, 0.0, 0.05])
     away = m.checker(allowed={(m.arm.body, obj.body), (m.arm.body, m.world.table)}, margin=0.003)

@@ -131,9 +131,7 @@ def _set_cap_down(m: Motions, bottle: SimObject, pose: ObjectPose, yaw: float) -
         assert last is not None
         raise last
     # Wide open: a cap that turned on its edge between the pads must fall out, not ride up with them.
-    m.grip(min(GRIPPER_STROKE, held.width + 0.05))
-    m.held = None
-    m.wait(0.2)
+    m.let_go(held, 0.05)
     T = m.tcp()
     away = m.checker(allowed={(m.arm.body, cap), (m.arm.body, m.world.table)}, margin=0.002)
     m.line(
