@@ -15,6 +15,7 @@ import typer
 from mimic.commands import calibrate as calibrate_commands
 from mimic.commands import demonstrate as demonstrate_commands
 from mimic.commands import domain as domain_commands
+from mimic.commands import eval as eval_commands
 from mimic.commands import kb as kb_commands
 from mimic.commands import perceive as perceive_commands
 from mimic.commands import plan as plan_commands
@@ -77,6 +78,7 @@ perceive_commands.register(app, train=train_app)
 sense_commands.register(app, train=train_app)
 calibrate_commands.register(app)
 robot_commands.register(app)
+eval_commands.register(app)
 
 
 def main(argv: list[str] | None = None) -> None:
