@@ -347,8 +347,6 @@ def import_ray() -> Any:
 def make_runner(executor: str, jobs: int, address: str | None) -> Runner:
     if executor == "ray":
         return RayRunner(address, jobs if address is None else None)
-    if address is not None:
-        raise InputError("--address is for --executor ray", "add --executor ray, or drop --address", "E201")
     return SerialRunner() if jobs == 1 else ProcessRunner(jobs)
 
 
@@ -386,7 +384,7 @@ def run_jobs(
             launch("prepare", task, _prepare, backend, task, seed)
         while pending:
             finished, _ = wait(list(pending), return_when=FIRST_COMPLETED)
-            for future in finished:
+            for future in [f for f in pending if f in finished]:  # in submission order: a stable log
                 kind, key = pending.pop(future)
                 result = future.result()
                 if kind == "prepare":
@@ -429,7 +427,10 @@ def wilson(successes: int, trials: int, z: float = Z95) -> tuple[float, float]:
     denom = 1 + z * z / trials
     centre = (p + z * z / (2 * trials)) / denom
     half = z * math.sqrt(p * (1 - p) / trials + z * z / (4 * trials * trials)) / denom
-    return (max(0.0, centre - half), min(1.0, centre + half))
+    # At 0/N and N/N the bound is exactly 0 or 1; rounding must not move the rate outside it.
+    lo = 0.0 if successes == 0 else max(0.0, centre - half)
+    hi = 1.0 if successes == trials else min(1.0, centre + half)
+    return (lo, hi)
 
 
 def task_summary(task: Any, prepared: Prepared | None, records: Sequence[TrialRecord]) -> dict[str, Any]:
@@ -517,7 +518,9 @@ def resolve_tasks(spec: str, domains: Path = BUNDLED_DOMAINS) -> list[Any]:
     return [load_task(n, domains) for n in names]
 
 
-def check_counts(trials: int, jobs: int, seed: int, executor: str, min_rate: float | None) -> None:
+def check_options(
+    trials: int, jobs: int, seed: int, executor: str, address: str | None, min_rate: float | None
+) -> None:
     if trials < 1:
         raise InputError(f"--trials must be at least 1, got {trials}", None, "E102")
     if jobs < 1:
@@ -526,6 +529,8 @@ def check_counts(trials: int, jobs: int, seed: int, executor: str, min_rate: flo
         raise InputError(f"--seed must be 0 or more, got {seed}", "give a whole number >= 0", "E102")
     if executor not in EXECUTORS:
         raise InputError(f"unknown --executor {executor!r}", f"use one of: {', '.join(EXECUTORS)}", "E102")
+    if address is not None and executor != "ray":
+        raise InputError("--address is for --executor ray", "add --executor ray, or drop --address", "E102")
     if min_rate is not None and not 0.0 <= min_rate <= 1.0:
         raise InputError(f"--min-rate must be between 0 and 1, got {min_rate}", "e.g. --min-rate 0.9", "E102")
 
