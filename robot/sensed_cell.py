@@ -1,0 +1,214 @@
+"""The cell as a robot meets it: the real cell, whose physics decides, and the robot's model of it.
+
+The real cell is a pybullet world with the objects where the scene put them; the robot never reads
+its poses. It looks through the top camera (`image`, with the arm folded out of view), and whoever
+senses the image (mimic/, through perception) hands back what was seen as `ObjectPose`s. From those
+the robot builds its model of the cell (`build_model`: a second world, the planning scene the
+skills plan in) and keeps it up to date (`update_model`: an object seen more than a tolerance away
+from where the model has it is moved there). Commands play on both (`robot.skills.mirror`); the
+arm's sensors are the real cell's. Success is judged on the real cell's physics.
+
+Faults for measuring the closed loop are injected into the real cell only: `nudge` moves an object
+after it was seen; `drop_held` lets the object in the hand fall out of the fingers.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+import pybullet as p
+
+from robot.arm import CAMERA_CLEAR_Q, GRIPPER_STROKE, get_arm_config, hold_arm, set_arm_config
+from robot.objects import ObjectSpec
+from robot.scenes import ObjectPose, Scene
+from robot.skills import SimExecutor, SkillResult, Skills, WorldPoses
+from robot.skills.mirror import MirrorExecutor
+from robot.success import Check, CheckResult, Snapshot, evaluate, snapshot
+from robot.world import SIDE_CAMERA, TOP_CAMERA, World, make_world
+
+POSITION_TOLERANCE = 0.015  # m: a seen object this far from the model's is moved in the model
+AXIS_TOLERANCE = math.radians(15.0)  # rad: likewise for an object's long axis (modulo a half turn)
+RETREAT = 0.10  # m the hand rises after a failed grasp before the arm folds away to look
+MODEL_SETTLE = 0.2  # s of model physics after an update, so moved bodies come to rest
+
+
+class SensedCell:
+    """The real cell with `scene`'s objects, the arm folded out of the camera's view."""
+
+    def __init__(
+        self,
+        specs: Sequence[ObjectSpec],
+        scene: Scene,
+        options: Mapping[str, Mapping[str, object]],
+        *,
+        planner: str = "RRTConnect",
+        time_limit: float = 2.0,
+        record: Path | None = None,
+        camera: str = "side",
+    ) -> None:
+        self.planner = planner
+        self.time_limit = time_limit
+        self.seed = scene.seed
+        self.real = make_world()
+        self.model: World | None = None
+        self.skills: Skills | None = None
+        self.record = record
+        self.recorder = None
+        by_name = {s.name: s for s in specs}
+        set_arm_config(self.real.arm, CAMERA_CLEAR_Q)
+        hold_arm(self.real.arm, CAMERA_CLEAR_Q)
+        for pose in scene.objects:
+            self.real.spawn(by_name[pose.cls], pose.x, pose.y, pose.theta, **dict(options.get(pose.cls, {})))
+        self.real.settle(0.3)
+        if record is not None:
+            from robot.record import Recorder
+
+            self.recorder = Recorder(TOP_CAMERA if camera == "top" else SIDE_CAMERA)
+            self.recorder.capture(self.real)
+        self.start: Snapshot = snapshot(self.real)
+
+    # -- the camera --------------------------------------------------------------------------------
+    def image(self) -> np.ndarray:
+        """What the top camera sees now (600 x 600 RGB)."""
+        return self.real.render(TOP_CAMERA)
+
+    def look(self) -> SkillResult | None:
+        """Fold the arm out of the camera's view (a planned motion); None when it cannot look now:
+        the hand holds something (it would carry it round the base) or there is no model yet."""
+        from robot.skills.result import SkillFailed, SkillStatus
+
+        skills = self.skills
+        if skills is None or skills.held is not None:
+            return None
+        start = skills.executor.clock()
+        try:
+            skills.joint_move(CAMERA_CLEAR_Q, skills.checker(), "fold out of the camera's view")
+            status, cause = SkillStatus.OK, ""
+        except SkillFailed as exc:
+            status, cause = exc.status, exc.cause
+        return SkillResult("look", (), status, cause, 0.0, skills.executor.clock() - start)
+
+    # -- the model ---------------------------------------------------------------------------------
+    def build_model(
+        self,
+        specs: Sequence[ObjectSpec],
+        seen: Sequence[ObjectPose],
+        options: Mapping[str, Mapping[str, object]],
+    ) -> None:
+        """The robot's planning scene: the objects where they were seen (`specs` named as seen)."""
+        if self.model is not None:
+            self.model.close()
+        by_name = {s.name: s for s in specs}
+        model = make_world()
+        q = get_arm_config(self.real.arm)
+        set_arm_config(model.arm, q)
+        hold_arm(model.arm, q)
+        for pose in seen:
+            opts = {k: v for k, v in options.get(pose.cls, {}).items() if k != "content"}  # no liquid model
+            model.spawn(by_name[pose.cls], pose.x, pose.y, pose.theta, **opts)
+        model.settle(0.3)
+        self.model = model
+        hook = self.recorder.hook if self.recorder is not None else None
+        executor = MirrorExecutor(SimExecutor(model), SimExecutor(self.real, hook))
+        self.skills = Skills(
+            model,
+            self.planner,
+            self.time_limit,
+            self.seed,
+            executor=executor,
+            poses=WorldPoses(model),
+        )
+
+    def update_model(self, seen: Sequence[ObjectPose]) -> list[str]:
+        """Move the model's objects to where they were seen, where they differ; what was moved."""
+        assert self.model is not None and self.skills is not None
+        held = self.skills.held.name if self.skills.held is not None else None
+        moved = []
+        for pose in seen:
+            obj = self.model.objects.get(pose.cls)
+            if obj is None or pose.cls == held or obj.spec.shape == "zone":
+                continue
+            (x, y, z), yaw = self.model.pose(pose.cls)
+            far = math.hypot(pose.x - x, pose.y - y)
+            turned = abs((pose.theta - yaw + math.pi / 2) % math.pi - math.pi / 2)
+            if far <= POSITION_TOLERANCE and turned <= AXIS_TOLERANCE:
+                continue
+            quat = p.getQuaternionFromEuler((0.0, 0.0, pose.theta))
+            rest = 0.0 if far > POSITION_TOLERANCE else z  # moved: it lies on the table where it was seen
+            p.resetBasePositionAndOrientation(
+                obj.body, (pose.x, pose.y, rest), quat, physicsClientId=self.model.client
+            )
+            p.resetBaseVelocity(obj.body, (0, 0, 0), (0, 0, 0), physicsClientId=self.model.client)
+            moved.append(f"{pose.cls} seen {far * 100:.1f} cm from where the model had it: moved there")
+        if moved:
+            self.model.settle(MODEL_SETTLE)
+        return moved
+
+    # -- acting --------------------------------------------------------------------------------------
+    def run(self, action: str, args: Sequence[str]) -> SkillResult:
+        assert self.skills is not None, "build_model first: the robot acts on what it has seen"
+        return self.skills.run(action, args)
+
+    def release(self) -> None:
+        """Open the hand in both cells, forget what it held and draw the hand up clear of what it
+        was at (after a grasp went wrong the fingers stand among the objects, near the table)."""
+        from robot.skills.result import SkillFailed
+
+        skills = self.skills
+        assert skills is not None
+        skills.executor.grip(GRIPPER_STROKE)
+        skills.held = None
+        skills.executor.wait(0.3)
+        up = skills.executor.tcp()
+        up[2, 3] += RETREAT
+        near = {(skills.arm.body, self.model.table)} if self.model is not None else set()
+        near |= {(skills.arm.body, o.body) for o in skills.world.objects.values()}
+        try:
+            skills.line(up, skills.checker(allowed=near, margin=0.0), "draw the hand up", speed=0.4)
+        except SkillFailed:
+            pass  # the fold that follows plans round whatever is in the way, or says it cannot
+
+    def holding(self) -> str | None:
+        return self.skills.held.name if self.skills is not None and self.skills.held is not None else None
+
+    # -- faults (the real cell only) ----------------------------------------------------------------
+    def nudge(self, name: str, distance: float) -> None:
+        """Slide a real object `distance` across its long axis (where a grasp misses) unseen."""
+        (x, y, z), yaw = self.real.pose(name)
+        dx, dy = -distance * math.sin(yaw), distance * math.cos(yaw)
+        quat = p.getQuaternionFromEuler((0.0, 0.0, yaw))
+        body = self.real.objects[name].body
+        p.resetBasePositionAndOrientation(body, (x + dx, y + dy, z), quat, physicsClientId=self.real.client)
+        self.real.settle(0.2)
+
+    def drop_held(self, name: str, dx: float = 0.0, dy: float = 0.06) -> None:
+        """The real object in the hand slips out and lands on the table beside the hand."""
+        (x, y, _), yaw = self.real.pose(name)
+        quat = p.getQuaternionFromEuler((0.0, 0.0, yaw))
+        body = self.real.objects[name].body
+        p.resetBasePositionAndOrientation(body, (x + dx, y + dy, 0.0), quat, physicsClientId=self.real.client)
+        p.resetBaseVelocity(body, (0, 0, 0), (0, 0, 0), physicsClientId=self.real.client)
+        self.real.step(24)
+
+    # -- judging --------------------------------------------------------------------------------------
+    def finish(self, checks: Sequence[Check], settle: float = 1.0) -> list[CheckResult]:
+        """Let the real cell come to rest, save the recording, and read the checks from its physics."""
+        self.real.settle(settle)
+        if self.model is not None:
+            self.model.settle(0.0)
+        if self.recorder is not None and self.record is not None:
+            self.recorder.capture(self.real)
+            self.recorder.save(self.record)
+        return [evaluate(self.real, c, self.start) for c in checks]
+
+    @property
+    def sim_seconds(self) -> float:
+        return self.real.sim_seconds
+
+    def close(self) -> None:
+        for world in (self.model, self.real):
+            if world is not None:
+                world.close()

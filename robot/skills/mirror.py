@@ -1,0 +1,49 @@
+"""An executor that acts on two cells at once: the robot's model of the cell and the cell itself.
+
+The skills plan against a model built from what the camera saw (`robot.sensed_cell`); every command
+they give is played on that model, so that its bodies follow the arm as they would, and on the
+real cell, whose physics decides what happens. What the arm reports back (joints, TCP, the measured
+gripper opening, the clock) comes from the real cell only, as it would from a UR5: a grasp that
+closes on nothing in the real cell reads as nothing, whatever the model believes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from robot.skills.executor import Executor, Played, PlayStatus
+from robot.timing import Trajectory
+
+
+class MirrorExecutor:
+    """Plays on `model` then on `real`; reads the sensors of `real`."""
+
+    def __init__(self, model: Executor, real: Executor) -> None:
+        self.model = model
+        self.real = real
+        self.dt = real.dt
+
+    def play(self, trajectory: Trajectory, what: str) -> Played:
+        self.model.play(trajectory, what)  # the model only follows; the real arm's tracking decides
+        done = self.real.play(trajectory, what)
+        return done if done.status is not PlayStatus.OK else Played(PlayStatus.OK)
+
+    def grip(self, opening: float) -> float:
+        self.model.grip(opening)
+        return self.real.grip(opening)
+
+    def wait(self, seconds: float) -> None:
+        self.model.wait(seconds)
+        self.real.wait(seconds)
+
+    def joints(self) -> np.ndarray:
+        return self.real.joints()
+
+    def tcp(self) -> np.ndarray:
+        return self.real.tcp()
+
+    def opening(self) -> float:
+        return self.real.opening()
+
+    def clock(self) -> float:
+        return self.real.clock()
