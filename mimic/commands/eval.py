@@ -49,15 +49,13 @@ def eval_cmd(
     """Run every task's demonstration and trials through the whole pipeline; ours beside the paper's."""
     from mimic import evaluate as ev
 
-    ev.check_counts(trials, jobs, seed, executor, min_rate)
+    ev.check_options(trials, jobs, seed, executor, address, min_rate)
     chosen = ev.resolve_tasks(tasks, domains)
     if executor == "ray":
         ev.import_ray()  # the install hint before anything else runs
-    elif address is not None:
-        ev.make_runner(executor, jobs, address)  # refuses --address without ray
-    ev.check_pipeline()
-    draft = ev.ReportDraft(report) if report is not None else None
+    draft = ev.ReportDraft(report) if report is not None else None  # refused here, before any trial
     try:
+        ev.check_pipeline()
         runner = ev.make_runner(executor, jobs, address)
         backend = ev.PipelineBackend(domains=Path(domains), closed_loop=not open_loop)
         doc = ev.evaluate(
