@@ -73,11 +73,12 @@ class Prepared:
 
     task: str
     seed: int
-    demo: Any  # what the backend's trials take (mimic.run's PerceiveResult); None when perception failed
+    demo: Any  # what the backend's trials take (the perceive document); None when perception failed
     shown: list[str]  # key primitives the video shows (the renderer's labels)
     perceived: list[str]  # key primitives perception found
-    seconds: float
+    seconds: float  # rendering and perception
     error: str | None = None  # why perception failed, if it raised
+    perception_seconds: float = 0.0  # perception alone (the pipeline's first stage, once per task)
 
     @property
     def recognised(self) -> bool:
@@ -99,6 +100,7 @@ class TrialRecord:
     reason: str
     stages: dict[str, float] = field(default_factory=dict)  # wall seconds per pipeline stage
     seconds: float = 0.0
+    sim_seconds: float = 0.0  # simulated seconds: what the trial takes in real time on the arm
     ran: bool = True  # False when a recognition failure decided the trial without running it
 
     def to_json(self) -> dict[str, Any]:
@@ -111,6 +113,7 @@ class TrialRecord:
             "ran": self.ran,
             "stages": {k: round(v, 3) for k, v in self.stages.items()},
             "seconds": round(self.seconds, 3),
+            "sim_seconds": round(self.sim_seconds, 2),
         }
 
 
@@ -176,12 +179,15 @@ class PipelineBackend:
             video = Path(folder) / f"{task}.mp4"
             write_video(video, rendered.frames, self.fps)
             shown = list(rendered.key_primitives)
+            t1 = time.perf_counter()
             try:
-                demo = perceive_demo(video)
+                demo = perceive_demo(video).to_json()  # the perceive document: plain data, pickles cheaply
             except Exception as exc:  # noqa: BLE001 - perception failing is the recognition failure
-                return Prepared(task, seed + attempt, None, shown, [], time.perf_counter() - t0, str(exc))
-        perceived = list(demo.to_json()["key_primitives"])
-        return Prepared(task, seed + attempt, demo, shown, perceived, time.perf_counter() - t0)
+                now = time.perf_counter()
+                return Prepared(task, seed + attempt, None, shown, [], now - t0, str(exc), now - t1)
+        now = time.perf_counter()
+        perceived = list(demo["key_primitives"])
+        return Prepared(task, seed + attempt, demo, shown, perceived, now - t0, None, now - t1)
 
     def trial(self, prepared: Prepared, job: TrialJob) -> TrialRecord:
         from mimic.run import run_pipeline
@@ -201,8 +207,9 @@ class PipelineBackend:
             bool(result.success),
             result.cause,
             result.reason,
-            {k: float(v) for k, v in result.stages.items()},
+            {k: float(v) for k, v in result.stages.items() if k != "perception"},  # perception: once per task
             time.perf_counter() - t0,
+            float(result.sim_seconds),
         )
 
 
@@ -313,7 +320,12 @@ class RayRunner:
         self.ray = ray
         self.started = not ray.is_initialized()
         if self.started:
-            kwargs: dict[str, Any] = {"address": address, "log_to_driver": False, "include_dashboard": False}
+            kwargs: dict[str, Any] = {
+                "address": address,
+                "log_to_driver": False,
+                "include_dashboard": False,
+                "logging_level": "WARNING",
+            }
             if address is None and not os.environ.get("RAY_ADDRESS") and jobs is not None:
                 kwargs["num_cpus"] = jobs  # a local instance gets as many CPUs as --jobs asks for
             try:
@@ -466,9 +478,10 @@ def task_summary(task: Any, prepared: Prepared | None, records: Sequence[TrialRe
             "recognised": prepared.recognised,
             "seconds": round(prepared.seconds, 2),
         },
-        "stage_seconds": {
-            s: round(sum(r.stages.get(s, 0.0) for r in ran) / len(ran), 3) for s in stage_names
-        },
+        # Mean seconds a trial spends in each stage; perception once for the task, shared by its trials.
+        "stage_seconds": ({"perception": round(prepared.perception_seconds, 3)} if prepared else {})
+        | {s: round(sum(r.stages.get(s, 0.0) for r in ran) / len(ran), 3) for s in stage_names},
+        "sim_seconds": round(sum(r.sim_seconds for r in ran) / len(ran), 2) if ran else None,
         "results": [r.to_json() for r in records],
     }
     return entry

@@ -122,7 +122,7 @@ def test_aggregation_counts_rates_causes_and_the_paper() -> None:
     ]
     assert "human-hand" in c1["workspace_objects"] and "carambola" in c1["demo_objects"]
     assert [r["seed"] for r in pick["results"]] == list(range(7))
-    assert pick["stage_seconds"] == {"execution": 1.0, "grounding": 0.2, "sensing": 0.1}
+    assert pick["stage_seconds"] == {"perception": 0.0, "execution": 1.0, "grounding": 0.2, "sensing": 0.1}
     assert doc["seed"] == 0
 
 
