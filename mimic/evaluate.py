@@ -671,30 +671,34 @@ def plot(doc: dict[str, Any], path: Path) -> None:
     ]
     paper_err = _bars(paper, paper_ci)
     width = 0.38
-    fig, ax = plt.subplots(figsize=(max(6.0, 1.3 * len(tasks) + 2), 4.2))
+    fig, ax = plt.subplots(figsize=(max(6.0, 1.3 * len(tasks) + 2), 4.4))
     n = tasks[0]["trials"] if tasks else 0
-    ax.bar(
-        [x - width / 2 for x in xs],
-        ours,
-        width,
-        yerr=ours_err,
-        capsize=3,
-        color="#4e79a7",
-        label=f"ours (simulation, {n} trials)",
-    )
-    ax.bar(
-        [x + width / 2 for x in xs],
-        paper,
-        width,
-        yerr=paper_err,
-        capsize=3,
-        color="#bab0ac",
-        label="paper (real UR5, 10 trials)",
-    )
+    ax.bar([x - width / 2 for x in xs], ours, width, yerr=ours_err, capsize=3, color="#4e79a7",
+           label=f"ours (simulation, {n} trials)")  # fmt: skip
+    ax.bar([x + width / 2 for x in xs], paper, width, yerr=paper_err, capsize=3, color="#bab0ac",
+           label="paper (real UR5, 10 trials)")  # fmt: skip
+    for x, t in zip(xs, tasks, strict=True):  # the counts, under the bars' tops
+        ax.text(
+            x - width / 2,
+            0.02,
+            f"{t['successes']}/{t['trials']}",
+            ha="center",
+            fontsize=8,
+            color="white" if t["success_rate"] > 0.1 else "black",
+        )
+        if t["paper"]:
+            ax.text(
+                x + width / 2,
+                0.02,
+                f"{t['paper']['successes']}/{t['paper']['trials']}",
+                ha="center",
+                fontsize=8,
+            )
     ax.set_xticks(xs, [t["task"] for t in tasks], rotation=20, ha="right")
-    ax.set_ylim(0, 1.05)
+    ax.set_ylim(0, 1.25)
+    ax.set_yticks([0, 0.2, 0.4, 0.6, 0.8, 1.0])
     ax.set_ylabel("success rate (95% Wilson interval)")
-    ax.legend(loc="lower left", fontsize=8)
+    ax.legend(loc="upper center", ncol=2, fontsize=8, frameon=False)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
