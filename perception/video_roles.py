@@ -1,0 +1,500 @@
+"""Which object each key primitive of a demonstration acted on, from the video's own frames.
+
+    objects = find_objects(background, classes, scale)       # the opening idle frame: blobs + classes
+    roles = assign_roles(frames, segments, objects)          # one Role per segment
+
+The opening idle frames show the scene without the hand (DESIGN.md), so their median is the
+background: objects are the blobs that stand out from the table there, each given the catalog class
+whose colour (up to the light's gain) and apparent size fit best. Every later frame's difference
+from the background is the person's arm plus whatever it moved; the arm enters from the image
+border, so its far end (the tip) is the fingers, or what they hold. Then, per acting segment:
+
+- pick / push / rotate: the object the tip comes closest to, weighted for pick and push by how much
+  of the object's place is still changed after the segment (a picked or pushed object has left it;
+  one the arm only passed in front of shows again);
+- place / tilt: the held object is the one last picked (the grammar), the target the object under
+  the tip at the segment's end (place) or middle (tilt), `table` for a place or push on no object.
+
+Only shapes that can play a role are considered (a place goes onto a container, only a bottle is
+tilted or turned). A role whose score falls below MIN_SCORE is None: unsure, a person must check.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+from perception.detectors import ClassInfo
+
+TABLE = "table"
+ACTING = ("pick", "place", "push", "tilt", "rotate")
+CONTAINER_SHAPES = ("open-box", "plate", "bowl", "zone")
+BOTTLE_SHAPES = ("bottle",)
+SMOOTH_SHAPES = ("sphere", "ellipsoid", "capsule")
+ROUND_SHAPES = ("sphere", "cylinder", "bottle", "plate", "bowl", "ellipsoid", "capsule")
+L_WEIGHT = 0.4  # shading and shadows change lightness more than hue: weigh L less
+CHANGE = 14.0  # weighted Lab units: a pixel this far from the background has changed
+STAND_OUT = 12.0  # weighted Lab units from every background colour: an object pixel
+BACKGROUND_SHARE = 0.06  # a colour cluster holding this share of the frame is background
+MIN_BLOB = 25  # pixels: smaller blobs are noise
+PRESENCE = 12  # pixels: how far a background colour reaches from its own regions
+LARGE = 0.03  # share of the frame: a background colour's own regions are at least this big
+SPLIT = 18.0  # weighted Lab units between the two colours of a blob that is two objects
+LINE_WIDTH = 6.0  # pixels: a blob narrower than this and long is a painted line
+NEAR = 25.0  # pixels: the tip this close to an object is on it
+MIN_SCORE = 0.3
+HELD_COLOUR = 12.0  # weighted Lab units: a pixel this close to the held object's colour is of it
+HELD_REACH = 45.0  # pixels from the arm's tip: where the held object can be
+HELD_SHOWS = 0.3  # share of its own area: less of the held object in view is hidden (in a box)
+ON_ABOVE = 4.0  # pixels: a bottom this far above a container's outline still rests on it
+ON_SCALE = 4.0  # pixels outside the container's outline that cost a place's fit a factor e
+MIN_CLASS_SCORE = 0.3  # a blob no class fits this well is not an object (a mark, a shadow)
+SIDE_ELEVATION = math.radians(30.0)  # the side camera looks down at about this angle
+
+
+class SegmentLike(Protocol):
+    primitive: str
+    start: int
+    end: int
+
+
+@dataclass
+class SceneObject:
+    """One blob of the background frame and the class it was given."""
+
+    cls: str
+    score: float
+    mask: np.ndarray  # (H, W) bool
+    alternatives: list[tuple[str, float]] = field(default_factory=list)  # the next classes, best first
+
+    @property
+    def box(self) -> tuple[int, int, int, int]:
+        vs, us = np.nonzero(self.mask)
+        return int(us.min()), int(vs.min()), int(us.max()), int(vs.max())
+
+
+@dataclass(frozen=True)
+class Role:
+    """The object (and target) of one segment; None where unsure or where the primitive has none."""
+
+    object: str | None = None
+    target: str | None = None
+    object_score: float = 0.0
+    target_score: float = 0.0
+
+
+# --- colour ---------------------------------------------------------------------------------------
+
+
+def to_lab(image: np.ndarray) -> np.ndarray:
+    """uint8 RGB (..., 3) → float Lab with L weighted by L_WEIGHT."""
+    import cv2
+
+    lab = cv2.cvtColor(image.astype(np.float32) / 255.0, cv2.COLOR_RGB2LAB)
+    return lab * np.array([L_WEIGHT, 1.0, 1.0], np.float32)
+
+
+def background_of(frames: np.ndarray, segments: Sequence[SegmentLike]) -> np.ndarray:
+    """The median of the opening idle frames (the first frame when the video opens with the hand)."""
+    first = segments[0] if segments else None
+    end = first.end if first is not None and first.primitive == "idle" else 1
+    return np.median(frames[: max(1, end)], axis=0).astype(np.uint8)
+
+
+# --- objects in the background ----------------------------------------------------------------------
+
+
+def find_objects(
+    background: np.ndarray,
+    classes: Sequence[ClassInfo],
+    scale: Callable[[float], float] | None = None,
+) -> list[SceneObject]:
+    """The blobs that stand out from the table's colours, each with its best-fitting class.
+
+    `scale(v)` is the pixels per metre on the table at image row v (None: colour alone decides).
+    """
+    import cv2
+
+    lab = to_lab(background)
+    h, w = lab.shape[:2]
+    fg = stand_out(lab)
+    n, comp, stats, _ = cv2.connectedComponentsWithStats(fg, connectivity=8)
+    out = []
+    for j in range(1, n):
+        x0, y0, bw, bh, area = (int(v) for v in stats[j])
+        if area < MIN_BLOB or x0 == 0 or y0 == 0 or x0 + bw == w or y0 + bh == h:
+            continue  # noise, or cut by the border (the robot's base, the room beyond the table)
+        for mask in split_by_colour(comp == j, lab):
+            if is_line(mask):
+                continue  # the hand zone's painted outline, not a body
+            ranked = rank_classes(background, mask, classes, scale)
+            if ranked and ranked[0][1] >= MIN_CLASS_SCORE:
+                out.append(SceneObject(ranked[0][0], ranked[0][1], mask, ranked[1:4]))
+    return out
+
+
+def stand_out(lab: np.ndarray) -> np.ndarray:
+    """(H, W) uint8: the pixels far from every background colour present near them.
+
+    Background colours are the big k-means clusters; each counts only within PRESENCE pixels of its
+    own large regions, so the white wall behind the table does not hide a white plate on it.
+    """
+    import cv2
+
+    h, w = lab.shape[:2]
+    flat = lab.reshape(-1, 3)
+    sample = flat[:: max(1, flat.shape[0] // 8000)].astype(np.float32)
+    criteria = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 30, 0.2)
+    cv2.setRNGSeed(0)
+    k = 6
+    _, labels, centres = cv2.kmeans(sample, k, None, criteria, 3, cv2.KMEANS_PP_CENTERS)
+    share = np.bincount(labels.ravel(), minlength=k) / labels.size
+    big = centres[share >= BACKGROUND_SHARE]
+    dists = np.linalg.norm(flat[:, None, :] - big[None, :, :], axis=2).reshape(h, w, -1)
+    nearest = dists.argmin(axis=2)
+    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * PRESENCE + 1, 2 * PRESENCE + 1))
+    best = np.full((h, w), np.inf, np.float32)
+    for c in range(len(big)):
+        n, comp, stats, _ = cv2.connectedComponentsWithStats((nearest == c).astype(np.uint8), connectivity=4)
+        large = np.isin(comp, [i for i in range(1, n) if stats[i, 4] >= LARGE * h * w])
+        near = cv2.dilate(large.astype(np.uint8), kernel).astype(bool)
+        best = np.where(near, np.minimum(best, dists[:, :, c]), best)
+    fg = (best > STAND_OUT).astype(np.uint8)
+    small = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
+    return cv2.morphologyEx(fg, cv2.MORPH_OPEN, small)
+
+
+def split_by_colour(mask: np.ndarray, lab: np.ndarray, depth: int = 2) -> list[np.ndarray]:
+    """A blob of touching objects (a bottle beside a box) split where its colours differ."""
+    import cv2
+
+    if depth == 0 or mask.sum() < 2 * MIN_BLOB:
+        return [mask]
+    pixels = lab[mask].astype(np.float32)
+    criteria = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 20, 0.2)
+    cv2.setRNGSeed(0)
+    _, labels, centres = cv2.kmeans(pixels, 2, None, criteria, 2, cv2.KMEANS_PP_CENTERS)
+    counts = np.bincount(labels.ravel(), minlength=2)
+    if float(np.linalg.norm(centres[0] - centres[1])) < SPLIT or counts.min() < MIN_BLOB:
+        return [mask]
+    part = np.zeros(mask.shape, np.int32)
+    part[mask] = labels.ravel() + 1
+    out = []
+    small = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
+    for c in (1, 2):
+        piece = cv2.morphologyEx((part == c).astype(np.uint8), cv2.MORPH_OPEN, small)
+        n, comp, stats, _ = cv2.connectedComponentsWithStats(piece, connectivity=8)
+        for i in range(1, n):
+            if stats[i, 4] >= MIN_BLOB:
+                out += split_by_colour(comp == i, lab, depth - 1)
+    return out or [mask]
+
+
+def is_line(mask: np.ndarray) -> bool:
+    """A thin stroke: its narrowest extent (minimum-area rectangle) is a few pixels."""
+    import cv2
+
+    vs, us = np.nonzero(mask)
+    (_, _), (a, b), _ = cv2.minAreaRect(np.stack([us, vs], 1).astype(np.float32))
+    return min(a, b) < LINE_WIDTH and max(a, b) > 4 * min(a, b)
+
+
+def rank_classes(
+    image: np.ndarray,
+    mask: np.ndarray,
+    classes: Sequence[ClassInfo],
+    scale: Callable[[float], float] | None,
+) -> list[tuple[str, float]]:
+    """Classes by fit to the blob (score 0..1, best first): colour up to a gain, then apparent area."""
+    pixels = image[mask].astype(np.float64) / 255.0
+    colour = np.median(pixels, axis=0)
+    vs, _ = np.nonzero(mask)
+    area = float(mask.sum())
+    scored = []
+    for c in classes:
+        ref = np.array(c.colour, float)
+        gain = float(np.clip(colour @ ref / max(ref @ ref, 1e-6), 0.35, 1.5))
+        # colour mismatch after the best gain (the light's brightness), and a cost for a strange gain
+        mismatch = float(np.linalg.norm(colour - gain * ref)) / 0.08 + abs(math.log(gain / 0.9)) * 1.5
+        cost = mismatch
+        if scale is not None:
+            expected = apparent_area(c, scale(float(vs.max())))
+            cost += 0.7 * abs(math.log(area / expected))
+        scored.append((c.name, math.exp(-0.5 * cost)))
+    scored.sort(key=lambda s: -s[1])
+    return [(n, round(s, 4)) for n, s in scored]
+
+
+def apparent_area(c: ClassInfo, ppm: float) -> float:
+    """Pixels a class covers seen obliquely from the side camera: its width times its seen height."""
+    sx, sy, sz = c.size
+    width = math.sqrt(sx * sy)
+    up, down = sz * math.cos(SIDE_ELEVATION), width * math.sin(SIDE_ELEVATION)
+    # a box's front and top faces add up; a smooth body's outline is an ellipse's
+    seen = math.hypot(up, down) if c.shape in SMOOTH_SHAPES else up + down
+    fill = math.pi / 4 if c.shape in ROUND_SHAPES else 1.0
+    return max(4.0, width * seen * fill * ppm * ppm)
+
+
+# --- the arm in each frame ----------------------------------------------------------------------------
+
+
+def changed(frame_lab: np.ndarray, background_lab: np.ndarray) -> np.ndarray:
+    """(H, W) bool: the pixels that differ from the background (the arm and what it moved)."""
+    return bool_mask(np.linalg.norm(frame_lab - background_lab, axis=2) > CHANGE)
+
+
+def bool_mask(mask: np.ndarray) -> np.ndarray:
+    import cv2
+
+    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
+    return cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_OPEN, kernel).astype(bool)
+
+
+def arm_tip(change: np.ndarray) -> tuple[float, float] | None:
+    """The far end (u, v) of the changed region that enters from the image border; None: no arm."""
+    import cv2
+
+    n, comp = cv2.connectedComponents(change.astype(np.uint8), connectivity=8)
+    border = np.zeros_like(change)
+    border[0, :] = border[-1, :] = True
+    border[:, 0] = border[:, -1] = True
+    touching = set(np.unique(comp[border & change]).tolist()) - {0}
+    if not touching:
+        return None
+    arm = np.isin(comp, list(touching))
+    ev, eu = np.nonzero(arm & border)
+    entry = np.array([eu.mean(), ev.mean()])
+    vs, us = np.nonzero(arm)
+    far = np.hypot(us - entry[0], vs - entry[1])
+    # the mean of the farthest few pixels: steadier than the single farthest one
+    top = np.argsort(far)[-8:]
+    return float(us[top].mean()), float(vs[top].mean())
+
+
+# --- roles ----------------------------------------------------------------------------------------
+
+
+@dataclass
+class _Track:
+    """Per frame: the changed mask and the arm's tip."""
+
+    change: list[np.ndarray]
+    tips: list[tuple[float, float] | None]
+
+
+def track_arm(frames: np.ndarray, background: np.ndarray) -> _Track:
+    bg = to_lab(background)
+    change, tips = [], []
+    for frame in frames:
+        c = changed(to_lab(frame), bg)
+        change.append(c)
+        tips.append(arm_tip(c))
+    return _Track(change, tips)
+
+
+def distance_to(obj: SceneObject, point: tuple[float, float]) -> float:
+    """Pixels from a point to the nearest pixel of the object's blob (0 inside)."""
+    vs, us = np.nonzero(obj.mask)
+    return float(np.min(np.hypot(us - point[0], vs - point[1])))
+
+
+def vacated(obj: SceneObject, track: _Track, frames: range) -> float:
+    """The least share of the object's blob still changed over these frames (1: it has left)."""
+    area = max(1, int(obj.mask.sum()))
+    shares = [float((track.change[t] & obj.mask).sum()) / area for t in frames]
+    return min(shares) if shares else 0.0
+
+
+def assign_roles(
+    frames: np.ndarray,
+    segments: Sequence[SegmentLike],
+    objects: Sequence[SceneObject],
+    classes: Sequence[ClassInfo],
+    background: np.ndarray | None = None,
+) -> list[Role]:
+    """One Role per segment (empty for idle and move), in order."""
+    shapes = {c.name: c.shape for c in classes}
+    bg = background if background is not None else background_of(frames, segments)
+    track = track_arm(frames, bg)
+    n = len(frames)
+    roles: list[Role] = []
+    held: int | None = None  # index into objects of what the hand holds
+    gone: set[int] = set()  # objects that left their place in the background
+    for i, seg in enumerate(segments):
+        if seg.primitive not in ACTING:
+            roles.append(Role())
+            continue
+        after_end = next((s.end for s in segments[i + 1 :] if s.primitive in ACTING), n)
+        after = range(min(seg.end, n - 1), min(after_end, n))
+        if seg.primitive in ("pick", "push", "rotate"):
+            allowed = _allowed(seg.primitive, objects, shapes, gone)
+            k, score = _acted_on(seg, objects, track, allowed, after, seg.primitive != "rotate")
+            if k is None:
+                roles.append(Role())
+                continue
+            obj = objects[k]
+            if seg.primitive == "pick":
+                held = k
+                gone.add(k)
+                roles.append(Role(_sure(obj.cls, score), None, score))
+            elif seg.primitive == "push":
+                gone.add(k)
+                roles.append(Role(_sure(obj.cls, score), TABLE, score, 0.5))
+            else:
+                roles.append(Role(_sure(obj.cls, score), None, score))
+            continue
+        # place / tilt: the held object (the one last picked), and the container it goes to
+        obj_name = objects[held].cls if held is not None else None
+        obj_score = objects[held].score if held is not None else 0.0
+        allowed = [
+            j
+            for j, o in enumerate(objects)
+            if j != held and j not in gone and shapes.get(o.cls) in CONTAINER_SHAPES
+        ]
+        if seg.primitive == "place":
+            point = _held_at(frames, track, seg.end - 1, objects[held], bg) if held is not None else None
+            if point is None:  # hidden (inside a box) or nothing held: where the hand went down
+                point = _tip_near(track, (seg.start + seg.end) // 2, seg.start)
+            target, target_score = _on(point, objects, allowed)
+            if target is None:
+                target, target_score = TABLE, round(1.0 - target_score, 4)
+            held = None
+        else:  # a pour lasts: the container under the held vessel over the whole tilt
+            target, target_score = _poured_into(frames, track, seg, objects, held, allowed, bg)
+        roles.append(Role(obj_name, _sure(target, target_score), obj_score, target_score))
+    return roles
+
+
+def _sure(name: str | None, score: float) -> str | None:
+    return name if name is not None and score >= MIN_SCORE else None
+
+
+def _allowed(
+    primitive: str, objects: Sequence[SceneObject], shapes: dict[str, str], gone: set[int]
+) -> list[int]:
+    out = []
+    for j, o in enumerate(objects):
+        shape = shapes.get(o.cls)
+        if shape == "zone" or (primitive == "rotate" and shape not in BOTTLE_SHAPES):
+            continue
+        if j in gone:
+            continue  # it left its place: its blob in the background is stale
+        out.append(j)
+    return out or [j for j in range(len(objects)) if shapes.get(objects[j].cls) != "zone"]
+
+
+def _tip_near(track: _Track, t: int, start: int) -> tuple[float, float] | None:
+    """The tip at frame t, or at the nearest earlier frame of the segment that has one."""
+    for s in range(t, start - 1, -1):
+        if s < len(track.tips) and track.tips[s] is not None:
+            return track.tips[s]
+    return None
+
+
+def _acted_on(
+    seg: SegmentLike,
+    objects: Sequence[SceneObject],
+    track: _Track,
+    allowed: Sequence[int],
+    after: range,
+    moves: bool,
+) -> tuple[int | None, float]:
+    """The allowed object the tip stays closest to during the segment (and that then left its place)."""
+    tips = [tp for tp in track.tips[seg.start : seg.end] if tp is not None]
+    if not tips or not allowed:
+        return None, 0.0
+    # the first half: the hand closes on (or touches) the object before it moves away with it
+    tips = tips[: max(1, (len(tips) + 1) // 2)]
+    best, best_score = None, 0.0
+    for j in allowed:
+        d = float(np.median([distance_to(objects[j], tp) for tp in tips]))
+        score = math.exp(-d / NEAR)
+        if moves:
+            score *= 0.25 + 0.75 * vacated(objects[j], track, after)
+        if score > best_score:
+            best, best_score = j, score
+    return best, round(best_score, 4)
+
+
+def _held_at(
+    frames: np.ndarray, track: _Track, t: int, obj: SceneObject, background: np.ndarray
+) -> tuple[float, float] | None:
+    """The bottom centre (u, v) of the held object at frame t: changed pixels of its colour by the
+    arm's tip (a sleeve may share its colour); None where it is hidden (in a box) or out of reach."""
+    import cv2
+
+    tip = track.tips[t]
+    if tip is None:
+        return None
+    h, w = track.change[t].shape
+    vv, uu = np.mgrid[0:h, 0:w]
+    reach = np.hypot(uu - tip[0], vv - tip[1]) < HELD_REACH
+    colour = np.median(to_lab(background)[obj.mask], axis=0)
+    near = np.linalg.norm(to_lab(frames[t]) - colour, axis=2) < HELD_COLOUR
+    mask = bool_mask(near & track.change[t] & reach)
+    n, comp, stats, _ = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
+    if n < 2:
+        return None
+    j = 1 + int(np.argmax(stats[1:, 4]))
+    if stats[j, 4] < HELD_SHOWS * obj.mask.sum():
+        return None
+    vs, us = np.nonzero(comp == j)
+    return float(us.mean()), float(vs.max())
+
+
+def _poured_into(
+    frames: np.ndarray,
+    track: _Track,
+    seg: SegmentLike,
+    objects: Sequence[SceneObject],
+    held: int | None,
+    allowed: Sequence[int],
+    background: np.ndarray,
+) -> tuple[str | None, float]:
+    """The allowed container that lies under the held vessel (or the tip) most, over the tilt's frames."""
+    totals = dict.fromkeys(allowed, 0.0)
+    frames_seen = 0
+    for t in range(seg.start, seg.end):
+        point = _held_at(frames, track, t, objects[held], background) if held is not None else None
+        point = point or track.tips[t]
+        if point is None:
+            continue
+        frames_seen += 1
+        for j in allowed:
+            totals[j] += _under_score(point, objects[j])
+    if not frames_seen or not totals:
+        return None, 0.0
+    best = max(totals, key=lambda j: totals[j])
+    score = round(totals[best] / frames_seen, 4)
+    return (objects[best].cls if score >= MIN_SCORE else None), score
+
+
+def _under_score(point: tuple[float, float], obj: SceneObject) -> float:
+    u0, v0, u1, v1 = obj.box
+    du = max(0.0, u0 - point[0], point[0] - u1)
+    dv = max(0.0, v0 - point[1], point[1] - v1)  # above the blob (the pour's mouth) or below it
+    return math.exp(-(du + 0.5 * dv) / (0.5 * NEAR))
+
+
+def _on(
+    point: tuple[float, float] | None, objects: Sequence[SceneObject], allowed: Sequence[int]
+) -> tuple[str | None, float]:
+    """The allowed container whose blob the point (a bottom, or the hand going down) lies in."""
+    if point is None:
+        return None, 0.0
+    best, best_score = None, 0.0
+    for j in allowed:
+        u0, v0, u1, v1 = objects[j].box
+        du = max(0.0, u0 - point[0], point[0] - u1)
+        dv = max(0.0, v0 - ON_ABOVE - point[1], point[1] - v1)
+        score = math.exp(-(du + dv) / ON_SCALE)
+        if score > best_score:
+            best, best_score = j, score
+    if best is None or best_score < 0.5:
+        return None, best_score
+    return objects[best].cls, round(best_score, 4)
