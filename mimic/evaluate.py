@@ -308,7 +308,14 @@ class ProcessRunner:
         return self.pool.submit(fn, *args)
 
     def close(self, cancel: bool) -> None:
-        self.pool.shutdown(wait=True, cancel_futures=cancel)
+        if not cancel:
+            self.pool.shutdown(wait=True)
+            return
+        # Stopped (Ctrl-C, an error): the trials under way are not waited for.
+        workers = list(getattr(self.pool, "_processes", {}).values())
+        self.pool.shutdown(wait=False, cancel_futures=True)
+        for process in workers:
+            process.terminate()
 
 
 class RayRunner:

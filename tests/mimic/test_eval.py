@@ -159,6 +159,28 @@ def test_results_do_not_depend_on_the_number_of_jobs() -> None:
     assert stable(run_fake(6, ev.SerialRunner(), backend, seed=5)) != stable(serial)  # the seed does matter
 
 
+@dataclass(frozen=True)
+class StuckBackend(FakeBackend):
+    """complex-1's demonstration breaks a second in, while pick-place's trials take a minute."""
+
+    def prepare(self, task: str, seed: int) -> ev.Prepared:
+        if task == "complex-1":
+            time.sleep(1.0)
+            raise RuntimeError("renderer broke")
+        return super().prepare(task, seed)
+
+    def trial(self, prepared: ev.Prepared, job: ev.TrialJob) -> ev.TrialRecord:
+        time.sleep(60)
+        return super().trial(prepared, job)
+
+
+def test_an_error_stops_the_pool_without_waiting_for_the_trials_under_way() -> None:
+    t0 = time.perf_counter()
+    with pytest.raises(RuntimeError, match="renderer broke"):
+        run_fake(2, ev.ProcessRunner(2), StuckBackend())
+    assert time.perf_counter() - t0 < 30
+
+
 def test_below_lists_the_tasks_under_the_gate() -> None:
     doc = run_fake(3, ev.SerialRunner())  # seeds 0..2: 2/3 each
     assert ev.below(doc, 0.5) == []
