@@ -14,17 +14,11 @@ $(STAMP): pyproject.toml constraints.txt
 	$(BIN)/pip install -q -c constraints.txt -e '.[dev]'
 	touch $(STAMP)
 
-# The main job on the bundled defaults: a person demonstrates → key primitives; corpus → knowledge
-# base → plan → simulated UR5.
+# The main job on the bundled defaults: the bundled demonstration video is perceived; a random
+# workspace with objects the video never showed is sensed, planned and executed in the simulated
+# cell; the report folder out/demo/ holds the pictures and the explanation.
 demo: setup
-	mkdir -p out
-	$(BIN)/mimic sim demonstrate --task pick-place -o out/demo.mp4 --labels out/demo.labels.csv
-	$(BIN)/mimic perceive out/demo.mp4 --labels out/demo.labels.csv --plot out/demo-primitives.png
-	$(BIN)/mimic kb build
-	$(BIN)/mimic kb query pick --objects plastic-box,banana
-	$(BIN)/mimic kb query place --objects plastic-box,banana --given banana
-	$(BIN)/mimic plan --task pick-place --explain
-	$(BIN)/mimic sim run --task pick-place --trials 3 --seed 0
+	$(BIN)/mimic demo --out out/demo
 
 test: setup
 	$(BIN)/python -m pytest -n 2 -q

@@ -21,6 +21,7 @@ from mimic.commands import perceive as perceive_commands
 from mimic.commands import plan as plan_commands
 from mimic.commands import render as render_commands
 from mimic.commands import robot as robot_commands
+from mimic.commands import run as run_commands
 from mimic.commands import sense as sense_commands
 from mimic.commands import sim as sim_commands
 from mimic.output import (
@@ -79,6 +80,7 @@ sense_commands.register(app, train=train_app)
 calibrate_commands.register(app)
 robot_commands.register(app)
 eval_commands.register(app)
+run_commands.register(app)
 
 
 def main(argv: list[str] | None = None) -> None:

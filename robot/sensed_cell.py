@@ -138,14 +138,20 @@ class SensedCell:
                 continue
             quat = p.getQuaternionFromEuler((0.0, 0.0, pose.theta))
             rest = 0.0 if far > POSITION_TOLERANCE else z  # moved: it lies on the table where it was seen
-            p.resetBasePositionAndOrientation(
-                obj.body, (pose.x, pose.y, rest), quat, physicsClientId=self.model.client
-            )
-            p.resetBaseVelocity(obj.body, (0, 0, 0), (0, 0, 0), physicsClientId=self.model.client)
+            inside = self.skills.contents(obj, held or "") if obj.spec.shape in ("open-box", "bowl") else []
+            self._place(obj.body, (pose.x, pose.y, rest), quat)
+            for body in inside:  # what lies in a container goes with it
+                (bx, by, bz), bq = p.getBasePositionAndOrientation(body, physicsClientId=self.model.client)
+                self._place(body, (bx + pose.x - x, by + pose.y - y, bz + rest - z), bq)
             moved.append(f"{pose.cls} seen {far * 100:.1f} cm from where the model had it: moved there")
         if moved:
             self.model.settle(MODEL_SETTLE)
         return moved
+
+    def _place(self, body: int, xyz: Sequence[float], quat: Sequence[float]) -> None:
+        assert self.model is not None
+        p.resetBasePositionAndOrientation(body, xyz, quat, physicsClientId=self.model.client)
+        p.resetBaseVelocity(body, (0, 0, 0), (0, 0, 0), physicsClientId=self.model.client)
 
     # -- acting --------------------------------------------------------------------------------------
     def run(self, action: str, args: Sequence[str]) -> SkillResult:
