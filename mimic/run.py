@@ -426,7 +426,7 @@ def _execute(
     # Ground the demonstration on what was seen.
     t0 = time.perf_counter()
     try:
-        plan = _plan(result.demo, primitives, objects, domains, cache_dir)
+        plan = plan_demonstration(result.demo, primitives, objects, domains, cache_dir)
     except Exception as exc:  # an input error of the planner is a grounding failure of this run
         result.stages["grounding"] += time.perf_counter() - t0
         return result.fail(run.blame("grounding"), f"no plan: {exc}")
@@ -440,6 +440,16 @@ def _execute(
     )
     if not plan.valid:
         return result.fail(run.blame("grounding"), "no valid plan: " + "; ".join(plan.errors))
+    dropped = [
+        r
+        for r in plan.repairs
+        if r.startswith("dropped") and not r.startswith(("dropped idle", "dropped move"))
+    ]
+    if dropped:  # a plan that leaves out what the person did is not the demonstration's plan
+        return result.fail(
+            run.blame("grounding"),
+            f"no plan does what the demonstration showed on {', '.join(objects)}: " + "; ".join(dropped),
+        )
     steps = executable_steps(plan)
     if task is not None and not _matches_expected(steps, task):
         run.grounded = False
@@ -557,7 +567,7 @@ def _matches_expected(steps: Sequence[GroundStep], task: Task) -> bool:
     return sorted(classes(steps)) == sorted(classes(task.expected))
 
 
-def _plan(
+def plan_demonstration(
     demo_doc: dict[str, Any], primitives: list[str], objects: list[str], domains: Path, cache_dir: Path | None
 ) -> Plan:
     """Ground by the demonstration's roles where the video gives them, else by P(o|a)."""

@@ -33,6 +33,8 @@ PDDL_OUT = typer.Option(
 )
 NO_GENERALIZE = typer.Option(False, "--no-generalize", help="Do not repeat demonstrated patterns.")
 NO_REPAIR = typer.Option(False, "--no-repair", help="Refuse an invalid sequence instead of repairing it.")
+DEMO = typer.Option(None, "--demo", help="A demonstration video: perceive it, then plan (the dry run).")
+IMAGE = typer.Option(None, "--image", help="With --demo: sense the workspace in this top-camera image.")
 GROUNDING = typer.Option(
     None,
     "--grounding",
@@ -56,6 +58,8 @@ def register(app: typer.Typer) -> None:
         no_generalize: bool = NO_GENERALIZE,
         no_repair: bool = NO_REPAIR,
         grounding: str = GROUNDING,
+        demo: Path = DEMO,
+        image: Path = IMAGE,
     ) -> None:
         """Plan a task: key primitives + workspace objects + knowledge base → a valid, explained plan."""
         from mimic.pipeline import plan_primitives, plan_task
@@ -70,6 +74,9 @@ def register(app: typer.Typer) -> None:
                 f"unknown grounding {grounding!r}", f"use one of: {', '.join(GROUNDINGS)}", "L009"
             )
         prims, objs = _split(primitives), _split(objects)
+        if demo is not None:
+            _plan_demo(demo, image, objs, task, domains, cache_dir, explain, as_json)
+            return
         spec = None
         if task is not None:
             from mimic.tasks import load_task
@@ -128,3 +135,42 @@ def register(app: typer.Typer) -> None:
         for path in written:
             message(f"wrote {path}")
         result.require_valid()
+
+
+def _plan_demo(
+    video: Path,
+    image: Path | None,
+    objects: list[str] | None,
+    task: str | None,
+    domains: Path,
+    cache_dir: Path | None,
+    explain: bool,
+    as_json: bool,
+) -> None:
+    """`mimic plan --demo VIDEO`: perceive, take the objects (given, the task's, or sensed in an
+    image), ground the demonstration on them: what `mimic run` would execute, without executing."""
+    from mimic.run import perceive_demo, plan_demonstration
+    from planner.errors import PlanInputError
+    from planner.explain import plan_json, render_text
+
+    if image is not None:
+        from mimic.sense import make_sensor, sense
+
+        objects = [o.instance for o in sense(image, make_sensor("learned")).objects]
+    elif objects is None and task is not None:
+        from mimic.tasks import load_task
+
+        objects = load_task(task, domains).workspace_objects
+    if not objects:
+        raise PlanInputError(
+            "no workspace objects to plan on", "give --objects a,b, --task NAME or --image FILE", "L006"
+        )
+    perceived = perceive_demo(video)
+    doc = perceived.to_json()
+    message("key primitives: " + ", ".join(doc["key_primitives"]))
+    result = plan_demonstration(doc, doc["key_primitives"], objects, domains, cache_dir)
+    if as_json:
+        emit_json({**plan_json(result), "demo": doc})
+    else:
+        typer.echo(render_text(result, explain=explain))
+    result.require_valid()
