@@ -62,7 +62,7 @@ def stable(doc: dict[str, Any]) -> list[dict[str, Any]]:
     out = []
     for t in doc["tasks"]:
         t = {k: v for k, v in t.items() if k not in ("stage_seconds", "demonstration")}
-        t["results"] = [{k: v for k, v in r.items() if k != "seconds"} for r in t["results"]]
+        t["results"] = [{k: v for k, v in r.items() if k not in ("seconds", "stages")} for r in t["results"]]
         out.append(t)
     return out
 
