@@ -142,7 +142,9 @@ def plan_jobs(tasks: Sequence[str], trials: int, seed: int) -> list[TrialJob]:
 
 # --- the real backend: render, perceive, then mimic.run's whole pipeline ------------------------
 
-DEMO_FPS = 15  # the recogniser's own frame rate (its training videos' too): no resampling, half the frames
+# As `mimic sim demonstrate` (and `make demo`) render. At 15 fps, the recogniser's own rate, complex-1's
+# box delivery went unseen on seeds 0 and 1 (its last pick and place); at 30 fps seed 0 reads right.
+DEMO_FPS = 30
 DEMO_ATTEMPTS = 3  # a seed whose rendering cannot show the script is followed by the next seeds
 
 
