@@ -150,9 +150,15 @@ DEMO_ATTEMPTS = 3  # a seed whose rendering cannot show the script is followed b
 
 @dataclass(frozen=True)
 class PipelineBackend:
-    domains: Path = BUNDLED_DOMAINS
+    # None: the bundled domains of wherever the job runs (a cluster node's own installation);
+    # a folder of the user's must be at the same absolute path on every node.
+    domains_folder: Path | None = None
     fps: int = DEMO_FPS
     closed_loop: bool = True
+
+    @property
+    def domains(self) -> Path:
+        return BUNDLED_DOMAINS if self.domains_folder is None else self.domains_folder
 
     def init_worker(self) -> None:
         import torch
@@ -224,6 +230,12 @@ def _task(name: str, domains: Path) -> Any:
     if (name, domains) not in _tasks:
         _tasks[(name, domains)] = load_task(name, domains)
     return _tasks[(name, domains)]
+
+
+def backend_for(domains: Path, closed_loop: bool = True) -> PipelineBackend:
+    """The real backend, its domains folder as the workers will find it (absolute, or the bundled one)."""
+    folder = Path(domains).resolve()
+    return PipelineBackend(None if folder == BUNDLED_DOMAINS.resolve() else folder, closed_loop=closed_loop)
 
 
 def check_pipeline() -> None:

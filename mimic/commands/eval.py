@@ -57,7 +57,7 @@ def eval_cmd(
     try:
         ev.check_pipeline()
         runner = ev.make_runner(executor, jobs, address)
-        backend = ev.PipelineBackend(domains=Path(domains), closed_loop=not open_loop)
+        backend = ev.backend_for(domains, closed_loop=not open_loop)
         doc = ev.evaluate(
             chosen, trials=trials, seed=seed, backend=backend, runner=runner, progress=ev.stderr_progress
         )

@@ -288,7 +288,7 @@ def invoke(args: list[str], monkeypatch: pytest.MonkeyPatch, backend: FakeBacken
     """`mimic eval ...` in this process, on the fake backend (mimic.run not needed)."""
     from mimic.cli import app
 
-    monkeypatch.setattr(ev, "PipelineBackend", lambda **_: backend or FakeBackend())
+    monkeypatch.setattr(ev, "backend_for", lambda *_, **__: backend or FakeBackend())
     monkeypatch.setattr(ev, "check_pipeline", lambda: None)
     return CliRunner().invoke(app, ["eval", *args])
 
@@ -365,6 +365,12 @@ def test_cli_a_failure_mid_run_leaves_no_report(tmp_path: Path, monkeypatch: pyt
     result = invoke(["--tasks", "pick-place", "--report", str(tmp_path / "r")], monkeypatch, Broken())
     assert result.exit_code != 0
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_backend_names_a_users_domains_folder_absolutely(tmp_path: Path) -> None:
+    assert ev.backend_for(DOMAINS).domains_folder is None  # the bundled one: each node finds its own
+    assert ev.backend_for(tmp_path).domains_folder == tmp_path.resolve()
+    assert ev.backend_for(tmp_path, closed_loop=False).closed_loop is False
 
 
 def test_ray_missing_is_a_clear_error(monkeypatch: pytest.MonkeyPatch) -> None:
