@@ -1,7 +1,7 @@
 """Object roles from the demonstration video: how often each acting segment names the right objects.
 
-`python -m bench.video_roles [--seeds=0,1,2] [--tasks=a,b] [--dir=FOLDER] [--verbose]` renders each
-task's demonstration (`mimic sim demonstrate --task T --seed S --fps 15`, side camera; kept in
+`python -m bench.video_roles [--seeds=0,1,2] [--tasks=a,b] [--dir=FOLDER] [--verbose] [--skip-recognised]`
+renders each task's demonstration (`mimic sim demonstrate --task T --seed S --fps 15`, side camera; kept in
 FOLDER, default /tmp/mimic-video-roles, and reused when already there), then scores
 `mimic.demo_roles.video_roles` against the task file's steps:
 
@@ -51,8 +51,8 @@ def truth_steps(task: str) -> tuple[list[str], list[tuple[str, tuple[str, ...]]]
 def score(
     segments: list, roles: list, steps: list[tuple[str, tuple[str, ...]]], tally: dict, misses: list, tag: str
 ) -> None:  # type: ignore[type-arg]
-    acting = [(s, r) for s, r in zip(segments, roles, strict=True) if s.primitive in ACTING]
-    for (seg, role), (action, args) in zip(acting, steps, strict=True):
+    acting = [r for s, r in zip(segments, roles, strict=True) if s.primitive in ACTING]
+    for role, (action, args) in zip(acting, steps, strict=True):
         ok_obj = role.object == args[0]
         tally[(action, "object")].append(ok_obj)
         ok_tgt = True
@@ -98,6 +98,8 @@ def main(argv: list[str]) -> int:
             score(truth_segments, closed.roles, steps, tallies["truth/closed"], misses["truth/closed"], tag)
             if "verbose" in opts:
                 print(f"{tag}: objects seen {[(o.cls, o.score) for o in got.objects]}", file=sys.stderr)
+            if "skip-recognised" in opts:
+                continue
             result = perceive(video)
             segs = result.filtered.segments
             if [s.primitive for s in segs] != [s.primitive for s in truth_segments]:

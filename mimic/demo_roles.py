@@ -89,3 +89,72 @@ def video_roles(
     objects = find_objects(background, infos, side_scale(frames.shape[2], frames.shape[1]))
     roles = assign_roles(frames, segments, objects, infos, background)
     return VideoRoles(roles, objects)
+
+
+# --- the demonstration as a script a person checks ------------------------------------------------------
+
+UNKNOWN = "FIXME"  # what a step says where perception could not tell the object: the parser refuses it
+ARITY = {"idle": 0, "move": 0, "pick": 1, "place": 2, "push": 2, "tilt": 2, "rotate": 1}
+
+
+def steps_script(
+    segments: Sequence[dict[str, Any]], video: str, seen: Sequence[dict[str, Any]] | None = None
+) -> tuple[str, list[str]]:
+    """The perceived demonstration as a demonstration script (DESIGN.md's `objects:` and `steps:`, the
+    task files' `demonstration:` block), and a warning per step whose object had to be left to a person.
+
+    An unknown object is written FIXME with a comment, so the script cannot be used before it is
+    mended (the parser names the line).
+    """
+    steps: list[str] = []
+    warnings: list[str] = []
+    names: list[str] = []
+    for i, seg in enumerate(segments):
+        primitive = str(seg["primitive"])
+        args = [seg.get("object"), seg.get("target")][: ARITY.get(primitive, 0)]
+        text = " ".join([primitive, *(a if a else UNKNOWN for a in args)])
+        if any(not a for a in args):
+            what = " and ".join(r for r, a in zip(("object", "target"), args, strict=False) if not a)
+            note = f"the {what} of `{primitive}` (frames {seg['start']}-{seg['end'] - 1}) is unknown"
+            warnings.append(f"step {i + 1}: {note}; edit it before using the script")
+            text += f"  # {UNKNOWN}: {note}"
+        names += [a for a in args if a and a != "table" and a not in names]
+        steps.append(text)
+    lines = [
+        f"# The demonstration `mimic perceive` saw in {video}: check each step against the video.",
+        "# Paste `objects` and `steps` under a task file's `demonstration:`, or render it with",
+        "# `mimic sim demonstrate THIS.yaml`.",
+    ]
+    others = [o for o in (seen or []) if o["class"] not in names]
+    if others:
+        lines.append(
+            "# Also seen, never acted on (add them to `objects` if they belong): "
+            + ", ".join(f"{o['class']} ({o['score']:.2f})" for o in others)
+        )
+    if warnings:
+        lines.append(f"# {UNKNOWN}: {len(warnings)} step(s) below need an object named by hand.")
+    lines.append(
+        f"objects: [{', '.join(names)}]" if names else f"objects: [{UNKNOWN}]  # {UNKNOWN}: no object"
+    )
+    lines.append("steps:")
+    lines += [f"  - {t}" for t in steps]
+    return "\n".join(lines) + "\n", warnings
+
+
+def check_steps_out(path: Path) -> None:
+    """Refuse, before any work, a --steps-out the script cannot be written to (exit 2)."""
+    import os
+
+    from kb.errors import InputError
+
+    if path.suffix.lower() not in (".yaml", ".yml"):
+        raise InputError(f"cannot write the steps to {path}: use a .yaml file name", None, "D020")
+    if path.is_dir():
+        raise InputError(f"cannot write the steps to {path}: it is a directory", "name a file", "D020")
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        raise InputError(f"cannot write {path}: folder {folder} does not exist", "create it first", "D020")
+    if not os.access(folder, os.W_OK | os.X_OK) or (path.exists() and not os.access(path, os.W_OK)):
+        raise InputError(
+            f"cannot write {path}: permission denied", "choose a folder you can write to", "D020"
+        )

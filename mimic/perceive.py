@@ -64,6 +64,26 @@ class PerceiveResult:
     model: str
     truth: list[str] | None = None
     scores: dict[str, Any] = field(default_factory=dict)
+    roles: list[Any] | None = None  # perception.video_roles.Role per segment, when asked for
+    seen: list[dict[str, Any]] | None = None  # the objects the opening idle frames show
+
+    def segment_docs(self) -> list[dict[str, Any]]:
+        """`segments` of the document: object/target from the roles (None where unsure), with scores."""
+        docs = []
+        for i, s in enumerate(self.filtered.segments):
+            doc: dict[str, Any] = {
+                "primitive": s.primitive,
+                "start": s.start,
+                "end": s.end,
+                "object": None,
+                "target": None,
+            }
+            if self.roles is not None:
+                r = self.roles[i]
+                doc.update(object=r.object, target=r.target)
+                doc.update(object_score=round(r.object_score, 4), target_score=round(r.target_score, 4))
+            docs.append(doc)
+        return docs
 
     def to_json(self) -> dict[str, Any]:
         doc: dict[str, Any] = {
@@ -72,10 +92,7 @@ class PerceiveResult:
             "fps": self.fps,
             "per_frame": self.per_frame,
             "key_primitives": self.filtered.key_primitives,
-            "segments": [
-                {"primitive": s.primitive, "start": s.start, "end": s.end, "object": None, "target": None}
-                for s in self.filtered.segments
-            ],
+            "segments": self.segment_docs(),
             "filter": self.filter,
             "window": self.window,
             "model": self.model,
@@ -99,8 +116,11 @@ def perceive(
     window: int | None = None,
     labels: Path | None = None,
     folder_fps: float | None = None,
+    roles: bool = True,
+    domains: Path | None = None,
 ) -> PerceiveResult:
-    """Label every frame of `video`, then filter the labels into key primitives."""
+    """Label every frame of `video`, then filter the labels into key primitives; with `roles`, name
+    each acting segment's object and target from the video's own frames (mimic.demo_roles)."""
     import torch
 
     from perception.errors import PerceptionInputError
@@ -129,6 +149,12 @@ def perceive(
     )
     if truth is not None:
         result.scores = video_scores(prediction.labels, filtered, truth)
+    if roles:
+        from mimic.config import BUNDLED_DOMAINS
+        from mimic.demo_roles import video_roles
+
+        found = video_roles(video, filtered.segments, domains or BUNDLED_DOMAINS, folder_fps=folder_fps)
+        result.roles, result.seen = found.roles, found.objects_json()
     return result
 
 

@@ -37,6 +37,8 @@ BOTTLE_SHAPES = ("bottle",)
 SMOOTH_SHAPES = ("sphere", "ellipsoid", "capsule")
 ROUND_SHAPES = ("sphere", "cylinder", "bottle", "plate", "bowl", "ellipsoid", "capsule")
 L_WEIGHT = 0.4  # shading and shadows change lightness more than hue: weigh L less
+STAND_L_WEIGHT = 0.4  # finding objects in the background frame
+CHANGE_L_WEIGHT = 0.4  # finding the arm: a dark hand on a dark table differs mostly in lightness
 CHANGE = 14.0  # weighted Lab units: a pixel this far from the background has changed
 STAND_OUT = 12.0  # weighted Lab units from every background colour: an object pixel
 BACKGROUND_SHARE = 0.06  # a colour cluster holding this share of the frame is background
@@ -47,19 +49,26 @@ SPLIT = 18.0  # weighted Lab units between the two colours of a blob that is two
 LINE_WIDTH = 6.0  # pixels: a blob narrower than this and long is a painted line
 NEAR = 25.0  # pixels: the tip this close to an object is on it
 MIN_SCORE = 0.3
+FAR = 0.05  # an object this unlikely (far from the tip, not moved) is not what the hand acted on
 HELD_COLOUR = 12.0  # weighted Lab units: a pixel this close to the held object's colour is of it
 HELD_REACH = 45.0  # pixels from the arm's tip: where the held object can be
 HELD_SHOWS = 0.3  # share of its own area: less of the held object in view is hidden (in a box)
 ON_ABOVE = 4.0  # pixels: a bottom this far above a container's outline still rests on it
+ON_MIN = 0.4  # a place's mean fit below this: on the table
 ON_SCALE = 4.0  # pixels outside the container's outline that cost a place's fit a factor e
 MIN_CLASS_SCORE = 0.3  # a blob no class fits this well is not an object (a mark, a shadow)
 SIDE_ELEVATION = math.radians(30.0)  # the side camera looks down at about this angle
 
 
 class SegmentLike(Protocol):
-    primitive: str
-    start: int
-    end: int
+    """A key primitive's frames (perception.window_filter.Segment), end exclusive."""
+
+    @property
+    def primitive(self) -> str: ...
+    @property
+    def start(self) -> int: ...
+    @property
+    def end(self) -> int: ...
 
 
 @dataclass
@@ -79,7 +88,11 @@ class SceneObject:
 
 @dataclass(frozen=True)
 class Role:
-    """The object (and target) of one segment; None where unsure or where the primitive has none."""
+    """The object (and target) of one segment; None where unsure or where the primitive has none.
+
+    A score is how sure the choice of blob is (for a place or tilt's object: the pick's) times how
+    well its class fits the blob; `table`'s score is how clearly no container took the object.
+    """
 
     object: str | None = None
     target: str | None = None
@@ -90,12 +103,12 @@ class Role:
 # --- colour ---------------------------------------------------------------------------------------
 
 
-def to_lab(image: np.ndarray) -> np.ndarray:
-    """uint8 RGB (..., 3) → float Lab with L weighted by L_WEIGHT."""
+def to_lab(image: np.ndarray, l_weight: float = L_WEIGHT) -> np.ndarray:
+    """uint8 RGB (..., 3) → float Lab with L weighted by `l_weight`."""
     import cv2
 
     lab = cv2.cvtColor(image.astype(np.float32) / 255.0, cv2.COLOR_RGB2LAB)
-    return lab * np.array([L_WEIGHT, 1.0, 1.0], np.float32)
+    return lab * np.array([l_weight, 1.0, 1.0], np.float32)
 
 
 def background_of(frames: np.ndarray, segments: Sequence[SegmentLike]) -> np.ndarray:
@@ -119,7 +132,7 @@ def find_objects(
     """
     import cv2
 
-    lab = to_lab(background)
+    lab = to_lab(background, STAND_L_WEIGHT)
     h, w = lab.shape[:2]
     fg = stand_out(lab)
     n, comp, stats, _ = cv2.connectedComponentsWithStats(fg, connectivity=8)
@@ -256,7 +269,12 @@ def bool_mask(mask: np.ndarray) -> np.ndarray:
 
 
 def arm_tip(change: np.ndarray) -> tuple[float, float] | None:
-    """The far end (u, v) of the changed region that enters from the image border; None: no arm."""
+    """The far end (u, v) of the changed region that enters from the image border; None: no arm.
+
+    Far along the arm, not as the crow flies: the arm bends at the elbow, and its straight-line far
+    end is then the elbow. The geodesic distance from where it enters is grown by dilation within the
+    arm's pixels at half size; the last pixels reached are the finger tips (or what they hold).
+    """
     import cv2
 
     n, comp = cv2.connectedComponents(change.astype(np.uint8), connectivity=8)
@@ -266,14 +284,25 @@ def arm_tip(change: np.ndarray) -> tuple[float, float] | None:
     touching = set(np.unique(comp[border & change]).tolist()) - {0}
     if not touching:
         return None
-    arm = np.isin(comp, list(touching))
-    ev, eu = np.nonzero(arm & border)
-    entry = np.array([eu.mean(), ev.mean()])
-    vs, us = np.nonzero(arm)
-    far = np.hypot(us - entry[0], vs - entry[1])
-    # the mean of the farthest few pixels: steadier than the single farthest one
-    top = np.argsort(far)[-8:]
-    return float(us[top].mean()), float(vs[top].mean())
+    arm = np.isin(comp, list(touching)).astype(np.uint8)
+    small: np.ndarray = cv2.resize(
+        arm, (arm.shape[1] // 2, arm.shape[0] // 2), interpolation=cv2.INTER_NEAREST
+    )
+    edge = np.zeros_like(small)
+    edge[0, :] = edge[-1, :] = edge[:, 0] = edge[:, -1] = 1
+    reached: np.ndarray = cv2.bitwise_and(small, edge)
+    if not reached.any():
+        return None
+    kernel = np.ones((3, 3), np.uint8)
+    front = reached
+    for _ in range(small.shape[0] * small.shape[1]):
+        grown: np.ndarray = cv2.bitwise_and(cv2.dilate(reached, kernel), small)
+        new: np.ndarray = cv2.bitwise_and(grown, 1 - reached)
+        if not new.any():
+            break
+        front, reached = new, grown
+    vs, us = np.nonzero(front)
+    return float(2 * us.mean() + 0.5), float(2 * vs.mean() + 0.5)
 
 
 # --- roles ----------------------------------------------------------------------------------------
@@ -288,10 +317,10 @@ class _Track:
 
 
 def track_arm(frames: np.ndarray, background: np.ndarray) -> _Track:
-    bg = to_lab(background)
+    bg = to_lab(background, CHANGE_L_WEIGHT)
     change, tips = [], []
     for frame in frames:
-        c = changed(to_lab(frame), bg)
+        c = changed(to_lab(frame, CHANGE_L_WEIGHT), bg)
         change.append(c)
         tips.append(arm_tip(c))
     return _Track(change, tips)
@@ -304,10 +333,11 @@ def distance_to(obj: SceneObject, point: tuple[float, float]) -> float:
 
 
 def vacated(obj: SceneObject, track: _Track, frames: range) -> float:
-    """The least share of the object's blob still changed over these frames (1: it has left)."""
+    """The median share of the object's blob changed over these frames (1: it has left; an arm that
+    only passed in front of it changes it for a few frames)."""
     area = max(1, int(obj.mask.sum()))
     shares = [float((track.change[t] & obj.mask).sum()) / area for t in frames]
-    return min(shares) if shares else 0.0
+    return float(np.median(shares)) if shares else 0.0
 
 
 def assign_roles(
@@ -324,6 +354,7 @@ def assign_roles(
     n = len(frames)
     roles: list[Role] = []
     held: int | None = None  # index into objects of what the hand holds
+    held_score = 0.0  # how sure the pick was that it took that one
     gone: set[int] = set()  # objects that left their place in the background
     for i, seg in enumerate(segments):
         if seg.primitive not in ACTING:
@@ -338,36 +369,39 @@ def assign_roles(
                 roles.append(Role())
                 continue
             obj = objects[k]
+            name, sure = _sure(obj.cls, score), round(score * obj.score, 4)
             if seg.primitive == "pick":
-                held = k
+                held, held_score = k, score
                 gone.add(k)
-                roles.append(Role(_sure(obj.cls, score), None, score))
-            elif seg.primitive == "push":
+            if seg.primitive == "push":
                 gone.add(k)
-                roles.append(Role(_sure(obj.cls, score), TABLE, score, 0.5))
+                roles.append(Role(name, TABLE, sure, 0.5))
             else:
-                roles.append(Role(_sure(obj.cls, score), None, score))
+                roles.append(Role(name, None, sure))
             continue
         # place / tilt: the held object (the one last picked), and the container it goes to
         obj_name = objects[held].cls if held is not None else None
-        obj_score = objects[held].score if held is not None else 0.0
+        obj_score = round(held_score * objects[held].score, 4) if held is not None else 0.0
         allowed = [
             j
             for j, o in enumerate(objects)
             if j != held and j not in gone and shapes.get(o.cls) in CONTAINER_SHAPES
         ]
-        if seg.primitive == "place":
-            point = _held_at(frames, track, seg.end - 1, objects[held], bg) if held is not None else None
-            if point is None:  # hidden (inside a box) or nothing held: where the hand went down
-                point = _tip_near(track, (seg.start + seg.end) // 2, seg.start)
-            target, target_score = _on(point, objects, allowed)
-            if target is None:
-                target, target_score = TABLE, round(1.0 - target_score, 4)
+        frames_of = range(seg.start, seg.end)
+        if seg.primitive == "place":  # the descent over the destination and the letting go
+            target, fit = _container_over(frames, track, frames_of, objects, held, allowed, bg, _on_score)
+            if target is None or fit < ON_MIN:
+                target, fit = TABLE, round(1.0 - fit, 4)
             held = None
         else:  # a pour lasts: the container under the held vessel over the whole tilt
-            target, target_score = _poured_into(frames, track, seg, objects, held, allowed, bg)
-        roles.append(Role(obj_name, _sure(target, target_score), obj_score, target_score))
+            target, fit = _container_over(frames, track, frames_of, objects, held, allowed, bg, _under_score)
+        target_score = fit if target in (None, TABLE) else round(fit * _class_score(objects, target), 4)
+        roles.append(Role(obj_name, _sure(target, fit), obj_score, target_score))
     return roles
+
+
+def _class_score(objects: Sequence[SceneObject], name: str) -> float:
+    return max((o.score for o in objects if o.cls == name), default=0.0)
 
 
 def _sure(name: str | None, score: float) -> str | None:
@@ -410,15 +444,17 @@ def _acted_on(
         return None, 0.0
     # the first half: the hand closes on (or touches) the object before it moves away with it
     tips = tips[: max(1, (len(tips) + 1) // 2)]
-    best, best_score = None, 0.0
+    raw = {}
     for j in allowed:
         d = float(np.median([distance_to(objects[j], tp) for tp in tips]))
-        score = math.exp(-d / NEAR)
+        raw[j] = math.exp(-d / NEAR)
         if moves:
-            score *= 0.25 + 0.75 * vacated(objects[j], track, after)
-        if score > best_score:
-            best, best_score = j, score
-    return best, round(best_score, 4)
+            raw[j] *= 0.25 + 0.75 * vacated(objects[j], track, after)
+    best = max(raw, key=lambda j: raw[j])
+    if raw[best] < FAR:
+        return None, 0.0
+    # sure when it stands out from the others (and is near at all): its share of all the evidence
+    return best, round(raw[best] / (sum(raw.values()) + FAR), 4)
 
 
 def _held_at(
@@ -447,30 +483,32 @@ def _held_at(
     return float(us.mean()), float(vs.max())
 
 
-def _poured_into(
+def _container_over(
     frames: np.ndarray,
     track: _Track,
-    seg: SegmentLike,
+    frames_of: range,
     objects: Sequence[SceneObject],
     held: int | None,
     allowed: Sequence[int],
     background: np.ndarray,
+    fit: Callable[[tuple[float, float], SceneObject], float],
 ) -> tuple[str | None, float]:
-    """The allowed container that lies under the held vessel (or the tip) most, over the tilt's frames."""
+    """The allowed container the held object (or, where it is hidden, the tip) fits best on average
+    over these frames: a single frame may show the hand no different from a box of its colour."""
     totals = dict.fromkeys(allowed, 0.0)
-    frames_seen = 0
-    for t in range(seg.start, seg.end):
+    seen = 0
+    for t in frames_of:
         point = _held_at(frames, track, t, objects[held], background) if held is not None else None
         point = point or track.tips[t]
         if point is None:
             continue
-        frames_seen += 1
+        seen += 1
         for j in allowed:
-            totals[j] += _under_score(point, objects[j])
-    if not frames_seen or not totals:
+            totals[j] += fit(point, objects[j])
+    if not seen or not totals:
         return None, 0.0
     best = max(totals, key=lambda j: totals[j])
-    score = round(totals[best] / frames_seen, 4)
+    score = round(totals[best] / seen, 4)
     return (objects[best].cls if score >= MIN_SCORE else None), score
 
 
@@ -481,20 +519,9 @@ def _under_score(point: tuple[float, float], obj: SceneObject) -> float:
     return math.exp(-(du + 0.5 * dv) / (0.5 * NEAR))
 
 
-def _on(
-    point: tuple[float, float] | None, objects: Sequence[SceneObject], allowed: Sequence[int]
-) -> tuple[str | None, float]:
-    """The allowed container whose blob the point (a bottom, or the hand going down) lies in."""
-    if point is None:
-        return None, 0.0
-    best, best_score = None, 0.0
-    for j in allowed:
-        u0, v0, u1, v1 = objects[j].box
-        du = max(0.0, u0 - point[0], point[0] - u1)
-        dv = max(0.0, v0 - ON_ABOVE - point[1], point[1] - v1)
-        score = math.exp(-(du + dv) / ON_SCALE)
-        if score > best_score:
-            best, best_score = j, score
-    if best is None or best_score < 0.5:
-        return None, best_score
-    return objects[best].cls, round(best_score, 4)
+def _on_score(point: tuple[float, float], obj: SceneObject) -> float:
+    """How well a bottom (or the hand going down) lies within a container's outline, 0..1."""
+    u0, v0, u1, v1 = obj.box
+    du = max(0.0, u0 - point[0], point[0] - u1)
+    dv = max(0.0, v0 - ON_ABOVE - point[1], point[1] - v1)
+    return math.exp(-(du + dv) / ON_SCALE)

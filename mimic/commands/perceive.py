@@ -24,6 +24,14 @@ WINDOW_OPT = typer.Option(None, "--window", help="Filter width w in video frames
 PLOT_OPT = typer.Option(None, "--plot", help="Draw the per-frame / key-primitive colour bar (PNG).")
 LABELS_OPT = typer.Option(None, "--labels", help="True labels (CSV frame,primitive): adds scores.")
 FPS_OPT = typer.Option(None, "--fps", help="Frame rate of a folder of frames (default 15).")
+STEPS_OUT_OPT = typer.Option(
+    None,
+    "--steps-out",
+    help="Write the demonstration as a script's objects and steps (YAML) to check and edit.",
+)
+ROLES_OPT = typer.Option(
+    True, "--roles/--no-roles", help="Name each segment's object and target from the video (default on)."
+)
 EVALUATE_OPT = typer.Option(None, "--evaluate", help="Score the model on a data set folder instead.")
 SPLIT_OPT = typer.Option("test", "--split", help="With --evaluate: train, val or test.")
 CONFUSION_OPT = typer.Option(None, "--confusion", help="With --evaluate: confusion matrix PNG.")
@@ -60,6 +68,8 @@ def register(app: typer.Typer, train: typer.Typer) -> None:
         evaluate: Path = EVALUATE_OPT,
         split: str = SPLIT_OPT,
         confusion: Path = CONFUSION_OPT,
+        steps_out: Path = STEPS_OUT_OPT,
+        roles: bool = ROLES_OPT,
         as_json: bool = JSON,
     ) -> None:
         """Recognise the primitives a person demonstrates in a video; print the key primitives."""
@@ -75,15 +85,26 @@ def register(app: typer.Typer, train: typer.Typer) -> None:
         from mimic.perceive import perceive as run_perceive
         from mimic.perceive import plot_bar
 
-        result = run_perceive(video, model, filter_name, window, labels, fps)
+        if steps_out is not None:
+            from mimic.demo_roles import check_steps_out
+
+            if not roles:
+                raise PerceptionInputError("--steps-out needs the roles", hint="drop --no-roles")
+            check_steps_out(steps_out)  # before the work: a bad path costs nothing
         if plot is not None:
             _check_parent(plot)
+        result = run_perceive(video, model, filter_name, window, labels, fps, roles=roles)
+        if plot is not None:
             plot_bar(result, plot)
+        if steps_out is not None:
+            _write_steps(result, video, steps_out)
         if as_json:
             emit_json(result.to_json())
         else:
             message(f"{video}: {len(result.per_frame)} frames at {result.fps:g} fps")
             message("key primitives: " + ", ".join(result.filtered.key_primitives))
+            if result.roles is not None:
+                message("steps: " + ", ".join(_step_text(d) for d in result.segment_docs()))
             if result.truth is not None:
                 s = result.scores
                 message(
@@ -185,6 +206,26 @@ def _evaluate(
             f"{name:24s} acc {s['accuracy']:5.1f}  key exact {s['key_exact']:5.1f}  edit {s['edit']:5.1f}  "
             f"F1@10 {s['F1@10']:5.1f}  F1@25 {s['F1@25']:5.1f}  F1@50 {s['F1@50']:5.1f}"
         )
+
+
+def _step_text(seg: dict[str, object]) -> str:
+    from mimic.demo_roles import ARITY
+
+    args = [seg.get("object"), seg.get("target")][: ARITY.get(str(seg["primitive"]), 0)]
+    return " ".join([str(seg["primitive"]), *(str(a) if a else "?" for a in args)])
+
+
+def _write_steps(result: object, video: Path, path: Path) -> None:
+    from kb.yamlio import atomic_write_text
+    from mimic.demo_roles import steps_script
+    from mimic.perceive import PerceiveResult
+
+    assert isinstance(result, PerceiveResult)
+    text, warnings = steps_script(result.segment_docs(), str(video), result.seen)
+    atomic_write_text(path, text)
+    for w in warnings:
+        message(f"warning: {w}")
+    message(f"wrote {path}" + (f" ({len(warnings)} step(s) marked FIXME to edit)" if warnings else ""))
 
 
 def _check_parent(path: Path) -> None:
