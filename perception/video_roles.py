@@ -46,7 +46,7 @@ MIN_BLOB = 25  # pixels: smaller blobs are noise
 PRESENCE = 12  # pixels: how far a background colour reaches from its own regions
 LARGE = 0.03  # share of the frame: a background colour's own regions are at least this big
 SPLIT = 18.0  # weighted Lab units between the two colours of a blob that is two objects
-LINE_WIDTH = 6.0  # pixels: a blob narrower than this and long is a painted line
+LINE_HALF = 2.6  # pixels: a blob thinner than twice this everywhere is a painted line
 NEAR = 25.0  # pixels: the tip this close to an object is on it
 MIN_SCORE = 0.3
 FAR = 0.05  # an object this unlikely (far from the tip, not moved) is not what the hand acted on
@@ -208,12 +208,11 @@ def split_by_colour(mask: np.ndarray, lab: np.ndarray, depth: int = 2) -> list[n
 
 
 def is_line(mask: np.ndarray) -> bool:
-    """A thin stroke: its narrowest extent (minimum-area rectangle) is a few pixels."""
+    """A thin stroke or outline (the hand zone's paint): no pixel of it lies LINE_HALF from its edge."""
     import cv2
 
-    vs, us = np.nonzero(mask)
-    (_, _), (a, b), _ = cv2.minAreaRect(np.stack([us, vs], 1).astype(np.float32))
-    return min(a, b) < LINE_WIDTH and max(a, b) > 4 * min(a, b)
+    inside = cv2.distanceTransform(np.pad(mask, 1).astype(np.uint8), cv2.DIST_L2, 3)
+    return float(inside.max()) < LINE_HALF
 
 
 def rank_classes(
