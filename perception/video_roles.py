@@ -139,8 +139,9 @@ def find_objects(
     out = []
     for j in range(1, n):
         x0, y0, bw, bh, area = (int(v) for v in stats[j])
-        if area < MIN_BLOB or x0 == 0 or y0 == 0 or x0 + bw == w or y0 + bh == h:
-            continue  # noise, or cut by the border (the robot's base, the room beyond the table)
+        if area < MIN_BLOB or x0 == 0 or y0 == 0 or x0 + bw == w:
+            continue  # noise, or cut by a side (the robot's base, the room beyond the table); the
+            # bottom edge is the table's near side, where the person's hand zone may run out of view
         for mask in split_by_colour(comp == j, lab):
             if is_line(mask):
                 continue  # the hand zone's painted outline, not a body
@@ -287,8 +288,12 @@ def arm_tip(change: np.ndarray) -> tuple[float, float] | None:
     small: np.ndarray = cv2.resize(
         arm, (arm.shape[1] // 2, arm.shape[0] // 2), interpolation=cv2.INTER_NEAREST
     )
+    # it enters where it crosses the border widest (the upper arm); the hand touching the bottom
+    # edge while it works near the person must not count as a second way in
+    sides = [(0, slice(None)), (-1, slice(None)), (slice(None), 0), (slice(None), -1)]
+    widest = max(sides, key=lambda side: int(small[side].sum()))
     edge = np.zeros_like(small)
-    edge[0, :] = edge[-1, :] = edge[:, 0] = edge[:, -1] = 1
+    edge[widest] = 1
     reached: np.ndarray = cv2.bitwise_and(small, edge)
     if not reached.any():
         return None
