@@ -440,15 +440,15 @@ def _execute(
     )
     if not plan.valid:
         return result.fail(run.blame("grounding"), "no valid plan: " + "; ".join(plan.errors))
-    dropped = [
+    left_out = [
         r
         for r in plan.repairs
         if r.startswith("dropped") and not r.startswith(("dropped idle", "dropped move"))
     ]
-    if dropped:  # a plan that leaves out what the person did is not the demonstration's plan
+    if left_out:  # a plan that leaves out what the person did is not the demonstration's plan
         return result.fail(
             run.blame("grounding"),
-            f"no plan does what the demonstration showed on {', '.join(objects)}: " + "; ".join(dropped),
+            f"no plan does what the demonstration showed on {', '.join(objects)}: " + "; ".join(left_out),
         )
     steps = executable_steps(plan)
     if task is not None and not _matches_expected(steps, task):
@@ -582,3 +582,90 @@ def plan_demonstration(
     domain = load_domain(Path(domains) / "manipulation.pddl")
     kb = KnowledgeBase.load(Path(domains), None, cache_dir)
     return make_role_plan(demonstration, objects, kb, domain)
+
+
+# --- the real arm --------------------------------------------------------------------------------------
+
+
+def run_real(
+    demo: PerceiveResult | dict[str, Any],
+    image: np.ndarray,
+    executor: Any,
+    *,
+    image_name: str = "<image>",
+    sensor: Sensor | None = None,
+    confirm: Callable[[str], bool] | None = None,
+    planner: str = "RRTConnect",
+    time_limit: float = 2.0,
+    domains: Path = BUNDLED_DOMAINS,
+    cache_dir: Path | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> RunResult:
+    """The same pipeline on the real UR5 (`executor`, a robot.skills.ur_executor.URExecutor): the
+    workspace sensed in one camera image, the model built from it, every motion planned in the model
+    and sent to the arm as a checked program. With one image there is no second look: the run is
+    open loop and says so; `confirm(step)` (from --confirm) may stop it before any step."""
+    quiet_imports()
+    from mimic.sense import make_sensor
+    from planner.explain import plan_json
+    from robot.sensed_cell import RealCell
+
+    doc = demo if isinstance(demo, dict) else demo.to_json()
+    primitives = list(doc.get("key_primitives", []))
+    result = RunResult(doc)
+    note = progress or (lambda _line: None)
+
+    def log(text: str) -> None:
+        result.events.append(text)
+        note(text)
+
+    t0 = time.perf_counter()
+    sensed = (sensor or make_sensor("learned", domains=domains)).sense_array(image, image_name)
+    result.stages["sensing"] = time.perf_counter() - t0
+    result.sensed, result.image, result.seen = sensed.to_json(), image, sensed
+    seen = poses_of(sensed)
+    for o in seen_objects(sensed):
+        log(f"sensed {o.instance} at ({o.x:.3f}, {o.y:.3f}) m, score {o.score:.2f}")
+    if not seen:
+        return result.fail("detection", f"nothing was seen in {image_name}")
+    named = {n for seg in doc.get("segments", []) for n in (seg.get("object"), seg.get("target"))}
+    known = fixtures(["human-hand"] if "human-hand" in named else [])
+    objects = [p.cls for p in seen] + [p.cls for p in known]
+    t0 = time.perf_counter()
+    try:
+        plan = plan_demonstration(doc, primitives, objects, domains, cache_dir)
+    except Exception as exc:
+        return result.fail("grounding", f"no plan: {exc}")
+    finally:
+        result.stages["grounding"] = time.perf_counter() - t0
+    result.plan = plan_json(plan)
+    if not plan.valid:
+        return result.fail("grounding", "no valid plan: " + "; ".join(plan.errors))
+    from mimic.pipeline import executable_steps
+
+    steps = executable_steps(plan)
+    log("grounding: " + ", ".join(f"{s.action}({', '.join(s.args)})" for s in steps))
+    cell = RealCell(executor, planner, time_limit, 0)
+    try:
+        cell.build_model(object_specs(objects, domains), seen + known, {})
+        log("one image: open loop (a second look needs a camera the robot can read, e.g. a RealSense)")
+        for step in steps:
+            outcome = StepOutcome(step.action, tuple(step.args))
+            if confirm is not None and not confirm(outcome.label):
+                outcome.reason = "not confirmed"
+                result.steps.append(outcome)
+                return result.fail("other", f"stopped before {outcome.label}: not confirmed")
+            t0 = time.perf_counter()
+            done = cell.run(step.action, step.args)
+            result.stages["planning"] += done.planning_ms / 1000.0
+            result.stages["execution"] += time.perf_counter() - t0 - done.planning_ms / 1000.0
+            outcome.ok, outcome.reason = done.ok, "ok" if done.ok else str(done)
+            result.steps.append(outcome)
+            log(f"{outcome.label}: {outcome.reason} ({done.motions} motions sent)")
+            if not done.ok:
+                return result.fail(_cause_of_skill(done), str(done))
+    finally:
+        cell.close()
+    result.success = True
+    result.reason = "every step ran on the arm; with one image the effects are for the person to check"
+    return result

@@ -1,4 +1,4 @@
-"""The cell as a robot meets it: the real cell, whose physics decides, and the robot's model of it.
+"""The cell as a robot meets it: the real cell, which decides, and the robot's model of it.
 
 The real cell is a pybullet world with the objects where the scene put them; the robot never reads
 its poses. It looks through the top camera (`image`, with the arm folded out of view), and whoever
@@ -10,6 +10,9 @@ arm's sensors are the real cell's. Success is judged on the real cell's physics.
 
 Faults for measuring the closed loop are injected into the real cell only: `nudge` moves an object
 after it was seen; `drop_held` lets the object in the hand fall out of the fingers.
+
+`CellModel` is the robot's side (the model, the skills, the updates); `SensedCell` adds a simulated
+real cell with its camera; `RealCell` puts any executor, the UR5's included, in its place.
 """
 
 from __future__ import annotations
@@ -21,10 +24,10 @@ from pathlib import Path
 import numpy as np
 import pybullet as p
 
-from robot.arm import CAMERA_CLEAR_Q, GRIPPER_STROKE, get_arm_config, hold_arm, set_arm_config
+from robot.arm import CAMERA_CLEAR_Q, GRIPPER_STROKE, hold_arm, set_arm_config
 from robot.objects import ObjectSpec
 from robot.scenes import ObjectPose, Scene
-from robot.skills import SimExecutor, SkillResult, Skills, WorldPoses
+from robot.skills import Executor, SimExecutor, SkillResult, Skills, WorldPoses
 from robot.skills.mirror import MirrorExecutor
 from robot.success import Check, CheckResult, Snapshot, evaluate, snapshot
 from robot.world import SIDE_CAMERA, TOP_CAMERA, World, make_world
@@ -35,63 +38,20 @@ RETREAT = 0.10  # m the hand rises after a failed grasp before the arm folds awa
 MODEL_SETTLE = 0.2  # s of model physics after an update, so moved bodies come to rest
 
 
-class SensedCell:
-    """The real cell with `scene`'s objects, the arm folded out of the camera's view."""
+class CellModel:
+    """The robot's model of a cell (a pybullet world built from what was seen) and the skills that
+    plan in it and act through `MirrorExecutor(model, real)`."""
 
-    def __init__(
-        self,
-        specs: Sequence[ObjectSpec],
-        scene: Scene,
-        options: Mapping[str, Mapping[str, object]],
-        *,
-        planner: str = "RRTConnect",
-        time_limit: float = 2.0,
-        record: Path | None = None,
-        camera: str = "side",
-    ) -> None:
+    def __init__(self, planner: str, time_limit: float, seed: int | None) -> None:
         self.planner = planner
         self.time_limit = time_limit
-        self.seed = scene.seed
-        self.real = make_world()
+        self.seed = seed
         self.model: World | None = None
         self.skills: Skills | None = None
-        self.record = record
-        self.recorder = None
-        by_name = {s.name: s for s in specs}
-        set_arm_config(self.real.arm, CAMERA_CLEAR_Q)
-        hold_arm(self.real.arm, CAMERA_CLEAR_Q)
-        for pose in scene.objects:
-            self.real.spawn(by_name[pose.cls], pose.x, pose.y, pose.theta, **dict(options.get(pose.cls, {})))
-        self.real.settle(0.3)
-        if record is not None:
-            from robot.record import Recorder
 
-            self.recorder = Recorder(TOP_CAMERA if camera == "top" else SIDE_CAMERA)
-            self.recorder.capture(self.real)
-        self.start: Snapshot = snapshot(self.real)
+    def real_executor(self) -> Executor:
+        raise NotImplementedError
 
-    # -- the camera --------------------------------------------------------------------------------
-    def image(self) -> np.ndarray:
-        """What the top camera sees now (600 x 600 RGB)."""
-        return self.real.render(TOP_CAMERA)
-
-    def look(self) -> SkillResult | None:
-        """Fold the arm out of the camera's view (a planned motion); None when it cannot look now:
-        the hand holds something (it would carry it round the base) or there is no model yet."""
-        from robot.skills.result import SkillFailed, SkillStatus
-
-        skills = self.skills
-        if skills is None or skills.held is not None:
-            return None
-        start = skills.executor.clock()
-        try:
-            skills.joint_move(CAMERA_CLEAR_Q, skills.checker(), "fold out of the camera's view")
-            status, cause = SkillStatus.OK, ""
-        except SkillFailed as exc:
-            status, cause = exc.status, exc.cause
-        return SkillResult("look", (), status, cause, 0.0, skills.executor.clock() - start)
-
-    # -- the model ---------------------------------------------------------------------------------
     def build_model(
         self,
         specs: Sequence[ObjectSpec],
@@ -101,9 +61,10 @@ class SensedCell:
         """The robot's planning scene: the objects where they were seen (`specs` named as seen)."""
         if self.model is not None:
             self.model.close()
+        real = self.real_executor()
         by_name = {s.name: s for s in specs}
         model = make_world()
-        q = get_arm_config(self.real.arm)
+        q = real.joints()
         set_arm_config(model.arm, q)
         hold_arm(model.arm, q)
         for pose in seen:
@@ -111,15 +72,9 @@ class SensedCell:
             model.spawn(by_name[pose.cls], pose.x, pose.y, pose.theta, **opts)
         model.settle(0.3)
         self.model = model
-        hook = self.recorder.hook if self.recorder is not None else None
-        executor = MirrorExecutor(SimExecutor(model), SimExecutor(self.real, hook))
+        executor = MirrorExecutor(SimExecutor(model), real)
         self.skills = Skills(
-            model,
-            self.planner,
-            self.time_limit,
-            self.seed,
-            executor=executor,
-            poses=WorldPoses(model),
+            model, self.planner, self.time_limit, self.seed, executor=executor, poses=WorldPoses(model)
         )
 
     def update_model(self, seen: Sequence[ObjectPose]) -> list[str]:
@@ -180,6 +135,63 @@ class SensedCell:
     def holding(self) -> str | None:
         return self.skills.held.name if self.skills is not None and self.skills.held is not None else None
 
+
+class SensedCell(CellModel):
+    """A simulated real cell with `scene`'s objects, the arm folded out of the camera's view."""
+
+    def __init__(
+        self,
+        specs: Sequence[ObjectSpec],
+        scene: Scene,
+        options: Mapping[str, Mapping[str, object]],
+        *,
+        planner: str = "RRTConnect",
+        time_limit: float = 2.0,
+        record: Path | None = None,
+        camera: str = "side",
+    ) -> None:
+        super().__init__(planner, time_limit, scene.seed)
+        self.real = make_world()
+        self.record = record
+        self.recorder = None
+        by_name = {s.name: s for s in specs}
+        set_arm_config(self.real.arm, CAMERA_CLEAR_Q)
+        hold_arm(self.real.arm, CAMERA_CLEAR_Q)
+        for pose in scene.objects:
+            self.real.spawn(by_name[pose.cls], pose.x, pose.y, pose.theta, **dict(options.get(pose.cls, {})))
+        self.real.settle(0.3)
+        if record is not None:
+            from robot.record import Recorder
+
+            self.recorder = Recorder(TOP_CAMERA if camera == "top" else SIDE_CAMERA)
+            self.recorder.capture(self.real)
+        self.start: Snapshot = snapshot(self.real)
+
+    def real_executor(self) -> Executor:
+        hook = self.recorder.hook if self.recorder is not None else None
+        return SimExecutor(self.real, hook)
+
+    # -- the camera --------------------------------------------------------------------------------
+    def image(self) -> np.ndarray:
+        """What the top camera sees now (600 x 600 RGB)."""
+        return self.real.render(TOP_CAMERA)
+
+    def look(self) -> SkillResult | None:
+        """Fold the arm out of the camera's view (a planned motion); None when it cannot look now:
+        the hand holds something (it would carry it round the base) or there is no model yet."""
+        from robot.skills.result import SkillFailed, SkillStatus
+
+        skills = self.skills
+        if skills is None or skills.held is not None:
+            return None
+        start = skills.executor.clock()
+        try:
+            skills.joint_move(CAMERA_CLEAR_Q, skills.checker(), "fold out of the camera's view")
+            status, cause = SkillStatus.OK, ""
+        except SkillFailed as exc:
+            status, cause = exc.status, exc.cause
+        return SkillResult("look", (), status, cause, 0.0, skills.executor.clock() - start)
+
     # -- faults (the real cell only) ----------------------------------------------------------------
     def nudge(self, name: str, distance: float) -> None:
         """Slide a real object `distance` across its long axis (where a grasp misses) unseen."""
@@ -218,3 +230,20 @@ class SensedCell:
         for world in (self.model, self.real):
             if world is not None:
                 world.close()
+
+
+class RealCell(CellModel):
+    """The real UR5 (or any executor) as the real cell: no physics to read, no camera of its own."""
+
+    def __init__(
+        self, executor: Executor, planner: str = "RRTConnect", time_limit: float = 2.0, seed: int | None = 0
+    ) -> None:
+        super().__init__(planner, time_limit, seed)
+        self.executor = executor
+
+    def real_executor(self) -> Executor:
+        return self.executor
+
+    def close(self) -> None:
+        if self.model is not None:
+            self.model.close()

@@ -34,6 +34,16 @@ DETECTOR = typer.Option("learned", "--detector", help="learned (default), colour
 MODEL = typer.Option(None, "--model", help="Recogniser model file (default: the shipped one).")
 DOMAINS = typer.Option(default_domains(), "--domains", help="Folder with objects.yaml, corpus/, tasks/.")
 JSON = typer.Option(False, "--json", help="Print one JSON document on stdout.")
+REAL = typer.Option(None, "--real", help="Run on the UR5 at this address instead of in simulation.")
+IMAGE = typer.Option(None, "--image", help="With --real: the workspace image (else a RealSense frame).")
+CALIBRATION = typer.Option(None, "--calibration", help="With --real: the camera's calibration file.")
+CONFIRM = typer.Option(False, "--confirm", help="With --real: ask before each step.")
+SPEED = typer.Option(None, "--speed", help="With --real: speed scale in (0, 1] (default: the settings').")
+ROBOT = typer.Option(None, "--robot", help="With --real: the arm's settings (default domains/robot.yaml).")
+PORT = typer.Option(30002, "--port", help="With --real: the secondary interface's port.")
+DASHBOARD_PORT = typer.Option(29999, "--dashboard-port", help="With --real: the dashboard server's port.")
+REALTIME_PORT = typer.Option(30003, "--realtime-port", help="With --real: the real-time port (joints).")
+DENSE = typer.Option("movel", "--dense", help="With --real: Cartesian strokes as movel or a servoj stream.")
 DEMO_SEED = typer.Option(0, "--seed", help="Seed of the random workspace.")
 DEMO_OUT = typer.Option(Path("out/demo"), "--out", help="The report folder to write.")
 DEMO_VIDEO = typer.Option(BUNDLED_VIDEO, "--video", help="The demonstration (default: the bundled one).")
@@ -138,6 +148,79 @@ def execute(
     return result
 
 
+def execute_real(
+    video: Path,
+    host: str,
+    *,
+    image: Path | None,
+    calibration: Path | None,
+    confirm: bool,
+    speed: float | None,
+    robot: Path | None,
+    ports: tuple[int, int, int],
+    dense: str,
+    model: Path | None,
+    domains: Path,
+    report: Path | None,
+    explain: bool,
+    as_json: bool,
+) -> Any:
+    """`mimic run --real HOST`: perceive, sense one image, ground, and drive the UR5 step by step."""
+    from kb.errors import InputError
+    from mimic.commands.robot import DEFAULT_SETTINGS, _endpoint
+    from mimic.report import check_report_dir, staging_dir, write_report
+    from mimic.run import perceive_demo, run_real
+    from mimic.sense import make_sensor, read_image
+    from robot.skills.ur_executor import URExecutor
+    from robot.ur_settings import load_settings
+
+    if dense not in ("movel", "servoj"):
+        raise InputError(f"--dense must be movel or servoj, got {dense!r}", None, "R113")
+    settings = load_settings(robot or DEFAULT_SETTINGS).with_speed(speed)  # bad settings: before anything
+    endpoint = _endpoint(host, ports[0], ports[1], ports[2], 3.0)
+    if report is not None:
+        check_report_dir(report)
+    sensor = make_sensor("learned", calibration=calibration, domains=domains)
+    if image is not None:
+        frame, name = read_image(image), str(image)
+    else:
+        from mimic.camera import capture_realsense
+
+        frame = capture_realsense(sensor.calibration.width, sensor.calibration.height)
+        name = "RealSense"
+    message(f"perceiving {video} ...")
+    t0 = time.perf_counter()
+    perceived = perceive_demo(video, model)
+    perception_s = time.perf_counter() - t0
+    message("key primitives: " + ", ".join(perceived.to_json()["key_primitives"]))
+
+    def ask(step: str) -> bool:
+        return typer.confirm(f"run {step} on the arm at {host}?", default=False, err=True)
+
+    result = run_real(
+        perceived,
+        frame,
+        URExecutor(endpoint, settings, dense=dense),
+        image_name=name,
+        sensor=sensor,
+        confirm=ask if confirm else None,
+        domains=domains,
+        progress=lambda line: message(f"  {line}"),
+    )
+    result.stages["perception"] = perception_s
+    if report is not None:
+        write_report(staging_dir(report), report, perceived, result, str(video))
+        message(f"wrote {report}/")
+    if as_json:
+        emit_json(result.to_json())
+    elif explain:
+        from mimic.report import explanation_markdown
+
+        typer.echo(explanation_markdown(result, [], str(video)))
+    message(f"{'SUCCESS' if result.success else f'FAILED ({result.cause})'}: {result.reason}")
+    return result
+
+
 def register(app: typer.Typer) -> None:
     @app.command("run")
     def run(
@@ -156,9 +239,62 @@ def register(app: typer.Typer) -> None:
         domains: Path = DOMAINS,
         explain: bool = EXPLAIN,
         as_json: bool = JSON,
+        real: str = REAL,
+        image: Path = IMAGE,
+        calibration: Path = CALIBRATION,
+        confirm: bool = CONFIRM,
+        speed: float = SPEED,
+        robot: Path = ROBOT,
+        port: int = PORT,
+        dashboard_port: int = DASHBOARD_PORT,
+        realtime_port: int = REALTIME_PORT,
+        dense: str = DENSE,
     ) -> None:
-        """A demonstration video in, the task done in the simulated cell out: perceive, sense, ground,
-        plan, execute with a closed loop; exit 1 when the task was not done."""
+        """A demonstration video in, the task done out: perceive, sense, ground, plan, execute (in the
+        simulated cell with a closed loop, or with --real on the UR5); exit 1 when it was not done."""
+        from kb.errors import InputError
+
+        if real is None:
+            sim_only = {"--image": image, "--calibration": calibration, "--speed": speed, "--robot": robot}
+            given = [k for k, v in sim_only.items() if v is not None] + (["--confirm"] if confirm else [])
+            if given:
+                raise InputError(
+                    f"{', '.join(given)} go with --real HOST", "add --real HOST or drop them", "R113"
+                )
+        else:
+            not_real = {
+                "--task": task,
+                "--scene": scene,
+                "--objects": objects,
+                "--record": record,
+                "--fault": fault,
+            }
+            given = [k for k, v in not_real.items() if v is not None] + (["--open-loop"] if open_loop else [])
+            if given:
+                raise InputError(
+                    f"{', '.join(given)} belong to simulated runs, not --real",
+                    "the real workspace is what the camera sees",
+                    "R113",
+                )
+            outcome = execute_real(
+                demo,
+                real,
+                image=image,
+                calibration=calibration,
+                confirm=confirm,
+                speed=speed,
+                robot=robot,
+                ports=(port, dashboard_port, realtime_port),
+                dense=dense,
+                model=model,
+                domains=domains,
+                report=report,
+                explain=explain,
+                as_json=as_json,
+            )
+            if not outcome.success:
+                raise typer.Exit(EXIT_TASK_FAILED)
+            return
         result = execute(
             demo,
             task=task,

@@ -4,7 +4,9 @@ The skills plan against a model built from what the camera saw (`robot.sensed_ce
 they give is played on that model, so that its bodies follow the arm as they would, and on the
 real cell, whose physics decides what happens. What the arm reports back (joints, TCP, the measured
 gripper opening, the clock) comes from the real cell only, as it would from a UR5: a grasp that
-closes on nothing in the real cell reads as nothing, whatever the model believes.
+closes on nothing in the real cell reads as nothing, whatever the model believes. An arm whose
+gripper cannot report its width (`measures_gripper` False: the UR5 over its plain interfaces)
+reports the model's width instead, and the explanation of such a run says so.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ class MirrorExecutor:
         self.model = model
         self.real = real
         self.dt = real.dt
+        self.measures_gripper = bool(getattr(real, "measures_gripper", True))
 
     def play(self, trajectory: Trajectory, what: str) -> Played:
         self.model.play(trajectory, what)  # the model only follows; the real arm's tracking decides
@@ -29,8 +32,9 @@ class MirrorExecutor:
         return done if done.status is not PlayStatus.OK else Played(PlayStatus.OK)
 
     def grip(self, opening: float) -> float:
-        self.model.grip(opening)
-        return self.real.grip(opening)
+        believed = self.model.grip(opening)
+        measured = self.real.grip(opening)
+        return measured if self.measures_gripper else believed
 
     def wait(self, seconds: float) -> None:
         self.model.wait(seconds)
@@ -43,7 +47,7 @@ class MirrorExecutor:
         return self.real.tcp()
 
     def opening(self) -> float:
-        return self.real.opening()
+        return self.real.opening() if self.measures_gripper else self.model.opening()
 
     def clock(self) -> float:
         return self.real.clock()

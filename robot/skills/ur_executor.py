@@ -37,6 +37,7 @@ class URExecutor:
         self._opening = 0.110
         self._t0 = time.monotonic()
         self.sent: list[str] = []  # the programs, in order
+        self.measures_gripper = False  # grip() returns the width asked for, not one measured
 
     def _run(self, events: list[Motion | Grip | Wait], what: str, start: np.ndarray | None = None) -> None:
         # The program opens with a movej onto `start` (the trajectory's first sample); send_file
