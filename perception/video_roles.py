@@ -54,6 +54,7 @@ HELD_COLOUR = 12.0  # weighted Lab units: a pixel this close to the held object'
 HELD_REACH = 45.0  # pixels from the arm's tip: where the held object can be
 HELD_SHOWS = 0.3  # share of its own area: less of the held object in view is hidden (in a box)
 ON_ABOVE = 4.0  # pixels: a bottom this far above a container's outline still rests on it
+REST_FRAMES = 3  # the last frames of a place: the object rests where it was put
 ON_MIN = 0.4  # a place's mean fit below this: on the table
 ON_SCALE = 4.0  # pixels outside the container's outline that cost a place's fit a factor e
 MIN_CLASS_SCORE = 0.3  # a blob no class fits this well is not an object (a mark, a shadow)
@@ -392,10 +393,8 @@ def assign_roles(
             if j != held and j not in gone and shapes.get(o.cls) in CONTAINER_SHAPES
         ]
         frames_of = range(seg.start, seg.end)
-        if seg.primitive == "place":  # the descent over the destination and the letting go
-            target, fit = _container_over(frames, track, frames_of, objects, held, allowed, bg, _on_score)
-            if target is None or fit < ON_MIN:
-                target, fit = TABLE, round(1.0 - fit, 4)
+        if seg.primitive == "place":
+            target, fit = _placed_on(frames, track, seg, objects, held, allowed, bg)
             held = None
         else:  # a pour lasts: the container under the held vessel over the whole tilt
             target, fit = _container_over(frames, track, frames_of, objects, held, allowed, bg, _under_score)
@@ -487,6 +486,37 @@ def _held_at(
     return float(us.mean()), float(vs.max())
 
 
+def _placed_on(
+    frames: np.ndarray,
+    track: _Track,
+    seg: SegmentLike,
+    objects: Sequence[SceneObject],
+    held: int | None,
+    allowed: Sequence[int],
+    background: np.ndarray,
+) -> tuple[str | None, float]:
+    """Where a place put the held object: what its bottom rests on when it still shows at the end
+    (a plate, the person's hand, the table), else (hidden: in a box) the container it went down over."""
+    last = range(max(seg.start, seg.end - REST_FRAMES), seg.end)
+    resting = []
+    if held is not None:
+        resting = [p for t in last if (p := _held_at(frames, track, t, objects[held], background))]
+    if resting:
+        bottom = (float(np.median([p[0] for p in resting])), float(np.median([p[1] for p in resting])))
+        fits = {j: _on_score(bottom, objects[j]) for j in allowed}
+        best = max(fits, key=lambda j: fits[j]) if fits else None
+        if best is None or fits[best] < ON_MIN:
+            return TABLE, round(1.0 - (fits[best] if best is not None else 0.0), 4)
+        return objects[best].cls, round(fits[best], 4)
+    # hidden at the end: the container it was seen going down over (where it showed), else the tip's
+    target, fit = _container_over(
+        frames, track, range(seg.start, seg.end), objects, held, allowed, background, _on_score
+    )
+    if target is None or fit < ON_MIN:
+        return TABLE, round(1.0 - fit, 4)
+    return target, fit
+
+
 def _container_over(
     frames: np.ndarray,
     track: _Track,
@@ -500,10 +530,13 @@ def _container_over(
     """The allowed container the held object (or, where it is hidden, the tip) fits best on average
     over these frames: a single frame may show the hand no different from a box of its colour."""
     totals = dict.fromkeys(allowed, 0.0)
+    points = [
+        _held_at(frames, track, t, objects[held], background) if held is not None else None for t in frames_of
+    ]
+    if sum(p is not None for p in points) < 2:  # the held object hardly shows: follow the tip
+        points = [track.tips[t] for t in frames_of]
     seen = 0
-    for t in frames_of:
-        point = _held_at(frames, track, t, objects[held], background) if held is not None else None
-        point = point or track.tips[t]
+    for point in points:
         if point is None:
             continue
         seen += 1
