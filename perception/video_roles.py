@@ -43,6 +43,7 @@ CHANGE = 14.0  # weighted Lab units: a pixel this far from the background has ch
 STAND_OUT = 12.0  # weighted Lab units from every background colour: an object pixel
 BACKGROUND_SHARE = 0.06  # a colour cluster holding this share of the frame is background
 MIN_BLOB = 25  # pixels: smaller blobs are noise
+ARM_GAP = 5  # half-size pixels: gaps in the arm's changed pixels closed before its tip is sought
 PRESENCE = 12  # pixels: how far a background colour reaches from its own regions
 LARGE = 0.03  # share of the frame: a background colour's own regions are at least this big
 SPLIT = 18.0  # weighted Lab units between the two colours of a blob that is two objects
@@ -278,17 +279,19 @@ def arm_tip(change: np.ndarray) -> tuple[float, float] | None:
     """
     import cv2
 
-    n, comp = cv2.connectedComponents(change.astype(np.uint8), connectivity=8)
-    border = np.zeros_like(change)
+    size = (change.shape[1] // 2, change.shape[0] // 2)
+    half = cv2.resize(change.astype(np.uint8), size, interpolation=cv2.INTER_NEAREST)
+    # a sleeve the colour of the table shows in pieces: close the gaps between them
+    gap = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (ARM_GAP, ARM_GAP))
+    half = cv2.morphologyEx(half, cv2.MORPH_CLOSE, gap)
+    n, comp = cv2.connectedComponents(half, connectivity=8)
+    border = np.zeros(half.shape, bool)
     border[0, :] = border[-1, :] = True
     border[:, 0] = border[:, -1] = True
-    touching = set(np.unique(comp[border & change]).tolist()) - {0}
+    touching = set(np.unique(comp[border & (half > 0)]).tolist()) - {0}
     if not touching:
         return None
-    arm = np.isin(comp, list(touching)).astype(np.uint8)
-    small: np.ndarray = cv2.resize(
-        arm, (arm.shape[1] // 2, arm.shape[0] // 2), interpolation=cv2.INTER_NEAREST
-    )
+    small = np.isin(comp, list(touching)).astype(np.uint8)
     # it enters where it crosses the border widest (the upper arm); the hand touching the bottom
     # edge while it works near the person must not count as a second way in
     sides = [(0, slice(None)), (-1, slice(None)), (slice(None), 0), (slice(None), -1)]
