@@ -70,11 +70,12 @@ class Style:
     plain_light: float  # chance of pybullet's default light (what `mimic sim render` shows)
     plain_table: float  # chance of the cell's own table colour
     plain_camera: float  # chance of the exact top camera, no jitter
+    holder: float = 0.0  # chance that a bottle stands in its holder (the cell's fixture for a cap turned)
 
 
-TRAIN = Style("train", 0, (1, 9), 0.35, 0.45, 0.5, (0, 2), 0.5, 0.3, 0.3, 0.35, 0.25)
+TRAIN = Style("train", 0, (1, 9), 0.35, 0.45, 0.5, (0, 2), 0.5, 0.3, 0.3, 0.35, 0.25, 0.6)
 # The test split: its own stream and more crowded, more touching, more groups.
-TEST = Style("test", 1, (4, 10), 0.5, 0.6, 0.6, (0, 2), 0.5, 0.3, 0.3, 0.35, 0.25)
+TEST = Style("test", 1, (4, 10), 0.5, 0.6, 0.6, (0, 2), 0.5, 0.3, 0.3, 0.35, 0.25, 0.6)
 STYLES = {"train": TRAIN, "val": TRAIN, "test": TEST}
 
 
@@ -239,12 +240,22 @@ def _place(
         _remove(world, name)
         return None
     x, y, theta = pose
-    if open_bottle:  # content spheres are made where the bottle stands: spawn it there anew
+    holder = spec.shape == "bottle" and anchor is None and _holder_draw(x, y) < style.holder
+    if open_bottle or holder:  # content and holder are made where the bottle stands: spawn it anew
         _remove(world, name)
-        world.spawn(replace(spec, name=name), x, y, theta, open_bottle=True, content=CONTENT_PIECES)
+        content = CONTENT_PIECES if open_bottle else 0
+        world.spawn(
+            replace(spec, name=name), x, y, theta, open_bottle=open_bottle, content=content, holder=holder
+        )
     placed = Placed(name, spec.name, x, y, 0.0, theta, labelled, None, anchor, open_bottle)
     drawn.placed.append(placed)
     return placed
+
+
+def _holder_draw(x: float, y: float) -> float:
+    """A number in [0, 1) for the holder's draw, from where the bottle stands: apart from the scene's
+    own generator, so that every scene drawn before holders existed is drawn as it was."""
+    return float(np.random.default_rng([int(abs(x) * 1e6), int(abs(y) * 1e6), 7]).random())
 
 
 def _free_spot(world: World, obj: SimObject, rng: np.random.Generator) -> tuple[float, float, float] | None:
@@ -389,7 +400,7 @@ def _clear(world: World, obj: SimObject, gap: float, skip: tuple[int, ...] = ())
 
 def _remove(world: World, name: str) -> None:
     obj = world.objects.pop(name)
-    for body in (*obj.content, obj.body):
+    for body in (*obj.content, obj.body, *([obj.holder] if obj.holder is not None else [])):
         p.removeBody(body, physicsClientId=world.client)
 
 
