@@ -1,15 +1,19 @@
 """Object roles from the demonstration video: how often each acting segment names the right objects.
 
-`python -m bench.video_roles [--seeds=0,1,2] [--tasks=a,b] [--dir=FOLDER] [--verbose] [--skip-recognised]`
-renders each task's demonstration (`mimic sim demonstrate --task T --seed S --fps 15`, side camera; kept in
-FOLDER, default /tmp/mimic-video-roles, and reused when already there), then scores
-`mimic.demo_roles.video_roles` against the task file's steps:
+`python -m bench.video_roles [--seeds=0,1,2] [--tasks=a,b] [--dir=FOLDER] [--verbose] [--segmenter]
+[--skip-recognised]` renders each task's demonstration (`mimic sim demonstrate --task T --seed S
+--fps 15`, side camera; kept in FOLDER, default /tmp/mimic-video-roles, reused when already there),
+then scores `mimic.demo_roles.video_roles` against the task file's steps:
 
 - truth segments: the label CSV's runs, so only the roles are judged;
 - recognised segments: `mimic.perceive.perceive`'s key segments (the shipped model, default filter);
   scored only on videos whose key sequence is exactly right (the others are counted apart);
 - open set (every catalog class a candidate, what `mimic perceive` does) and closed set (only the
   demonstration's own classes: the colour classification is then no longer what is measured).
+
+With --segmenter it also counts, on each video's first (idle) frame, the demonstration's classes
+found by the colour finder that `video_roles` uses and by the learned segmenter (perception/models,
+trained on the 600x600 top view; detections of score >= 0.5), to show why the colour finder is used.
 
 A role is right when its class is the step's (an object named `table` counts as a target); a
 None is wrong. Reported per primitive and overall: objects right / acting segments, targets right
@@ -63,6 +67,35 @@ def score(
             misses.append(f"{tag}: `{action} {' '.join(args)}` got {role.object} -> {role.target}")
 
 
+def seen_table(videos: list[tuple[str, Path]]) -> None:
+    """Demonstration classes found in the idle frame: the colour finder against the learned segmenter."""
+    from mimic.demo_roles import side_scale
+    from mimic.sense import catalog_classes
+    from perception.segmenter import LearnedDetector
+    from perception.video import read_video
+    from perception.video_roles import find_objects
+
+    classes = catalog_classes()
+    learned = LearnedDetector.from_file(None)
+    tally = {"colour finder": [0, 0, 0], "learned segmenter": [0, 0, 0]}  # found, demo classes, detections
+    for task, video in videos:
+        demo = set(truth_steps(task)[0])
+        frame = read_video(video).frames[0]
+        scale = side_scale(frame.shape[1], frame.shape[0])
+        found = {
+            "colour finder": [o.cls for o in find_objects(frame, classes, scale)],
+            "learned segmenter": [d.cls for d in learned.detect(frame) if d.score >= 0.5],
+        }
+        for name, names in found.items():
+            tally[name][0] += len(demo & set(names))
+            tally[name][1] += len(demo)
+            tally[name][2] += len(names)
+    print("\nthe idle frame's objects (classes of the demonstration found / all; detections that are one)")
+    for name, (hit, n, d) in tally.items():
+        share, right = 100 * hit / max(1, n), 100 * hit / max(1, d)
+        print(f"  {name:18s} {hit}/{n} ({share:.0f}%) found, {d} detections ({right:.0f}% of them right)")
+
+
 def main(argv: list[str]) -> int:
     from perception.labels import read_labels
     from perception.window_filter import runs_of
@@ -80,6 +113,7 @@ def main(argv: list[str]) -> int:
     }  # type: ignore[type-arg]
     misses: dict[str, list[str]] = {k: [] for k in tallies}
     videos, key_wrong, seconds = 0, 0, 0.0
+    rendered: list[tuple[str, Path]] = []
     for task in tasks:
         demo_objects, steps = truth_steps(task)
         for seed in seeds:
@@ -88,6 +122,7 @@ def main(argv: list[str]) -> int:
                 continue
             video, labels = made
             videos += 1
+            rendered.append((task, video))
             tag = f"{task} s{seed}"
             truth_segments = runs_of(read_labels(labels))
             t0 = time.perf_counter()
@@ -121,6 +156,8 @@ def main(argv: list[str]) -> int:
             )
             cells.append(f"{sum(vals):>5d}/{len(vals):<4d} {100 * sum(vals) / max(1, len(vals)):5.1f}%")
         print(f"{key[0] + ' ' + key[1]:28s} " + "  ".join(f"{c:>16s}" for c in cells))
+    if "segmenter" in opts:
+        seen_table(rendered)
     if "verbose" in opts:
         for k, m in misses.items():
             print(f"\nmisses, {k}:", *m, sep="\n  ")
