@@ -90,7 +90,9 @@ def main(argv: list[str]) -> int:
         f"medians over the trials; load average {os.getloadavg()[0]:.1f}"
     )
     head = " ".join(f"{s:>10}" for s in STAGES)
-    print(f"{'task':12} {'render':>7} {head} {'total':>7} {'sim s':>6} {'x real':>6} {'ok':>5} {'oracle':>7}")
+    print(
+        f"{'task':12} {'render':>7} {head} {'total':>7} {'sim s':>6} {'x real':>6} {'ok':>5} {'oracle':>7} ok"
+    )
     for task in tasks:
         row = run_task(task, trials, seed)
         runs = row["trials"]
@@ -107,7 +109,8 @@ def main(argv: list[str]) -> int:
         speed = sim / wall if wall else float("nan")
         print(
             f"{task:12} {row['render_s']:>6.1f}s {' '.join(stage_text)} {wall:>6.1f}s {sim:>6.1f} "
-            f"{speed:>5.2f}x {ok:>2}/{len(runs):<2} {row['oracle_wall']:>6.1f}s"
+            f"{speed:>5.2f}x {ok:>2}/{len(runs):<2} {row['oracle_wall']:>6.1f}s "
+            f"{row['oracle_success']}/{len(runs)}"
             + ("" if row["recognised"] else "  (key primitives misread)"),
             flush=True,
         )
