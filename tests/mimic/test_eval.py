@@ -373,6 +373,36 @@ def test_the_backend_names_a_users_domains_folder_absolutely(tmp_path: Path) -> 
     assert ev.backend_for(tmp_path, closed_loop=False).closed_loop is False
 
 
+def test_the_command_loads_no_heavy_library_before_it_runs() -> None:
+    code = (
+        "import sys, mimic.cli, mimic.evaluate; "
+        "print(sorted(m for m in ('torch', 'pybullet', 'ompl', 'ray', 'matplotlib') if m in sys.modules))"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=REPO
+    )
+    assert result.stdout.strip() == "[]", result.stderr
+    helped = subprocess.run(
+        [sys.executable, "-m", "mimic", "eval", "--help"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=REPO,
+    )
+    assert helped.returncode == 0
+    for option in (
+        "--tasks",
+        "--trials",
+        "--seed",
+        "--jobs",
+        "--json",
+        "--report",
+        "--executor",
+        "--address",
+    ):
+        assert option in helped.stdout
+
+
 def test_ray_missing_is_a_clear_error(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setitem(sys.modules, "ray", None)  # importing it now raises ImportError
     with pytest.raises(InputError) as err:
