@@ -600,6 +600,9 @@ class ReportDraft:
             self.tmp = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", suffix=".part", dir=parent))
         except OSError as exc:
             raise InputError(f"cannot write the report in {parent}: {exc.strerror}", None, "E103") from None
+        umask = os.umask(0)
+        os.umask(umask)
+        self.tmp.chmod(0o777 & ~umask)  # mkdtemp's folder is private; the report is an ordinary folder
 
     def write(self, doc: dict[str, Any], argv: Sequence[str] | None = None) -> None:
         import json

@@ -7,6 +7,7 @@ makes jobs finish out of order); the slow ones run the real pipeline (mimic.run)
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 import time
@@ -230,6 +231,12 @@ def test_unknown_task_names_list_the_known_ones() -> None:
 # --- the report folder -------------------------------------------------------------------------
 
 
+def current_umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def test_report_folder_holds_the_table_the_json_and_the_plot(tmp_path: Path) -> None:
     doc = run_fake(4, ev.SerialRunner(), FakeBackend(misread=("complex-1",)))
     folder = tmp_path / "report"
@@ -239,6 +246,7 @@ def test_report_folder_holds_the_table_the_json_and_the_plot(tmp_path: Path) -> 
     draft.commit()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]
     assert sorted(p.name for p in folder.iterdir()) == sorted(ev.REPORT_FILES)
+    assert folder.stat().st_mode & 0o777 == 0o777 & ~current_umask()  # an ordinary folder, not mkdtemp's 0700
     assert json.loads((folder / "results.json").read_text()) == doc
     md = (folder / "report.md").read_text()
     assert "`mimic eval --trials 4`" in md
