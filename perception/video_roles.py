@@ -294,7 +294,8 @@ def arm_tip(change: np.ndarray) -> tuple[float, float] | None:
     small = np.isin(comp, list(touching)).astype(np.uint8)
     # it enters where it crosses the border widest (the upper arm); the hand touching the bottom
     # edge while it works near the person must not count as a second way in
-    sides = [(0, slice(None)), (-1, slice(None)), (slice(None), 0), (slice(None), -1)]
+    every = slice(None)
+    sides: list[tuple[int | slice, int | slice]] = [(0, every), (-1, every), (every, 0), (every, -1)]
     widest = max(sides, key=lambda side: int(small[side].sum()))
     edge = np.zeros_like(small)
     edge[widest] = 1
