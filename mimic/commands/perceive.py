@@ -80,6 +80,10 @@ def register(app: typer.Typer, train: typer.Typer) -> None:
                 "give a VIDEO to perceive, or --evaluate DATA to score the model on a data set (not both)"
             )
         if evaluate is not None:
+            if steps_out is not None:
+                raise PerceptionInputError(
+                    "--steps-out writes one VIDEO's steps; it does not go with --evaluate"
+                )
             _evaluate(evaluate, split, model, window, confusion, as_json)
             return
         from mimic.perceive import perceive as run_perceive
