@@ -118,9 +118,11 @@ def perceive(
     folder_fps: float | None = None,
     roles: bool = True,
     domains: Path | None = None,
+    role_classes: list[str] | None = None,
 ) -> PerceiveResult:
     """Label every frame of `video`, then filter the labels into key primitives; with `roles`, name
-    each acting segment's object and target from the video's own frames (mimic.demo_roles)."""
+    each acting segment's object and target from the video's own frames (mimic.demo_roles), among
+    `role_classes` when the demonstration's classes are known (default: every catalog class)."""
     import torch
 
     from perception.errors import PerceptionInputError
@@ -153,7 +155,7 @@ def perceive(
         from mimic.config import BUNDLED_DOMAINS
         from mimic.demo_roles import video_roles
 
-        found = video_roles(video, filtered.segments, domains or BUNDLED_DOMAINS, folder_fps=folder_fps)
+        found = video_roles(video, filtered.segments, domains or BUNDLED_DOMAINS, role_classes, folder_fps)
         result.roles, result.seen = found.roles, found.objects_json()
     return result
 

@@ -29,6 +29,9 @@ STEPS_OUT_OPT = typer.Option(
     "--steps-out",
     help="Write the demonstration as a script's objects and steps (YAML) to check and edit.",
 )
+OBJECTS_OPT = typer.Option(
+    None, "--objects", help="The demonstration's classes when known (a,b,c): roles are chosen among them."
+)
 ROLES_OPT = typer.Option(
     True, "--roles/--no-roles", help="Name each segment's object and target from the video (default on)."
 )
@@ -70,6 +73,7 @@ def register(app: typer.Typer, train: typer.Typer) -> None:
         confusion: Path = CONFUSION_OPT,
         steps_out: Path = STEPS_OUT_OPT,
         roles: bool = ROLES_OPT,
+        objects: str = OBJECTS_OPT,
         as_json: bool = JSON,
     ) -> None:
         """Recognise the primitives a person demonstrates in a video; print the key primitives."""
@@ -97,7 +101,10 @@ def register(app: typer.Typer, train: typer.Typer) -> None:
             check_steps_out(steps_out)  # before the work: a bad path costs nothing
         if plot is not None:
             _check_parent(plot)
-        result = run_perceive(video, model, filter_name, window, labels, fps, roles=roles)
+        role_classes = _classes(objects) if objects else None
+        result = run_perceive(
+            video, model, filter_name, window, labels, fps, roles=roles, role_classes=role_classes
+        )
         if plot is not None:
             plot_bar(result, plot)
         if steps_out is not None:
@@ -210,6 +217,23 @@ def _evaluate(
             f"{name:24s} acc {s['accuracy']:5.1f}  key exact {s['key_exact']:5.1f}  edit {s['edit']:5.1f}  "
             f"F1@10 {s['F1@10']:5.1f}  F1@25 {s['F1@25']:5.1f}  F1@50 {s['F1@50']:5.1f}"
         )
+
+
+def _classes(objects: str) -> list[str]:
+    """--objects a,b,c: catalog classes (exit 2 naming an unknown one)."""
+    from kb.errors import InputError
+    from mimic.sense import catalog_classes
+
+    names = [n.strip() for n in objects.split(",") if n.strip()]
+    known = {c.name for c in catalog_classes()}
+    unknown = [n for n in names if n not in known]
+    if unknown or not names:
+        raise InputError(
+            f"--objects: {', '.join(unknown) or 'nothing given'} not in the catalog",
+            "name catalog classes, like --objects apple,plate",
+            "D020",
+        )
+    return names
 
 
 def _step_text(seg: dict[str, object]) -> str:

@@ -124,3 +124,16 @@ def test_a_fully_known_demonstration_has_no_fixme() -> None:
     text, warnings = steps_script(segments, "demo.mp4")
     assert warnings == [] and UNKNOWN not in text
     assert "objects: [carrot]" in text and "  - push carrot table" in text
+
+
+@pytest.mark.slow
+def test_known_demonstration_classes_limit_the_roles(demo: Path) -> None:
+    done = mimic("perceive", str(demo), "--json", "--objects", "apple,plate")
+    assert done.returncode == 0, done.stderr
+    named = {s[k] for s in json.loads(done.stdout)["segments"] for k in ("object", "target")} - {None}
+    assert named <= {"apple", "plate", "table"} and "apple" in named
+
+
+def test_an_unknown_objects_class_is_exit_2(tmp_path: Path) -> None:
+    done = mimic("perceive", str(tmp_path / "never-read.mp4"), "--objects", "apple,unicorn")
+    assert done.returncode == 2 and "unicorn" in done.stderr and "Traceback" not in done.stderr
