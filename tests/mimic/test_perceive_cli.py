@@ -74,7 +74,10 @@ def test_perceive_prints_the_public_json_shape(model: Path, data: Path, tmp_path
     assert doc["filter"] == "grammar" and doc["model"] == str(model) and doc["window"] >= 1
     assert [s["primitive"] for s in doc["segments"]] == doc["key_primitives"]
     assert doc["segments"][0]["start"] == 0 and doc["segments"][-1]["end"] == doc["frames"]
-    assert all(s["object"] is None and s["target"] is None for s in doc["segments"])
+    for s in doc["segments"]:  # a catalog class, "table" for a target, or null where unsure
+        assert s["object"] is None or isinstance(s["object"], str)
+        assert s["target"] is None or isinstance(s["target"], str)
+        assert set(s) >= {"primitive", "start", "end", "object", "target"}
     assert bar.read_bytes()[:4] == b"\x89PNG"
 
 
