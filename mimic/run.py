@@ -322,10 +322,7 @@ def run_pipeline(
     """Run a perceived demonstration on a workspace in simulation, through sensing, closed loop."""
     quiet_imports()
     from kb.errors import InputError
-    from mimic.pipeline import executable_steps
     from mimic.sense import make_sensor
-    from planner.errors import NoPlanError
-    from planner.explain import plan_json
     from robot.scenes import random_scene
     from robot.sensed_cell import SensedCell
     from robot.success import Check
@@ -375,9 +372,6 @@ def run_pipeline(
             fault,
             domains,
             cache_dir,
-            executable_steps,
-            plan_json,
-            NoPlanError,
         )
     finally:
         result.sim_seconds = cell.sim_seconds
@@ -397,10 +391,10 @@ def _execute(
     fault: str | None,
     domains: Path,
     cache_dir: Path | None,
-    executable_steps: Any,
-    plan_json: Any,
-    no_plan: type[Exception],
 ) -> RunResult:
+    from mimic.pipeline import executable_steps
+    from planner.explain import plan_json
+
     result, cell = run.result, run.cell
     run.recognised = recognised = task is None or primitives == task.primitives
     if not recognised:

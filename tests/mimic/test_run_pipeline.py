@@ -32,18 +32,21 @@ def truth_doc(task_name: str) -> dict[str, Any]:
     return {"key_primitives": [s["primitive"] for s in segments], "segments": segments}
 
 
-class ShiftedSensor:
-    """The learned sensor, but every `name` it reports is `dy` m off where it is."""
+class AcrossSensor:
+    """The learned sensor, but `name` is reported 5 cm across its long axis from where it is seen."""
 
-    def __init__(self, name: str, dy: float) -> None:
+    def __init__(self, name: str) -> None:
         self.inner = make_sensor("learned")
-        self.name, self.dy = name, dy
+        self.name = name
 
     def sense_array(self, image: Any, where: str = "<image>") -> SenseResult:
+        import math
+
         result = self.inner.sense_array(image, where)
         for o in result.objects:
-            if o.cls == self.name:
-                o.y += self.dy
+            if o.cls == self.name and o.theta is not None:
+                o.x -= 0.05 * math.sin(o.theta)
+                o.y += 0.05 * math.cos(o.theta)
         return result
 
 
@@ -81,26 +84,11 @@ def test_the_robot_grasps_where_the_camera_says_not_where_the_object_is() -> Non
         task=task,
         seed=0,
         closed_loop=False,
-        sensor=_shift_across("banana"),  # type: ignore[arg-type]
+        sensor=AcrossSensor("banana"),  # type: ignore[arg-type]
     )
     assert not shifted.success
     assert shifted.cause == "grasp"
     assert "closed on nothing" in shifted.reason
-
-
-def _shift_across(name: str) -> Any:
-    class Across(ShiftedSensor):
-        def sense_array(self, image: Any, where: str = "<image>") -> SenseResult:
-            import math
-
-            result = self.inner.sense_array(image, where)
-            for o in result.objects:
-                if o.cls == name and o.theta is not None:
-                    o.x -= 0.05 * math.sin(o.theta)
-                    o.y += 0.05 * math.cos(o.theta)
-            return result
-
-    return Across(name, 0.0)
 
 
 def test_nothing_seen_is_a_detection_failure() -> None:
