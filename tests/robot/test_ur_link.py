@@ -25,6 +25,16 @@ SETTINGS = URSettings()
 Q0 = np.array([2.897, -1.689, 1.674, -1.555, -1.571, -1.816])
 
 
+def stopj_arrives(controller: StandIn, within: float = 5.0) -> bool:
+    """The stand-in records a program from its own thread: on a busy machine that takes a while."""
+    deadline = time.monotonic() + within
+    while time.monotonic() < deadline:
+        if controller.programs and "stopj(2.0)" in controller.programs[-1]:
+            return True
+        time.sleep(0.05)
+    return False
+
+
 def _program(q0: np.ndarray = Q0) -> str:
     q1 = q0 + np.array([0.3, 0.1, -0.1, 0.0, 0.0, 0.2])
     step = StepRecord("move", (), [Motion("over", time_parameterize(np.array([q0, q1]))), Grip(0.05, 0.05)])
@@ -81,8 +91,8 @@ def test_a_connection_dropped_mid_send_ends_in_an_error_and_a_stopj(controller: 
     with pytest.raises(LinkError) as err:
         send_program(text, _endpoint(controller))
     assert err.value.code == "R303" and ("dropped" in str(err.value) or "closed" in str(err.value))
-    time.sleep(0.2)
-    assert controller.programs[0].startswith("<dropped>") and "stopj(2.0)" in controller.programs[-1]
+    assert stopj_arrives(controller)
+    assert controller.programs[0].startswith("<dropped>")
 
 
 @pytest.mark.parametrize("controller", ["slow"], indirect=True)
@@ -108,8 +118,7 @@ def test_a_protective_stop_refuses_before_sending(controller: StandIn) -> None:
 @pytest.mark.parametrize("controller", ["stop-while-running"], indirect=True)
 def test_a_protective_stop_while_running_is_an_error_and_sends_stopj(controller: StandIn) -> None:
     _fails(controller, "R306", "went into a protective stop while running the program")
-    time.sleep(0.2)
-    assert "stopj(2.0)" in controller.programs[-1]
+    assert stopj_arrives(controller)
 
 
 @pytest.mark.parametrize("controller", ["local"], indirect=True)
@@ -121,8 +130,7 @@ def test_local_control_refuses(controller: StandIn) -> None:
 @pytest.mark.parametrize("controller", ["exception"], indirect=True)
 def test_a_runtime_exception_names_line_and_text(controller: StandIn) -> None:
     _fails(controller, "R309", "line 5, column 3: compile_error: name 'rg_grip' is not defined")
-    time.sleep(0.2)
-    assert "stopj(2.0)" in controller.programs[-1]
+    assert stopj_arrives(controller)
 
 
 @pytest.mark.parametrize("controller", ["ignore"], indirect=True)
@@ -152,8 +160,7 @@ def test_ctrl_c_while_running_sends_stopj(controller: StandIn) -> None:
 
     with pytest.raises(KeyboardInterrupt):
         send_program(_program(), _endpoint(controller), progress=interrupt)
-    time.sleep(0.2)
-    assert "stopj(2.0)" in controller.programs[-1]
+    assert stopj_arrives(controller)
 
 
 def test_an_unsafe_file_is_refused_before_any_connection(controller: StandIn) -> None:
