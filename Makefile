@@ -23,7 +23,9 @@ demo: setup
 test: setup
 	$(BIN)/python -m pytest -n 2 -q
 
+# The slow tests include `mimic eval --executor ray` on a local Ray instance: the cluster extra first.
 test-slow: setup
+	$(BIN)/pip install -q -c constraints.txt -e '.[dev,cluster]'
 	$(BIN)/python -m pytest -q -m slow
 
 test-all: test test-slow

@@ -421,12 +421,6 @@ def test_ray_missing_is_a_clear_error(monkeypatch: pytest.MonkeyPatch) -> None:
 # --- slow: Ray, and the real pipeline ---------------------------------------------------------
 
 
-def _has_pipeline() -> bool:
-    import importlib.util
-
-    return importlib.util.find_spec("mimic.run") is not None
-
-
 @pytest.mark.slow
 def test_ray_runner_gives_the_serial_results() -> None:
     ray = pytest.importorskip("ray", reason="Ray is not installed (pip install mimic[cluster])")
@@ -443,7 +437,6 @@ def test_ray_runner_gives_the_serial_results() -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.skipif(not _has_pipeline(), reason="mimic.run (the whole pipeline) is not in this checkout yet")
 def test_real_eval_end_to_end_and_independent_of_jobs(tmp_path: Path) -> None:
     def run(jobs: int, report: Path | None) -> dict[str, Any]:
         extra = ["--report", str(report)] if report else []
@@ -468,7 +461,6 @@ def test_real_eval_end_to_end_and_independent_of_jobs(tmp_path: Path) -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.skipif(not _has_pipeline(), reason="mimic.run (the whole pipeline) is not in this checkout yet")
 def test_real_eval_on_a_local_ray_instance() -> None:
     pytest.importorskip("ray", reason="Ray is not installed (pip install mimic[cluster])")
     result = subprocess.run(
