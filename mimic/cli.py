@@ -126,7 +126,7 @@ def main(argv: list[str] | None = None) -> None:
             emit_json(error_document(failure, failure_code))
         except OSError:
             pass  # stdout is gone (a closed pipe): the message on stderr is all that can be said
-    _exit(code)
+    _exit(code, hard=argv is None)
 
 
 def _click_errors() -> tuple[Any, Any]:
@@ -144,10 +144,13 @@ def _interrupted(exc: KeyboardInterrupt) -> tuple[int, BaseException, str]:
     return 130, exc, "interrupted"
 
 
-def _exit(code: int) -> None:
+def _exit(code: int, hard: bool) -> None:
+    """End the command. `hard` (the process's own entry point, `mimic` or `python -m mimic`) ends the
+    interpreter at once where OMPL is loaded: its nanobind bindings print leak warnings at exit that
+    users must not see. Called with an argv (tests, other Python code) it raises SystemExit only, so
+    the caller's process lives on."""
     sys.stdout.flush()
     sys.stderr.flush()
-    if "ompl" in sys.modules:
-        # OMPL's nanobind bindings print leak warnings at interpreter exit; users must not see them.
+    if hard and "ompl" in sys.modules:
         os._exit(code)
     sys.exit(code)
