@@ -15,7 +15,8 @@ arm, markers, distractors), k the object with id k. bbox's u1, v1 are one past t
 A data set is DIR/{train,val,test}/NNNNN.{png,masks.png,truth.json} and DIR/manifest.json. Image i
 takes seed SEED + i; ids ending in 8 are validation, in 9 test (80/10/10), and the test split's
 scenes come from their own seed stream and a more crowded style (robot.scene_draw.TEST). An image
-is finished when its truth JSON exists (written last, atomically), so a stopped run resumes.
+is finished when its truth JSON exists (written last, atomically), so a stopped run resumes. A
+data set made with `--focus` starts every scene with objects of those classes; its manifest says so.
 """
 
 from __future__ import annotations
@@ -275,21 +276,23 @@ class _Job:
 
 
 _SPECS: list[ObjectSpec] = []
+_FOCUS: list[str] = []
 
 
-def _init_worker(specs: list[dict[str, Any]]) -> None:
+def _init_worker(specs: list[dict[str, Any]], focus: tuple[str, ...] = ()) -> None:
     """Specs arrive as plain dicts: unpickling an ObjectSpec would import pybullet, banner and all."""
     quiet_pybullet()
     from robot.objects import ObjectSpec
 
     _SPECS[:] = [ObjectSpec(**s) for s in specs]
+    _FOCUS[:] = focus
 
 
 def _make_one(job: _Job, out: Path) -> dict[str, Any] | None:
     """Draw, render and write one data-set image; its manifest entry, or None if no draw settled."""
     from robot.scene_draw import STYLES, DrawError, draw_image
 
-    style = STYLES[job.split]
+    style = dataclasses.replace(STYLES[job.split], focus=tuple(_FOCUS))
     try:
         rgb, truth, drawn = draw_image(_SPECS, job.seed, style)
     except DrawError:
@@ -332,8 +335,10 @@ def make_dataset(
     jobs: int = 1,
     domains: Path = BUNDLED_DOMAINS,
     progress: Callable[[int, int], None] | None = None,
+    focus: Sequence[str] = (),
 ) -> DatasetReport:
-    """Make (or finish) a data set of `n` images; `progress(done, total)` after each image."""
+    """Make (or finish) a data set of `n` images; `progress(done, total)` after each image. With
+    `focus`, every scene starts with one to three objects of those classes (targeted data)."""
     if n < 1:
         raise InputError(f"--n must be at least 1, got {n}", None, "M105")
     if seed < 0:
@@ -341,7 +346,8 @@ def make_dataset(
     if jobs < 1:
         raise InputError(f"--jobs must be at least 1, got {jobs}", None, "M105")
     specs = catalog_specs(domains)
-    _prepare_folder(out, seed)
+    focus = _check_focus(focus, specs)
+    _prepare_folder(out, seed, focus)
     jobs_all = [_Job(f"{i:05d}", i, seed + i, split_of(i)) for i in range(n)]
     entries = _finished(out, jobs_all)
     todo = [j for j in jobs_all if j.id not in entries]
@@ -352,7 +358,7 @@ def make_dataset(
     if progress:
         progress(done, n)
     try:
-        for job, entry in _run(todo, out, specs, jobs):
+        for job, entry in _run(todo, out, specs, jobs, focus):
             done += 1
             if entry is None:
                 report.failed.append(job.id)
@@ -360,32 +366,44 @@ def make_dataset(
                 entries[job.id] = entry
                 report.made += 1
             if report.made % MANIFEST_EVERY == 0:
-                _write_manifest(out, seed, classes, entries)
+                _write_manifest(out, seed, classes, entries, focus)
             if progress:
                 progress(done, n)
     finally:
-        _write_manifest(out, seed, classes, entries)
+        _write_manifest(out, seed, classes, entries, focus)
     report.seconds = time.perf_counter() - start
     for e in entries.values():
         report.counts[e["split"]] = report.counts.get(e["split"], 0) + 1
     return report
 
 
-def _run(todo: Sequence[_Job], out: Path, specs: list[ObjectSpec], jobs: int) -> Any:
+def _run(todo: Sequence[_Job], out: Path, specs: list[ObjectSpec], jobs: int, focus: tuple[str, ...]) -> Any:
     plain = [dataclasses.asdict(s) for s in specs]
     if jobs == 1 or len(todo) <= 1:
-        _init_worker(plain)
+        _init_worker(plain, focus)
         for job in todo:
             yield job, _make_one(job, out)
         return
     import multiprocessing as mp
 
     # spawn: a fresh interpreter per worker, no pybullet client or progress thread inherited.
-    with mp.get_context("spawn").Pool(jobs, initializer=_init_worker, initargs=(plain,)) as pool:
+    with mp.get_context("spawn").Pool(jobs, initializer=_init_worker, initargs=(plain, focus)) as pool:
         yield from pool.imap_unordered(_make_one_star, [(job, out) for job in todo], chunksize=2)
 
 
-def _prepare_folder(out: Path, seed: int) -> None:
+def _check_focus(focus: Sequence[str], specs: list[ObjectSpec]) -> tuple[str, ...]:
+    known = sorted(s.name for s in specs if s.shape != "zone")
+    for cls in focus:
+        if cls not in known:
+            raise InputError(
+                f"--focus {cls}: not a class of the catalog's objects",
+                "choose from " + ", ".join(known),
+                "M110",
+            )
+    return tuple(sorted(set(focus)))
+
+
+def _prepare_folder(out: Path, seed: int, focus: tuple[str, ...] = ()) -> None:
     if out.exists() and not out.is_dir():
         raise InputError(f"cannot write the data set to {out}: it is a file", "name a folder", "M107")
     try:
@@ -411,6 +429,13 @@ def _prepare_folder(out: Path, seed: int) -> None:
                 "use another folder, or the same seed to resume it",
                 "M108",
             )
+        if isinstance(old, dict) and tuple(old.get("focus", ())) != focus:
+            had, now = ",".join(old.get("focus", ())) or "none", ",".join(focus) or "none"
+            raise InputError(
+                f"{manifest}: this folder holds a data set drawn with --focus {had}, not {now}",
+                "use another folder, or the same --focus to resume it",
+                "M108",
+            )
 
 
 def _finished(out: Path, jobs: Sequence[_Job]) -> dict[str, dict[str, Any]]:
@@ -429,10 +454,13 @@ def _finished(out: Path, jobs: Sequence[_Job]) -> dict[str, dict[str, Any]]:
     return entries
 
 
-def _write_manifest(out: Path, seed: int, classes: list[str], entries: dict[str, dict[str, Any]]) -> None:
-    doc = {
+def _write_manifest(
+    out: Path, seed: int, classes: list[str], entries: dict[str, dict[str, Any]], focus: tuple[str, ...] = ()
+) -> None:
+    doc: dict[str, Any] = {
         "version": VERSION,
         "seed": seed,
+        **({"focus": list(focus)} if focus else {}),
         "camera": "top",
         "classes": classes,
         "images": [entries[k] for k in sorted(entries)],

@@ -119,8 +119,10 @@ def explanation_markdown(result: RunResult, pictures: list[str], video: str | No
         out += ["![the run in the cell](execution.gif)", ""]
     out += ["| step | ok | replans | reason |", "| --- | --- | --- | --- |"]
     for s in doc["steps"]:
-        out.append(f"| {s['action']}({', '.join(s['args'])}) | {'yes' if s['ok'] else 'no'} | {s['replans']} "
-                   f"| {s['reason']} |")
+        out.append(
+            f"| {s['action']}({', '.join(s['args'])}) | {'yes' if s['ok'] else 'no'} | {s['replans']} "
+            f"| {s['reason']} |"
+        )
     out += ["", "## Final check (the physics of the cell)", ""]
     for c in doc["checks"]:
         out.append(f"- {c['predicate']}: {'ok' if c['ok'] else 'FAILED'} — {c['reason']}")

@@ -321,4 +321,3 @@ def draw_figure(image: np.ndarray, result: SenseResult, path: Path) -> None:
     from mimic.render import write_png
 
     write_png(Path(path), canvas)
-

@@ -2,6 +2,10 @@
 
     train_segmenter(data_dir, out_path, epochs=12, seed=0, resume=False) -> TrainReport
 
+DATA may be several data sets (a list): their train and val splits are joined, for instance a
+general one and one made with `mimic dataset scenes --focus` for weak classes; the run's checkpoint
+lives under the first.
+
 The images and their truth (masks PNG, truth.json) are shrunk once to the network's input size and
 cached under DATA/cache/segmenter-<size>-v<version>/, one .npz per image (image, semantic labels,
 centre heat map, offsets), so a data set that grows is cached only for its new images. Training runs
@@ -18,7 +22,7 @@ from __future__ import annotations
 import json
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -41,6 +45,7 @@ class SceneItem:
     split: str
     image: Path
     truth: Path
+    root: Path = Path(".")  # the data set's folder (its cache lives there)
 
 
 @dataclass
@@ -84,7 +89,13 @@ def read_manifest(data_dir: Path) -> list[SceneItem]:
     try:
         doc = json.loads(path.read_text(encoding="utf-8"))
         items = [
-            SceneItem(str(e["id"]), str(e["split"]), Path(data_dir) / e["image"], Path(data_dir) / e["truth"])
+            SceneItem(
+                str(e["id"]),
+                str(e["split"]),
+                Path(data_dir) / e["image"],
+                Path(data_dir) / e["truth"],
+                Path(data_dir),
+            )
             for e in doc["images"]
         ]
     except (OSError, ValueError, KeyError, TypeError) as exc:
@@ -145,12 +156,11 @@ def build_cache(
     classes: tuple[str, ...],
     size: int,
     sigma: float,
-    folder: Path,
     progress: Callable[[int, int], None] | None = None,
 ) -> dict[str, np.ndarray]:
     """The images and targets of `items` as arrays; each item is cached once, as it arrives, in
-    folder/<id>.npz (its own class list inside, so a data set that grows new classes reuses it)."""
-    folder.mkdir(parents=True, exist_ok=True)
+    its data set's cache folder (cache_folder) as <split>-<id>.npz (its own class list inside, so a
+    data set that grows new classes reuses it)."""
     n, g = len(items), size // 2
     arrays: dict[str, np.ndarray] = {
         "images": np.zeros((n, 3, size, size), np.float16),
@@ -161,6 +171,8 @@ def build_cache(
     }
     index = {c: i for i, c in enumerate(classes)}
     for j, item in enumerate(items):
+        folder = cache_folder(item.root, size)
+        folder.mkdir(parents=True, exist_ok=True)
         path = folder / f"{item.split}-{item.id}.npz"
         if not path.is_file():
             _cache_item(item, size, sigma, path)
@@ -173,6 +185,10 @@ def build_cache(
         if progress:
             progress(j + 1, n)
     return arrays
+
+
+def cache_folder(data_dir: Path, size: int) -> Path:
+    return Path(data_dir) / "cache" / f"segmenter-{size}-v{CACHE_VERSION}"
 
 
 def _cache_item(item: SceneItem, size: int, sigma: float, path: Path) -> None:
@@ -302,7 +318,7 @@ def crop_origins(
 
 
 def train_segmenter(
-    data_dir: Path,
+    data_dir: Path | Sequence[Path],
     out: Path,
     *,
     epochs: int = 12,
@@ -333,8 +349,10 @@ def train_segmenter(
     say = message or (lambda s: None)
     torch.set_num_threads(threads)
     torch.manual_seed(seed)
-    data_dir = Path(data_dir)
-    items = read_manifest(data_dir)
+    data_dirs = [Path(data_dir)] if isinstance(data_dir, (str, Path)) else [Path(d) for d in data_dir]
+    if not data_dirs:
+        raise PerceptionInputError("no data set given", "name one or more data folders", "G010")
+    items = [item for d in data_dirs for item in read_manifest(d)]
     train = [i for i in items if i.split == "train"][: max_train or None]
     val = [i for i in items if i.split == "val"] or train[-max(1, len(train) // 10) :]
     if not train:
@@ -342,17 +360,17 @@ def train_segmenter(
             "the data set has no training images",
             "render some with `mimic dataset scenes`",
             "G013",
-            str(data_dir),
+            ", ".join(map(str, data_dirs)),
         )
     seen: set[str] = set()
     for item in train:
         seen.update(o["class"] for o in _truth_objects(item.truth)[1])
     classes = tuple(sorted(seen))
     cfg = SegmenterConfig(classes, size, tuple(widths))
-    cache = data_dir / "cache" / f"segmenter-{size}-v{CACHE_VERSION}"
-    say(f"caching {len(train)} training and {len(val)} validation images at {size}x{size} in {cache}")
-    tr = build_cache(train, classes, size, cfg.sigma, cache)
-    va = build_cache(val, classes, size, cfg.sigma, cache)
+    caches = ", ".join(str(cache_folder(d, size)) for d in data_dirs)
+    say(f"caching {len(train)} training and {len(val)} validation images at {size}x{size} in {caches}")
+    tr = build_cache(train, classes, size, cfg.sigma)
+    va = build_cache(val, classes, size, cfg.sigma)
     net = build_network(cfg)
     if init is not None:  # fine-tune: start from a trained model's weights (the same classes and sizes)
         from perception.model_file import load_model, load_weights
@@ -407,7 +425,7 @@ def train_segmenter(
         return total / max(1, n)
 
     settings = {
-        "data": str(data_dir.resolve()),
+        "data": ", ".join(str(d.resolve()) for d in data_dirs),
         "train": len(train),
         "val": len(val),
         "seed": seed,
@@ -425,7 +443,7 @@ def train_segmenter(
         validate,
         FitConfig(
             epochs=epochs,
-            run_dir=data_dir / "runs" / "segmenter",
+            run_dir=data_dirs[0] / "runs" / "segmenter",
             patience=patience,
             metric="val_loss",
             higher_is_better=False,
@@ -439,7 +457,7 @@ def train_segmenter(
     cfg = SegmenterConfig(classes, size, tuple(widths), cfg.sigma, tuple(sorted(factors.items())))
     config = cfg.to_doc()
     config["trained"] = {
-        "data": str(data_dir),
+        "data": ", ".join(map(str, data_dirs)),
         "train_images": len(train),
         "val_images": len(val),
         "best_epoch": result.best_epoch,

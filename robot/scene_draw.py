@@ -71,6 +71,8 @@ class Style:
     plain_table: float  # chance of the cell's own table colour
     plain_camera: float  # chance of the exact top camera, no jitter
     holder: float = 0.0  # chance that a bottle stands in its holder (the cell's fixture for a cap turned)
+    # Classes every scene starts with (one to three of them), for targeted data where a class is weak.
+    focus: tuple[str, ...] = ()
 
 
 TRAIN = Style("train", 0, (1, 9), 0.35, 0.45, 0.5, (0, 2), 0.5, 0.3, 0.3, 0.35, 0.25, 0.6)
@@ -177,9 +179,12 @@ def _draw(
         world.spawn(replace(zone, name=name), *HAND_ZONE_CENTRE, 0.0)
         drawn.placed.append(Placed(name, zone.name, *HAND_ZONE_CENTRE, 0.0, 0.0))
     target = int(rng.integers(style.objects[0], style.objects[1] + 1))
+    focus = [s for s in solid if s.name in style.focus]
+    focused = min(target, int(rng.integers(1, 4))) if focus else 0
     n = 0
     while n < target and solid:
-        spec = solid[int(rng.integers(len(solid)))]
+        pool = focus if n < focused else solid
+        spec = pool[int(rng.integers(len(pool)))]
         holders = [pl for pl in drawn.placed if _is_holder(world, pl) and pl.inside is None]
         if holders and rng.random() < style.fill / 2 and _fits_somewhere(world, spec, holders):
             if _put_inside(world, drawn, spec, name_for(spec.name), holders, rng, style):

@@ -21,6 +21,9 @@ N = typer.Option(..., "--n", help="How many images.")
 SEED = typer.Option(0, "--seed", help="Image i is drawn from seed SEED + i.")
 FOLDER = typer.Option(..., "-o", "--output", help="Folder of the data set (made if missing).")
 JOBS = typer.Option(1, "--jobs", help="Worker processes.")
+FOCUS = typer.Option(
+    "", "--focus", help="Comma-separated classes every scene starts with (1-3 of them): for weak classes."
+)
 
 
 def register(sim: typer.Typer, dataset: typer.Typer) -> None:
@@ -53,6 +56,7 @@ def scenes_cmd(
     seed: int = SEED,
     output: Path = FOLDER,
     jobs: int = JOBS,
+    focus: str = FOCUS,
     domains: Path = DOMAINS,
     as_json: bool = JSON,
 ) -> None:
@@ -75,7 +79,8 @@ def scenes_cmd(
         def progress(done: int, total: int) -> None:
             bar.update(task, completed=done, total=total)
 
-        report = make_dataset(n, seed, output, jobs=jobs, domains=domains, progress=progress)
+        classes = [c.strip() for c in focus.split(",") if c.strip()]
+        report = make_dataset(n, seed, output, jobs=jobs, domains=domains, progress=progress, focus=classes)
     if as_json:
         emit_json(report.to_json())
     message(

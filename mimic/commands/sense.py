@@ -27,6 +27,11 @@ EVALUATE = typer.Option(
 )
 DOMAINS = typer.Option(default_domains(), "--domains", help="Folder with objects.yaml.")
 DATA = typer.Option(..., "--data", help="A scene data set (from `mimic dataset scenes`).")
+TRAIN_DATA = typer.Option(
+    ...,
+    "--data",
+    help="A scene data set (from `mimic dataset scenes`); give --data again to train on several together.",
+)
 OUTPUT = typer.Option(..., "-o", "--output", help="Model file to write (.pt).")
 INIT = typer.Option(None, "--init", help="Start from this model's weights (fine-tuning).")
 
@@ -148,7 +153,7 @@ def _evaluate(
 
 
 def train_segmenter_cmd(
-    data: Path = DATA,
+    data: list[Path] = TRAIN_DATA,
     output: Path = OUTPUT,
     epochs: int = typer.Option(
         12, "--epochs", help="At most this many epochs (early stopping may end sooner)."
@@ -186,8 +191,11 @@ def train_segmenter_cmd(
         raise InputError(
             "--epochs must be >= 1, --seed >= 0, --size a multiple of 16 and >= 64", None, "S109"
         )
-    if not data.is_dir():
-        raise InputError(f"data folder {data} does not exist", "make one with `mimic dataset scenes`", "S109")
+    for folder in data:
+        if not folder.is_dir():
+            raise InputError(
+                f"data folder {folder} does not exist", "make one with `mimic dataset scenes`", "S109"
+            )
     report = train_segmenter(
         data,
         output,

@@ -190,3 +190,21 @@ def test_dataset_refuses_a_file_an_unwritable_folder_and_another_seed(tmp_path: 
     assert other.returncode == 2 and "--seed 1" in other.stderr and "hint:" in other.stderr
     under_a_file = mimic("dataset", "scenes", "--n", "1", "-o", str(a_file / "d"))
     assert under_a_file.returncode == 2 and "cannot write" in under_a_file.stderr
+
+
+def test_a_focused_data_set_starts_every_scene_with_its_classes(tmp_path: Path) -> None:
+    out = tmp_path / "bottles"
+    focus = ("--focus", "blue-bottle,black-bottle")
+    made = mimic("dataset", "scenes", "--n", "4", "--seed", "3", *focus, "-o", str(out))
+    assert made.returncode == 0, made.stderr
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["focus"] == ["black-bottle", "blue-bottle"]
+    for entry in manifest["images"]:
+        assert {"black-bottle", "blue-bottle"} & set(entry["classes"]), entry
+    # Resuming with another focus (or none) would mix two kinds of data in one folder: refused.
+    other = mimic("dataset", "scenes", "--n", "5", "--seed", "3", "-o", str(out))
+    assert other.returncode == 2 and "--focus black-bottle,blue-bottle" in other.stderr
+    unknown = mimic("dataset", "scenes", "--n", "1", "--focus", "unicorn", "-o", str(tmp_path / "u"))
+    assert unknown.returncode == 2 and "--focus unicorn" in unknown.stderr
+    assert "black-bottle" in unknown.stderr  # the hint names the classes there are
+    assert not (tmp_path / "u").exists()

@@ -210,6 +210,9 @@ def test_a_model_that_never_saw_a_catalog_class_says_so(rendered: dict[str, Path
 def test_train_segmenter_bad_input(tmp_path: Path) -> None:
     result = mimic("train", "segmenter", "--data", str(tmp_path / "none"), "-o", str(tmp_path / "m.pt"))
     assert result.returncode == 2 and "does not exist" in result.stderr
+    two = ("--data", str(tmp_path), "--data", str(tmp_path / "gone"))
+    result = mimic("train", "segmenter", *two, "-o", str(tmp_path / "m.pt"))
+    assert result.returncode == 2 and "gone does not exist" in result.stderr
     result = mimic("train", "segmenter", "--data", str(tmp_path), "-o", str(tmp_path / "m.bin"))
     assert result.returncode == 2 and "must end in .pt" in result.stderr
     result = mimic("train", "segmenter", "--data", str(tmp_path), "-o", str(tmp_path / "m.pt"))

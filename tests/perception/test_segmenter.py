@@ -190,3 +190,17 @@ def test_a_spent_time_budget_stops_training_instead_of_running_empty_epochs(tmp_
     assert report.epochs_run == 1 and report.stopped_early
     history = json.loads((tmp_path / "data" / "runs" / "segmenter" / "metrics.json").read_text())["epochs"]
     assert len(history) == 1 and history[0]["loss"] > 0
+
+
+def test_two_data_sets_train_together_each_with_its_own_cache(tmp_path: Path) -> None:
+    write_dataset(tmp_path / "general", 10)
+    write_dataset(tmp_path / "focused", 6)
+    kw = dict(size=64, widths=(8, 8, 8, 8, 8), patience=0, progress=False)
+    report = train_segmenter([tmp_path / "general", tmp_path / "focused"], tmp_path / "a.pt", epochs=1, **kw)  # type: ignore[arg-type]
+    splits = [read_manifest(tmp_path / d) for d in ("general", "focused")]
+    assert report.train_images == sum(1 for items in splits for i in items if i.split == "train")
+    for d, items in zip(("general", "focused"), splits, strict=True):
+        cached = list((tmp_path / d / "cache" / "segmenter-64-v1").glob("*.npz"))
+        assert len(cached) == sum(1 for i in items if i.split in ("train", "val"))
+    assert (tmp_path / "general" / "runs" / "segmenter" / "metrics.json").is_file()
+    assert not (tmp_path / "focused" / "runs").exists()
