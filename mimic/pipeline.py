@@ -88,6 +88,8 @@ def demonstration_from_segments(segments: Sequence[Mapping[str, Any]]) -> Demons
     from planner.domain import ACTING_PARAMS
     from planner.role_plan import Demonstration
 
+    if not segments:  # no segments, no roles: not an empty demonstration
+        return None
     steps: list[tuple[str, tuple[str, ...]]] = []
     for seg in segments:
         primitive = str(seg.get("primitive"))

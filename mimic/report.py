@@ -138,12 +138,18 @@ def explanation_markdown(result: RunResult, pictures: list[str], video: str | No
 def write_report(
     staged: Path, path: Path, perceived: PerceiveResult | None, result: RunResult, video: str | None
 ) -> list[str]:
-    """Fill the staged folder and move it to `path`; the names of the files written."""
+    """Fill the staged folder and move it to `path`; the names of the files written. On any error
+    the staged folder goes and `path` is as it was."""
     import json
 
-    pictures = write_pictures(staged, perceived, result)
-    (staged / "explanation.md").write_text(explanation_markdown(result, pictures, video), encoding="utf-8")
-    doc: dict[str, Any] = result.to_json()
-    (staged / MARKER).write_text(json.dumps(doc, indent=2, ensure_ascii=False) + "\n", encoding="utf-8")
-    publish(staged, path)
+    try:
+        pictures = write_pictures(staged, perceived, result)
+        explanation = explanation_markdown(result, pictures, video)
+        (staged / "explanation.md").write_text(explanation, encoding="utf-8")
+        doc: dict[str, Any] = result.to_json()
+        (staged / MARKER).write_text(json.dumps(doc, indent=2, ensure_ascii=False) + "\n", encoding="utf-8")
+        publish(staged, path)
+    except BaseException:
+        shutil.rmtree(staged, ignore_errors=True)
+        raise
     return [*pictures, "explanation.md", MARKER]

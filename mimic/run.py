@@ -190,7 +190,30 @@ def checks_from_plan(steps: Sequence[GroundStep], specs: Sequence[ObjectSpec]) -
 
 
 def seen_objects(result: SenseResult) -> list[Any]:
-    return [o for o in result.objects if o.score >= MIN_SCORE]
+    """The detections the robot takes for objects: scored high enough, their centre on the table."""
+    return [o for o in result.objects if not _doubt(o)]
+
+
+def ignored_objects(result: SenseResult) -> list[tuple[Any, str]]:
+    """The detections left out, each with why (for the explanation)."""
+    return [(o, why) for o in result.objects if (why := _doubt(o))]
+
+
+def _log_ignored(result: SenseResult, log: Callable[[str], None]) -> None:
+    for o, why in ignored_objects(result):
+        log(f"ignored a {o.cls} detection: {why}")
+
+
+def _doubt(o: Any) -> str:
+    from robot.world import TABLE_CENTRE, TABLE_SIZE
+
+    if o.score < MIN_SCORE:
+        return f"score {o.score:.2f} below {MIN_SCORE}"
+    # A centre off the table top is no object the arm could act on: a false detection at the image's
+    # edge, or a perspective correction gone wrong.
+    if abs(o.x - TABLE_CENTRE[0]) > TABLE_SIZE[0] / 2 or abs(o.y - TABLE_CENTRE[1]) > TABLE_SIZE[1] / 2:
+        return f"at ({o.x:.3f}, {o.y:.3f}) m, off the table"
+    return ""
 
 
 def fixtures(workspace: Sequence[str]) -> list[ObjectPose]:
@@ -392,9 +415,6 @@ def _execute(
     domains: Path,
     cache_dir: Path | None,
 ) -> RunResult:
-    from mimic.pipeline import executable_steps
-    from planner.explain import plan_json
-
     result, cell = run.result, run.cell
     run.recognised = recognised = task is None or primitives == task.primitives
     if not recognised:
@@ -408,6 +428,7 @@ def _execute(
     for o in seen_objects(run.result.seen):
         theta = "no axis" if o.theta is None else f"θ {o.theta:+.2f} rad"
         run.log(f"sensed {o.instance} at ({o.x:.3f}, {o.y:.3f}) m, {theta}, score {o.score:.2f}")
+    _log_ignored(run.result.seen, run.log)
     known = fixtures(workspace)
     objects = [p.cls for p in seen] + [p.cls for p in known]
     want = sorted(class_of(n) for n in workspace)
@@ -418,33 +439,9 @@ def _execute(
     if not seen:
         return result.fail("detection", "nothing was seen on the table")
     # Ground the demonstration on what was seen.
-    t0 = time.perf_counter()
-    try:
-        plan = plan_demonstration(result.demo, primitives, objects, domains, cache_dir)
-    except Exception as exc:  # an input error of the planner is a grounding failure of this run
-        result.stages["grounding"] += time.perf_counter() - t0
-        return result.fail(run.blame("grounding"), f"no plan: {exc}")
-    result.stages["grounding"] += time.perf_counter() - t0
-    result.plan = plan_json(plan)
-    run.log(
-        f"grounding ({result.plan.get('grounding', 'paper')}): "
-        + ", ".join(
-            f"{s.action}({', '.join(s.args)})" for s in plan.steps if s.action not in ("idle", "move")
-        )
-    )
-    if not plan.valid:
-        return result.fail(run.blame("grounding"), "no valid plan: " + "; ".join(plan.errors))
-    left_out = [
-        r
-        for r in plan.repairs
-        if r.startswith("dropped") and not r.startswith(("dropped idle", "dropped move"))
-    ]
-    if left_out:  # a plan that leaves out what the person did is not the demonstration's plan
-        return result.fail(
-            run.blame("grounding"),
-            f"no plan does what the demonstration showed on {', '.join(objects)}: " + "; ".join(left_out),
-        )
-    steps = executable_steps(plan)
+    steps = ground_seen(result, objects, domains, cache_dir, run.blame, run.log)
+    if steps is None:
+        return result
     if task is not None and not _matches_expected(steps, task):
         run.grounded = False
         run.log(
@@ -561,6 +558,53 @@ def _matches_expected(steps: Sequence[GroundStep], task: Task) -> bool:
     return sorted(classes(steps)) == sorted(classes(task.expected))
 
 
+def ground_seen(
+    result: RunResult,
+    objects: list[str],
+    domains: Path,
+    cache_dir: Path | None,
+    blame: Callable[[str], str],
+    log: Callable[[str], None],
+) -> list[GroundStep] | None:
+    """Ground the demonstration (result.demo) on the objects seen: the steps to run, or None with
+    the failure written into `result`. A plan that leaves out what the person did is refused: it
+    would succeed by doing less than the demonstration showed."""
+    from mimic.pipeline import executable_steps
+    from planner.explain import plan_json
+
+    primitives = list(result.demo.get("key_primitives", []))
+    t0 = time.perf_counter()
+    try:
+        plan = plan_demonstration(result.demo, primitives, objects, domains, cache_dir)
+    except Exception as exc:  # an input error of the planner is a grounding failure of this run
+        result.fail(blame("grounding"), f"no plan: {exc}")
+        return None
+    finally:
+        result.stages["grounding"] += time.perf_counter() - t0
+    result.plan = plan_json(plan)
+    log(
+        f"grounding ({result.plan.get('grounding', 'paper')}): "
+        + ", ".join(
+            f"{s.action}({', '.join(s.args)})" for s in plan.steps if s.action not in ("idle", "move")
+        )
+    )
+    if not plan.valid:
+        result.fail(blame("grounding"), "no valid plan: " + "; ".join(plan.errors))
+        return None
+    left_out = [
+        r
+        for r in plan.repairs
+        if r.startswith("dropped") and not r.startswith(("dropped idle", "dropped move"))
+    ]
+    if left_out:
+        result.fail(
+            blame("grounding"),
+            f"no plan does what the demonstration showed on {', '.join(objects)}: " + "; ".join(left_out),
+        )
+        return None
+    return executable_steps(plan)
+
+
 def plan_demonstration(
     demo_doc: dict[str, Any], primitives: list[str], objects: list[str], domains: Path, cache_dir: Path | None
 ) -> Plan:
@@ -601,11 +645,9 @@ def run_real(
     open loop and says so; `confirm(step)` (from --confirm) may stop it before any step."""
     quiet_imports()
     from mimic.sense import make_sensor
-    from planner.explain import plan_json
     from robot.sensed_cell import RealCell
 
     doc = demo if isinstance(demo, dict) else demo.to_json()
-    primitives = list(doc.get("key_primitives", []))
     result = RunResult(doc)
     note = progress or (lambda _line: None)
 
@@ -620,25 +662,15 @@ def run_real(
     seen = poses_of(sensed)
     for o in seen_objects(sensed):
         log(f"sensed {o.instance} at ({o.x:.3f}, {o.y:.3f}) m, score {o.score:.2f}")
+    _log_ignored(sensed, log)
     if not seen:
         return result.fail("detection", f"nothing was seen in {image_name}")
     named = {n for seg in doc.get("segments", []) for n in (seg.get("object"), seg.get("target"))}
     known = fixtures(["human-hand"] if "human-hand" in named else [])
     objects = [p.cls for p in seen] + [p.cls for p in known]
-    t0 = time.perf_counter()
-    try:
-        plan = plan_demonstration(doc, primitives, objects, domains, cache_dir)
-    except Exception as exc:
-        return result.fail("grounding", f"no plan: {exc}")
-    finally:
-        result.stages["grounding"] = time.perf_counter() - t0
-    result.plan = plan_json(plan)
-    if not plan.valid:
-        return result.fail("grounding", "no valid plan: " + "; ".join(plan.errors))
-    from mimic.pipeline import executable_steps
-
-    steps = executable_steps(plan)
-    log("grounding: " + ", ".join(f"{s.action}({', '.join(s.args)})" for s in steps))
+    steps = ground_seen(result, objects, domains, cache_dir, lambda cause: cause, log)
+    if steps is None:
+        return result
     cell = RealCell(executor, planner, time_limit, 0)
     try:
         cell.build_model(object_specs(objects, domains), seen + known, {})

@@ -137,15 +137,7 @@ def execute(
             import shutil
 
             shutil.rmtree(staged, ignore_errors=True)
-    if as_json:
-        emit_json(result.to_json())
-    elif explain:
-        from mimic.report import explanation_markdown
-
-        typer.echo(explanation_markdown(result, [], str(video)))
-    verdict = "SUCCESS" if result.success else f"FAILED ({result.cause})"
-    message(f"{verdict}: {result.reason}")
-    return result
+    return _finish(result, video, as_json=as_json, explain=explain)
 
 
 def execute_real(
@@ -211,6 +203,11 @@ def execute_real(
     if report is not None:
         write_report(staging_dir(report), report, perceived, result, str(video))
         message(f"wrote {report}/")
+    return _finish(result, video, as_json=as_json, explain=explain)
+
+
+def _finish(result: Any, video: Path, *, as_json: bool, explain: bool) -> Any:
+    """The run's document (--json) or explanation (--explain) on stdout, the verdict on stderr."""
     if as_json:
         emit_json(result.to_json())
     elif explain:

@@ -163,3 +163,56 @@ def test_a_random_workspace_without_roles_follows_the_primitives() -> None:
     objs = random_workspace({"key_primitives": ["idle", "move", "pick", "move", "tilt"], "segments": []}, 3)
     kinds = {catalog.classes[o].pourable for o in objs}
     assert kinds == {True, False}  # a bottle and something to pour into
+
+
+class PhantomSensor:
+    """The learned sensor plus a confident grape far off the table (a false detection at the edge)."""
+
+    def __init__(self) -> None:
+        self.inner = make_sensor("learned")
+
+    def sense_array(self, image: Any, where: str = "<image>") -> SenseResult:
+        import numpy as np
+
+        from mimic.sense import SensedObject
+
+        result = self.inner.sense_array(image, where)
+        mask = np.zeros((2, 2), bool)
+        result.objects.append(SensedObject("grape", "grape", 0.40, -1.29, None, 0.93, (5.0, 590.0), mask))
+        return result
+
+
+def test_a_detection_off_the_table_is_ignored_and_said() -> None:
+    task = load_task("pick-place", BUNDLED_DOMAINS)
+    result = run_pipeline(truth_doc("pick-place"), task=task, seed=0, sensor=PhantomSensor())  # type: ignore[arg-type]
+    assert result.success, result.reason
+    said = [e for e in result.events if e.startswith("ignored a grape detection")]
+    assert said and "off the table" in said[0]
+    assert all("grape" not in " ".join(s.args) for s in result.steps)
+
+
+def test_the_real_run_refuses_a_plan_that_leaves_out_what_the_person_did() -> None:
+    # Without the video's roles (the paper's grounding), a workspace of a banana alone plans to
+    # pick(banana) and drop the place: it would "succeed" by doing half the demonstration. It is
+    # refused before the arm is touched.
+    import numpy as np
+
+    from mimic.run import run_real
+    from mimic.sense import SensedObject
+
+    class BananaOnly:
+        def sense_array(self, image: Any, where: str = "<image>") -> SenseResult:
+            mask = np.zeros((2, 2), bool)
+            banana = SensedObject("banana", "banana", 0.45, 0.1, 0.3, 0.95, (300.0, 300.0), mask)
+            return SenseResult(where, "test", [banana])
+
+    class Untouchable:
+        def __getattr__(self, name: str) -> Any:
+            raise AssertionError(f"the arm was used ({name}) for a refused plan")
+
+    image = np.zeros((600, 600, 3), np.uint8)
+    doc = {"key_primitives": truth_doc("pick-place")["key_primitives"], "segments": []}
+    result = run_real(doc, image, Untouchable(), sensor=BananaOnly())  # type: ignore[arg-type]
+    assert not result.success
+    assert result.cause == "grounding"
+    assert "what the demonstration showed" in result.reason and result.steps == []
