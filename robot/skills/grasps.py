@@ -12,6 +12,7 @@ from robot.scenes import ObjectPose
 
 APPROACH = 0.12  # m above the grasp / release height
 MIN_GRASP_Z = 0.02  # m: TCP height for flat objects (fingertips 5 mm above the table)
+OPEN_BOX_PINCH = 0.015  # m below an open box's rim where the pads close on its walls
 ROUND_SHAPES = ("sphere", "cylinder", "bottle", "bowl", "plate")
 CONTAINER_SHAPES = ("open-box", "bowl", "plate")
 
@@ -42,6 +43,8 @@ def grasp_z(obj: SimObject) -> float:
     h = obj.spec.height
     if obj.spec.shape == "bottle":  # from the side, above the middle
         return min(0.11, bottle_geometry(obj.spec).shoulder_z - 0.02)
+    if obj.spec.shape == "open-box":  # by the top of its walls: the gripper's body stays above what it holds
+        return max(MIN_GRASP_Z, h - OPEN_BOX_PINCH)
     return max(MIN_GRASP_Z, min(h / 2, h - 0.015))
 
 

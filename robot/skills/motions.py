@@ -15,7 +15,7 @@ import numpy as np
 from robot.arm import GRIPPER_STROKE
 from robot.collision import Attached, CollisionChecker
 from robot.kinematics import MAX_JOINT_ACCEL, MAX_JOINT_SPEED, ik_closest, within_limits
-from robot.motion import MotionPlanner, MotionResult
+from robot.motion import MotionPlanner, MotionResult, MotionStatus
 from robot.objects import SimObject
 from robot.scenes import ObjectPose, top_grasp_tcp
 from robot.skills.executor import Executor, PlayStatus, PoseSource
@@ -23,6 +23,9 @@ from robot.skills.grasps import Held
 from robot.skills.result import FROM_MOTION, SkillFailed, SkillStatus, Tally
 from robot.timing import Trajectory, time_parameterize
 from robot.world import World
+
+MAX_SEARCHES = 4  # planner searches per free motion (poses refused at once do not count)
+_REFUSED_AT_ONCE = (MotionStatus.GOAL_IN_COLLISION, MotionStatus.UNREACHABLE, MotionStatus.START_IN_COLLISION)
 
 
 class Motions:
@@ -197,14 +200,23 @@ class Motions:
                 f"({x:.3f}, {y:.3f}, {z:.3f}) m in any of {len(poses)} orientations",
             )
         last: MotionResult | None = None
-        for _, i in sorted(ranked)[:4]:
+        searched = 0
+        for _, i in sorted(ranked):
             result = planner.plan_to_pose(q0, poses[i])
             self.tally.planning_ms += result.planning_ms
             if result.ok:
                 assert result.trajectory is not None
                 self.execute(result.trajectory, what)
                 return poses[i]
-            last = result
+            if last is None or (last.status in _REFUSED_AT_ONCE and result.status not in _REFUSED_AT_ONCE):
+                last = result  # the nearest pose's failure, or the first that took a search
+            # A goal whose every IK solution collides is refused in milliseconds: try every pose
+            # (from an arm folded away to look, the nearest poses may all be such); searches cost
+            # up to the time limit each, so at most MAX_SEARCHES of them.
+            if result.status not in _REFUSED_AT_ONCE:
+                searched += 1
+                if searched >= MAX_SEARCHES:
+                    break
         assert last is not None
         self.record(last, what)
         return poses[0]

@@ -9,12 +9,14 @@ from one end, then the next row, so that what comes later still finds room.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 GRID = 0.005  # m
 GAP = 0.004  # m kept between footprints, and from the walls
 FINGER_HALF_WIDTH = 0.011  # m: an RG2 finger is 22 mm wide
 FINGER_REACH = 0.020  # m beyond the item's side: the release opening (+8 mm) and a 12 mm finger
+BOX_GRASP_DEPTH = 0.008  # m from a long wall kept free where the box is grasped
 
 
 @dataclass(frozen=True)
@@ -53,9 +55,14 @@ class Item:
 
 
 def free_spot(
-    inner_hx: float, inner_hy: float, occupied: list[Rect], item: Item
+    inner_hx: float,
+    inner_hy: float,
+    occupied: list[Rect],
+    item: Item,
+    keep_clear: Sequence[Rect] = (),
 ) -> tuple[float, float] | None:
-    """The first free spot (x, y) for `item` on a floor of half extents (inner_hx, inner_hy)."""
+    """The first free spot (x, y) for `item` on a floor of half extents (inner_hx, inner_hy); its
+    body (not the fingers, which leave) also stays out of `keep_clear`."""
     spots = []
     nx, ny = int(inner_hx / GRID), int(inner_hy / GRID)
     for i in range(-nx, nx + 1):
@@ -66,12 +73,21 @@ def free_spot(
                 continue
             if any(r.overlaps(o, GAP) for r in (body, fingers) for o in occupied):
                 continue
+            if any(body.overlaps(o) for o in keep_clear):
+                continue
             # Packing order: a row along the -y long wall from the -x end, then the next row.
             spots.append((y, x, x, y))
     if not spots:
         return None
     _, _, x, y = min(spots)
     return x, y
+
+
+def box_grasp_zone(inner_hx: float, inner_hy: float) -> list[Rect]:
+    """Inside the long walls at their middle, where the pads close on them when the box itself is
+    carried (robot.skills.pick grasps a box across its width at its centre): kept clear of items,
+    so that a pad pressed into the wall does not touch what lies behind it."""
+    return [Rect(0.0, side * inner_hy, FINGER_HALF_WIDTH + GAP, BOX_GRASP_DEPTH) for side in (-1.0, 1.0)]
 
 
 def _within(r: Rect, hx: float, hy: float) -> bool:

@@ -22,7 +22,7 @@ from robot.skills.grasps import (
     side_grasp_tcp,
 )
 from robot.skills.motions import Motions
-from robot.skills.packing import Item, Rect, free_spot
+from robot.skills.packing import Item, Rect, box_grasp_zone, free_spot
 from robot.skills.result import SkillFailed, SkillStatus
 
 DROP_CLEARANCE = 0.006  # m between the fingertips and the rim when an item is let fall into a box
@@ -138,7 +138,8 @@ def _free_spot(
         item = Item(0.5 * min(sx, sy), 0.5 * min(sx, sy), "x" if fingers else "")
     else:  # the long axis along the box's, the fingers across it
         item = Item(sx / 2, sy / 2, "y" if fingers else "")
-    spot = free_spot(inner[0], inner[1], occupied, item)
+    keep_clear = box_grasp_zone(*inner) if box.spec.shape == "open-box" else []
+    spot = free_spot(inner[0], inner[1], occupied, item, keep_clear)
     if spot is None:
         return None
     lx, ly = spot

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from robot.skills.packing import GAP, Item, Rect, free_spot
+from robot.skills.packing import GAP, Item, Rect, box_grasp_zone, free_spot
 
 BOX = (0.104, 0.044)  # the plastic box's inner floor, half extents (m)
 
@@ -33,3 +33,27 @@ def test_the_fingers_need_room_beside_the_item_unless_it_is_let_fall() -> None:
 def test_a_full_floor_has_no_spot() -> None:
     full = [Rect(0.0, 0.0, BOX[0], BOX[1])]
     assert free_spot(*BOX, full, Item(0.01, 0.01, "")) is None
+
+
+def test_items_keep_off_the_walls_where_the_box_is_grasped_but_fingers_may_pass() -> None:
+    zone = box_grasp_zone(*BOX)
+    # A banana across the middle of the box: its body stays clear of the grasp, its fingers need not.
+    banana = Item(0.08, 0.0175, "y")
+    spot = free_spot(*BOX, [], banana, zone)
+    assert spot is not None
+    body, _ = banana.parts(*spot)
+    assert not any(body.overlaps(z) for z in zone)
+    # A block against a long wall, as it was put before: now never at the wall's middle.
+    block = Item(0.02, 0.02, "")
+    for taken in (
+        [],
+        [Rect(-0.07, 0.0, 0.03, BOX[1])],
+        [Rect(-0.07, 0.0, 0.03, BOX[1]), Rect(0.07, 0.0, 0.03, BOX[1])],
+    ):
+        spot = free_spot(*BOX, taken, block, zone)
+        assert spot is not None
+        body, _ = block.parts(*spot)
+        assert not any(body.overlaps(z) for z in zone)
+        assert (
+            abs(spot[1]) + 0.02 > BOX[1] - 0.02 or abs(spot[0]) >= 0.02
+        )  # off the middle, or clear of its walls

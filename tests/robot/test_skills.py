@@ -264,3 +264,30 @@ def test_a_filled_box_is_carried_to_the_palm_with_its_contents_inside(world: Wor
     for check in checks:
         r = evaluate(world, check, start)
         assert r.ok, r.reason
+
+
+def test_a_free_motion_looks_past_near_poses_whose_every_ik_solution_collides() -> None:
+    # Five poses with the fingertips in the table lie nearest in joint space; the one reachable pose
+    # lies a quarter turn away. The arm must get there (an arm folded away to look met this: its
+    # four nearest side approaches to a bottle all collided, and the pick failed).
+    from robot.skills.result import SkillFailed
+
+    w = make_world()
+    try:
+        skills = Skills(w, seed=0)
+        T0 = skills.tcp()
+        low = []
+        for dx, dy in [(0, 0), (0.01, 0), (-0.01, 0), (0, 0.01), (0.01, 0.01)]:
+            T = T0.copy()
+            T[0, 3] += dx
+            T[1, 3] += dy
+            T[2, 3] = 0.0
+            low.append(T)
+        far = T0.copy()
+        far[0, 3], far[1, 3] = 0.05, 0.45
+        reached = skills.go_to([*low, far], skills.checker(), "test")
+        assert np.allclose(reached[:3, 3], far[:3, 3])
+        with pytest.raises(SkillFailed, match="IK solutions of the goal collide"):
+            skills.go_to(low, skills.checker(), "test")
+    finally:
+        w.close()
