@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 import pybullet as p
 
-from robot.arm import CAMERA_CLEAR_Q, GRIPPER_STROKE, hold_arm, set_arm_config
+from robot.arm import CAMERA_CLEAR_Q, GRIPPER_STROKE, HOME_Q, hold_arm, set_arm_config
 from robot.objects import ObjectSpec
 from robot.scenes import ObjectPose, Scene
 from robot.skills import Executor, SimExecutor, SkillResult, Skills, WorldPoses
@@ -110,8 +110,31 @@ class CellModel:
 
     # -- acting --------------------------------------------------------------------------------------
     def run(self, action: str, args: Sequence[str]) -> SkillResult:
-        assert self.skills is not None, "build_model first: the robot acts on what it has seen"
-        return self.skills.run(action, args)
+        """Run a primitive; from the camera fold the arm first comes back to its ready pose, as the
+        trials start: goals are chosen by their IK solution nearest the arm, and nearest the fold
+        they reach over the shoulder, with the upper arm low over the table."""
+        from dataclasses import replace
+
+        from robot.skills.result import SkillFailed
+
+        skills = self.skills
+        assert skills is not None, "build_model first: the robot acts on what it has seen"
+        if action == "idle" or float(np.max(np.abs(skills.joints() - CAMERA_CLEAR_Q))) > 1e-3:
+            return skills.run(action, args)
+        start, planning = skills.executor.clock(), skills.tally.planning_ms
+        try:
+            skills.joint_move(HOME_Q, skills.checker(), "back from the camera's fold")
+        except SkillFailed as exc:
+            spent = skills.executor.clock() - start
+            return SkillResult(action, tuple(args), exc.status, exc.cause, 0.0, spent)
+        ready_ms, ready_s = skills.tally.planning_ms - planning, skills.executor.clock() - start
+        done = skills.run(action, args)
+        return replace(
+            done,
+            planning_ms=done.planning_ms + ready_ms,
+            sim_seconds=done.sim_seconds + ready_s,
+            motions=done.motions + 1,
+        )
 
     def release(self) -> None:
         """Open the hand in both cells, forget what it held and draw the hand up clear of what it
