@@ -24,6 +24,7 @@ if TYPE_CHECKING:
     from mimic.tasks import GroundStep, Task
     from robot.objects import ObjectSpec
     from robot.scenes import Scene
+    from robot.success import Check
     from robot.trial import TrialResult
 
 PUSH_SWEEP = 0.16  # m of free table a pushed object needs ahead of it (robot.skills pushes ~13 cm)
@@ -160,6 +161,66 @@ def quiet_imports() -> None:
     quiet_ompl()
 
 
+@dataclass
+class PreparedTask:
+    """A task ready to run: loaded, its scene file (if any) read and checked, grounded on its objects."""
+
+    task: Task
+    specs: list[ObjectSpec]
+    fixed: Scene | None  # the scene file's placement, or None: a random scene per seed
+    grounded: list[GroundStep]
+    checks: list[Check]
+
+    def scene(self, seed: int) -> Scene:
+        from robot.scenes import Scene
+
+        if self.fixed is not None:
+            return Scene(self.fixed.objects, seed)  # the same placement, the seed's own planner seed
+        return draw_scene(self.task, seed, self.specs, self.grounded)
+
+
+def prepare_task(
+    task_ref: str | Path,
+    scene_file: Path | None = None,
+    *,
+    planner: str = "RRTConnect",
+    time_limit: float = 2.0,
+    domains: Path = BUNDLED_DOMAINS,
+    cache_dir: Path | None = None,
+) -> PreparedTask:
+    """What `mimic sim run` and `mimic urscript` do before any simulation: the planner options
+    checked, the task loaded, its scene file read, its checks built, its steps grounded."""
+    quiet_imports()
+    from mimic.scenes import read_scene
+    from mimic.tasks import load_task
+    from robot.motion import PLANNERS
+    from robot.success import PREDICATES, Check
+
+    if not (time_limit > 0 and math.isfinite(time_limit)):
+        raise InputError(f"--time-limit must be a positive number of seconds, got {time_limit}", None, "M105")
+    if planner not in PLANNERS:
+        raise InputError(
+            f"unknown planner {planner!r}", f"choose one of: {', '.join(PLANNERS.keys())}", "M106"
+        )
+    task = load_task(task_ref, domains)
+    for spec in task.success:
+        if spec.predicate not in PREDICATES:
+            raise InputError(
+                f"{task.path}: unknown success predicate {spec.predicate!r}",
+                f"use one of: {', '.join(PREDICATES)}",
+                "M108",
+            )
+    specs = object_specs(task.workspace_objects, domains)
+    fixed = None
+    if scene_file is not None:
+        fixed, _ = read_scene(scene_file, domains)  # classes and layout checked at their lines
+        check_scene_objects(task, fixed, str(scene_file))
+    checks = [Check(s.predicate, dict(s.params)) for s in task.success]
+    objects = [o.cls for o in fixed.objects] if fixed is not None else task.workspace_objects
+    grounded = ground(task, objects, domains, cache_dir)
+    return PreparedTask(task, specs, fixed, grounded, checks)
+
+
 def simulate(
     task_ref: str | Path,
     trials: int = 1,
@@ -178,23 +239,12 @@ def simulate(
 ) -> SimReport:
     """Run `trials` trials of a task and collect their results."""
     quiet_imports()
-    from mimic.scenes import read_scene
-    from mimic.tasks import load_task
-    from robot.motion import PLANNERS
     from robot.record import RecordError, check_output
-    from robot.scenes import Scene
-    from robot.success import PREDICATES, Check
     from robot.trial import StepRequest, run_trial
 
     if trials < 1:
         raise InputError(f"--trials must be at least 1, got {trials}", None, "M105")
     check_seed(seed)
-    if not (time_limit > 0 and math.isfinite(time_limit)):
-        raise InputError(f"--time-limit must be a positive number of seconds, got {time_limit}", None, "M105")
-    if planner not in PLANNERS:
-        raise InputError(
-            f"unknown planner {planner!r}", f"choose one of: {', '.join(PLANNERS.keys())}", "M106"
-        )
     if camera not in ("top", "side"):
         raise InputError(f"unknown camera {camera!r}", "use top or side", "M106")
     if record is not None:
@@ -206,31 +256,16 @@ def simulate(
         raise InputError(
             "--gui needs a display, and DISPLAY is not set", "run without --gui, or --record a video", "M109"
         )
-    task = load_task(task_ref, domains)
-    for spec in task.success:
-        if spec.predicate not in PREDICATES:
-            raise InputError(
-                f"{task.path}: unknown success predicate {spec.predicate!r}",
-                f"use one of: {', '.join(PREDICATES)}",
-                "M108",
-            )
-    specs = object_specs(task.workspace_objects, domains)
-    fixed = None
-    if scene_file is not None:
-        fixed, _ = read_scene(scene_file, domains)  # classes and layout checked at their lines
-        check_scene_objects(task, fixed, str(scene_file))
-    checks = [Check(s.predicate, dict(s.params)) for s in task.success]
-    objects = [o.cls for o in fixed.objects] if fixed is not None else task.workspace_objects
-    grounded = ground(task, objects, domains, cache_dir)
+    prep = prepare_task(
+        task_ref, scene_file, planner=planner, time_limit=time_limit, domains=domains, cache_dir=cache_dir
+    )
+    task, specs, checks, grounded = prep.task, prep.specs, prep.checks, prep.grounded
     steps = [StepRequest(s.action, tuple(s.args)) for s in grounded]
     if progress_plan is not None:
         progress_plan(grounded)
     report = SimReport(task.name)
     for i, trial_seed in enumerate(trial_seeds(seed, trials)):
-        if fixed is not None:
-            scene = Scene(fixed.objects, trial_seed)  # the same placement, the trial's own planner seed
-        else:
-            scene = draw_scene(task, trial_seed, specs, grounded)
+        scene = prep.scene(trial_seed)
         result = run_trial(
             specs,
             scene,

@@ -109,16 +109,7 @@ def make_programs(
     """Plan, rehearse in simulation, build, check and write the program(s); the report as a dict."""
     from kb.errors import InputError
     from kb.yamlio import atomic_write_files
-    from mimic.scenes import read_scene
-    from mimic.simulate import (
-        check_scene_objects,
-        check_seed,
-        draw_scene,
-        ground,
-        object_specs,
-        quiet_imports,
-    )
-    from mimic.tasks import load_task
+    from mimic.simulate import check_seed, prepare_task
     from robot.ur_settings import load_settings
     from robot.urscript import DENSE, build_program, program_name
     from robot.urscript_safety import check_names, check_program, check_rehearsal, parse_program
@@ -130,31 +121,13 @@ def make_programs(
     check_seed(seed)
     if output is not None and not output.parent.is_dir():  # before seconds of simulation
         raise InputError(f"cannot write {output}: no folder {output.parent}", "make the folder first", "M142")
-    quiet_imports()  # pybullet's banner swallowed before anything imports it
-    from robot.motion import PLANNERS
+    prep = prepare_task(task_ref, scene_file, planner=planner, time_limit=time_limit, domains=domains)
     from robot.rehearsal import rehearse
-    from robot.scenes import Scene
-    from robot.success import Check
 
-    if planner not in PLANNERS:
-        raise InputError(f"unknown planner {planner!r}", f"choose one of: {', '.join(PLANNERS)}", "M106")
-    spec = load_task(task_ref, domains)
-    specs = object_specs(spec.workspace_objects, domains)
-    if scene_file is not None:
-        fixed, _ = read_scene(scene_file, domains)
-        check_scene_objects(spec, fixed, str(scene_file))
-        objects = [o.cls for o in fixed.objects]
-    else:
-        objects = spec.workspace_objects
-    grounded = ground(spec, objects, domains)
+    spec, specs, grounded, checks = prep.task, prep.specs, prep.grounded, prep.checks
     steps = [(s.action, tuple(s.args)) for s in grounded]
     check_names(steps)  # before a second of simulation: a name no program may carry
-    if scene_file is not None:
-        scene = Scene(fixed.objects, seed)
-    else:
-        scene = draw_scene(spec, seed, specs, grounded)
-    checks = [Check(s.predicate, dict(s.params)) for s in spec.success]
-    done = rehearse(specs, scene, steps, checks, planner=planner, time_limit=time_limit)
+    done = rehearse(specs, prep.scene(seed), steps, checks, planner=planner, time_limit=time_limit)
     check_rehearsal(done.steps, settings)
     name = program_name(spec.name)
     files: dict[Path, str] = {}

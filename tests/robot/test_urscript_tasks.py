@@ -129,3 +129,13 @@ def test_urscript_cli_exits_1_when_the_rehearsal_fails_and_writes_nothing(tmp_pa
     assert "pybullet build time" not in result.stderr
     missing = mimic("urscript", "--task", "pick-place", "-o", str(tmp_path / "no" / "x.script"))
     assert missing.returncode == 2 and "no folder" in missing.stderr
+
+
+@pytest.mark.parametrize("limit", ["0", "-1", "nan", "inf"])
+def test_urscript_cli_refuses_a_bad_time_limit_as_sim_run_does(tmp_path: Path, limit: str) -> None:
+    out = tmp_path / "x.script"
+    result = mimic("urscript", "--task", "pick-place", "-o", str(out), "--time-limit", limit)
+    sim = mimic("sim", "run", "--task", "pick-place", "--time-limit", limit)
+    assert result.returncode == sim.returncode == 2
+    assert "--time-limit must be a positive number of seconds" in result.stderr
+    assert not out.exists()
