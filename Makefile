@@ -48,9 +48,13 @@ recipe-recognizer-ablation: setup
 	$(BIN)/mimic train recognizer --data $(DATA)/demos -o $(DATA)/recognizer-single-frame.pt --motion none --size 40x60 --channels 16,32,48,64 --clip 32 --batch 6 --lr 3e-3 --epochs 60 --patience 60 --max-minutes 24 --threads 1 --run-dir $(DATA)/demos/runs/recognizer-single-frame
 	$(BIN)/mimic perceive --evaluate $(DATA)/demos --split test --model $(DATA)/recognizer-single-frame.pt --json > $(DATA)/recognizer-single-frame-test.json
 
+# From scratch on the general scenes and the bottle-focused ones (bottles in their holders), then a
+# fine-tune at a lower rate: the shipped model came from this chain (its JSON says what it saw).
 recipe-segmenter: setup
-	$(BIN)/mimic dataset scenes --n 1500 --seed 0 -o $(DATA)/scenes --jobs 2
-	$(BIN)/mimic train segmenter --data $(DATA)/scenes -o perception/models/segmenter.pt --epochs 30 --patience 8 --threads 1 --max-minutes 75
+	$(BIN)/mimic dataset scenes --n 2500 --seed 0 -o $(DATA)/scenes --jobs 2
+	$(BIN)/mimic dataset scenes --n 800 --seed 100000 --focus black-bottle,blue-bottle -o $(DATA)/scenes-bottles --jobs 2
+	$(BIN)/mimic train segmenter --data $(DATA)/scenes --data $(DATA)/scenes-bottles -o $(DATA)/segmenter-scratch.pt --epochs 30 --patience 8 --threads 1 --max-minutes 75
+	$(BIN)/mimic train segmenter --data $(DATA)/scenes --data $(DATA)/scenes-bottles --init $(DATA)/segmenter-scratch.pt -o perception/models/segmenter.pt --lr 5e-4 --epochs 8 --patience 3 --max-minutes 55
 	$(BIN)/mimic sense --evaluate $(DATA)/scenes --split test --json > $(DATA)/segmenter-test.json
 
 lint: setup
