@@ -23,8 +23,8 @@ Files in `run_dir`:
 - `config.json`: the settings and the FitConfig; `metrics.json`: per-epoch loss, metric, seconds,
   and the best epoch, rewritten every epoch.
 
-`FitConfig.max_seconds` is a wall-time budget: once spent, no new epoch starts (reported as stopping
-early).
+`FitConfig.max_seconds` is a wall-time budget: once spent, the epoch under way ends after its current
+batch (validated and recorded as usual) and no new one starts (reported as stopping early).
 
 Resumes reproduce a fresh run only when `batches(epoch)` seeds its own draws from the epoch number.
 The progress bar (rich) goes to stderr with the running loss and the last validation metric;
@@ -59,7 +59,7 @@ class FitConfig:
     higher_is_better: bool = True
     resume: bool = False
     progress: bool = True
-    max_seconds: float | None = None  # wall-time budget: no new epoch starts once it is spent
+    max_seconds: float | None = None  # wall-time budget: training ends at the first batch past it
 
 
 @dataclass(frozen=True)
@@ -127,6 +127,8 @@ def fit(
             for batch in work:
                 losses.append(float(step(batch)))
                 bar.advance(sum(losses) / len(losses))
+                if config.max_seconds is not None and time.perf_counter() - began >= config.max_seconds:
+                    break  # the budget is spent mid-epoch: validate what there is and stop
             model.eval()
             with torch.no_grad():
                 metric = float(validate())

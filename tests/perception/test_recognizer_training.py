@@ -131,3 +131,21 @@ def test_a_spent_time_budget_starts_no_new_epoch(tmp_path: Path) -> None:
     cfg = FitConfig(epochs=10, run_dir=tmp_path, patience=0, progress=False, max_seconds=0.0)
     result = fit(model, opt, lambda e: [0], lambda b: 0.0, lambda: 1.0, cfg)
     assert len(result.history) == 1 and result.stopped_early
+
+
+def test_a_budget_spent_mid_epoch_ends_that_epoch_after_its_batch(tmp_path: Path) -> None:
+    import time
+
+    model = torch.nn.Linear(1, 1)
+    opt = torch.optim.SGD(model.parameters(), lr=0.0)
+    done: list[int] = []
+
+    def slow_step(b: int) -> float:
+        done.append(b)
+        time.sleep(0.05)
+        return 1.0
+
+    cfg = FitConfig(epochs=3, run_dir=tmp_path, patience=0, progress=False, max_seconds=0.12)
+    result = fit(model, opt, lambda e: list(range(100)), slow_step, lambda: 1.0, cfg)
+    assert len(result.history) == 1 and result.stopped_early
+    assert 2 <= len(done) <= 5  # not the hundred batches of the epoch
