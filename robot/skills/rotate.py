@@ -81,6 +81,12 @@ def _set_cap_down(m: Motions, bottle: SimObject, pose: ObjectPose, yaw: float) -
     up = T_tcp.copy()
     up[2, 3] += CAP_LIFT
     m.line(up, lift, f"lift {name} off", speed=0.3)
+    if float(m.body_matrix(cap)[2, 3]) < float(T_cap[2, 3]) + 0.5 * CAP_LIFT and not _on_the_neck(
+        m, bottle, cap
+    ):
+        # It slipped out and fell off the bottle: off, which is what the turning was for.
+        _let_fall(m, held, f"back off from {name}")
+        return
     if float(m.body_matrix(cap)[2, 3]) < float(T_cap[2, 3]) + 0.5 * CAP_LIFT:
         # The pads slid up the cap: down again, a fresh grip, one more lift.
         m.grip(held.width + 0.02)
@@ -97,7 +103,11 @@ def _set_cap_down(m: Motions, bottle: SimObject, pose: ObjectPose, yaw: float) -
         up[2, 3] += CAP_LIFT
         m.line(
             up,
-            m.checker(attached=held, allowed={(cap, bottle.body), (m.arm.body, bottle.body)}, margin=0.0),
+            m.checker(
+                attached=held,
+                allowed={(cap, bottle.body), (m.arm.body, bottle.body), (cap, m.world.table)},
+                margin=0.0,
+            ),
             f"lift {name} off again",
             speed=0.3,
         )
@@ -143,6 +153,23 @@ def _set_cap_down(m: Motions, bottle: SimObject, pose: ObjectPose, yaw: float) -
     if float(m.body_matrix(cap)[2, 3]) > low:  # it came up with the fingers: open all the way
         m.grip(GRIPPER_STROKE)
         m.wait(0.5)
+
+
+def _on_the_neck(m: Motions, bottle: SimObject, cap: int) -> bool:
+    """Whether the freed cap still sits on the bottle's neck (its centre over the mouth, at the top)."""
+    g = bottle_geometry(bottle.spec)
+    B, C = m.object_matrix(bottle), m.body_matrix(cap)
+    off_axis = float(np.hypot(C[0, 3] - B[0, 3], C[1, 3] - B[1, 3]))
+    return off_axis < g.neck_radius + 0.01 and float(C[2, 3] - B[2, 3]) > g.neck_top - 0.01
+
+
+def _let_fall(m: Motions, held: Held, what: str) -> None:
+    """Open wide and draw the hand straight up: whatever it held drops where it is."""
+    m.let_go(held, 0.05)
+    m.grip(GRIPPER_STROKE)
+    T = m.tcp()
+    up = top_grasp_tcp(T[0, 3], T[1, 3], T[2, 3] + APPROACH, math.atan2(T[1, 0], T[0, 0]))
+    m.line(up, m.checker(allowed={(m.arm.body, held.body)}, margin=0.0), what, speed=0.5)
 
 
 def _free_spots(m: Motions, bottle: SimObject, pose: ObjectPose) -> list[tuple[float, float]]:
