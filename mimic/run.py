@@ -578,10 +578,9 @@ def ground_seen(
     from mimic.pipeline import executable_steps
     from planner.explain import plan_json
 
-    primitives = list(result.demo.get("key_primitives", []))
     t0 = time.perf_counter()
     try:
-        plan = plan_demonstration(result.demo, primitives, objects, domains, cache_dir)
+        plan = plan_demonstration(result.demo, objects, domains, cache_dir)
     except Exception as exc:  # an input error of the planner is a grounding failure of this run
         result.fail(blame("grounding"), f"no plan: {exc}")
         return None
@@ -612,9 +611,10 @@ def ground_seen(
 
 
 def plan_demonstration(
-    demo_doc: dict[str, Any], primitives: list[str], objects: list[str], domains: Path, cache_dir: Path | None
+    demo_doc: dict[str, Any], objects: list[str], domains: Path, cache_dir: Path | None
 ) -> Plan:
-    """Ground by the demonstration's roles where the video gives them, else by P(o|a)."""
+    """Ground a perceive document by its roles where the video gives them, else its key primitives
+    by P(o|a)."""
     from kb.api import KnowledgeBase
     from mimic.pipeline import plan_primitives
     from planner.domain import load_domain
@@ -622,6 +622,7 @@ def plan_demonstration(
 
     demonstration = demonstration_of(demo_doc)
     if demonstration is None:
+        primitives = list(demo_doc.get("key_primitives", []))
         return plan_primitives(primitives, objects, domains, cache_dir=cache_dir)
     domain = load_domain(Path(domains) / "manipulation.pddl")
     kb = KnowledgeBase.load(Path(domains), None, cache_dir)

@@ -168,7 +168,7 @@ def _plan_demo(
     perceived = perceive_demo(video)
     doc = perceived.to_json()
     message("key primitives: " + ", ".join(doc["key_primitives"]))
-    result = plan_demonstration(doc, doc["key_primitives"], objects, domains, cache_dir)
+    result = plan_demonstration(doc, objects, domains, cache_dir)
     if as_json:
         emit_json({**plan_json(result), "demo": doc})
     else:

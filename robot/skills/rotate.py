@@ -81,13 +81,11 @@ def _set_cap_down(m: Motions, bottle: SimObject, pose: ObjectPose, yaw: float) -
     up = T_tcp.copy()
     up[2, 3] += CAP_LIFT
     m.line(up, lift, f"lift {name} off", speed=0.3)
-    if float(m.body_matrix(cap)[2, 3]) < float(T_cap[2, 3]) + 0.5 * CAP_LIFT and not _on_the_neck(
-        m, bottle, cap
-    ):
-        # It slipped out and fell off the bottle: off, which is what the turning was for.
-        _let_fall(m, held, f"back off from {name}")
-        return
     if float(m.body_matrix(cap)[2, 3]) < float(T_cap[2, 3]) + 0.5 * CAP_LIFT:
+        if not _on_the_neck(m, bottle, cap):
+            # It slipped out and fell off the bottle: off, which is what the turning was for.
+            _let_fall(m, held, f"back off from {name}")
+            return
         # The pads slid up the cap: down again, a fresh grip, one more lift.
         m.grip(held.width + 0.02)
         m.line(
