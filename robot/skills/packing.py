@@ -3,8 +3,9 @@
 Pure geometry in the container's frame (x along its long side): the floor inside the walls, the
 footprints of what already lies there (axis-aligned rectangles), and what the next item needs:
 its own footprint and, around its grasp, the bar the open fingers sweep as they let go. Spots
-are tried on a 5 mm grid; the first free one in packing order wins: a row along one long wall,
-from one end, then the next row, so that what comes later still finds room.
+are tried on a 5 mm grid; the first free one in packing order wins: from the -x end wall along
+the box's length, each across-the-box column filled from the -y wall, so that what comes later
+still finds room (a box as narrow as the plastic box holds one row: its length is what runs out).
 """
 
 from __future__ import annotations
@@ -75,12 +76,34 @@ def free_spot(
                 continue
             if any(body.overlaps(o) for o in keep_clear):
                 continue
-            # Packing order: a row along the -y long wall from the -x end, then the next row.
-            spots.append((y, x, x, y))
-    if not spots:
-        return None
-    _, _, x, y = min(spots)
-    return x, y
+            spots.append((x, y))  # packing order: along the length first, then across
+    return min(spots) if spots else None
+
+
+@dataclass(frozen=True)
+class Spot:
+    x: float
+    y: float
+    let_fall: bool  # released from above the rim: no room for the fingers beside it down there
+
+
+def spot_in_box(
+    inner_hx: float,
+    inner_hy: float,
+    occupied: list[Rect],
+    item: Item,
+    keep_clear: Sequence[Rect] = (),
+) -> Spot | None:
+    """Where to set `item` down: on the floor with the fingers beside it, or let fall into a spot
+    nearer the box's -x end when the fingers' room would push it along the box, wasting the length
+    that what comes next needs (a person drops a small thing into a full box); None: no room."""
+    placed = free_spot(inner_hx, inner_hy, occupied, item, keep_clear)
+    fallen = free_spot(inner_hx, inner_hy, occupied, Item(item.hx, item.hy, ""), keep_clear)
+    if placed is not None and (fallen is None or fallen[0] >= placed[0] - GRID):
+        return Spot(*placed, let_fall=False)
+    if fallen is not None:
+        return Spot(*fallen, let_fall=True)
+    return None
 
 
 def box_grasp_zone(inner_hx: float, inner_hy: float) -> list[Rect]:

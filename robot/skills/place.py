@@ -22,16 +22,19 @@ from robot.skills.grasps import (
     side_grasp_tcp,
 )
 from robot.skills.motions import Motions
-from robot.skills.packing import Item, Rect, box_grasp_zone, free_spot
+from robot.skills.packing import Item, Rect, Spot, box_grasp_zone, spot_in_box
 from robot.skills.result import SkillFailed, SkillStatus
 
 DROP_CLEARANCE = 0.006  # m between the fingertips and the rim when an item is let fall into a box
 FINGERTIP_BELOW_TCP = 0.015  # m (robot.arm: the TCP sits 15 mm above the fingertips)
+RELEASE_INSIDE = 0.016  # m the fingers open beyond the held object to let it go (robot.skills.packing)
+RELEASE_ABOVE_RIM = 0.04  # m: the same, when it is let fall into a box from above the rim
 
 
 def place(m: Motions, name: str, dest: str) -> None:
     held = m.holding(name)
     obj = m.object(name)
+    dropped = False
     if dest == "table":
         target = held.picked_from
         floor, yaw_goal = 0.0, None
@@ -44,15 +47,14 @@ def place(m: Motions, name: str, dest: str) -> None:
             yaw_goal = target.theta
             wall = float(box.spec.extra.get("wall", 0.006))
             boxed = box.spec.shape == "open-box"
-            spot = _free_spot(m, box, obj, target, fingers=True) if boxed else None
-            drop = _free_spot(m, box, obj, target, fingers=False) if boxed and spot is None else None
-            if spot is not None:  # on the floor, beside what is there
-                target = ObjectPose(target.cls, spot[0], spot[1], target.theta)
+            spot = _spot_in_box(m, box, obj, target) if boxed else None
+            if spot is not None and not spot.let_fall:  # on the floor, beside what is there
+                target = _in_world(target, spot)
                 floor = wall
-            elif drop is not None:
-                # Room on the floor for it, not for the fingers beside it: let it go with the
-                # fingertips just above the rim, as a person drops a small thing into a full box.
-                target = ObjectPose(target.cls, drop[0], drop[1], target.theta)
+            elif spot is not None:
+                # Let it go with the fingertips just above the rim.
+                target = _in_world(target, spot)
+                dropped = True
                 rim = float(m.world.pose(dest)[0][2]) + box.spec.height
                 floor = max(wall, rim + DROP_CLEARANCE + FINGERTIP_BELOW_TCP - held.z_offset - 0.012)
             else:  # no room on the floor: on whatever the container already holds
@@ -60,6 +62,9 @@ def place(m: Motions, name: str, dest: str) -> None:
         else:  # on top of another object
             floor, yaw_goal = box.spec.height, None
     release_z = floor + 0.012 + held.z_offset
+    # Let go just enough (inside a box the fingers must stay clear of its walls), or, above the
+    # rim, wide: fingers that part slowly drag a falling thing sideways.
+    opening = RELEASE_ABOVE_RIM if dropped else RELEASE_INSIDE
     if held.side:
         _place_side(m, held, obj, dest, target, release_z)
         return
@@ -90,8 +95,7 @@ def place(m: Motions, name: str, dest: str) -> None:
     else:
         assert tried is not None
         raise tried
-    # Open just enough to let go: inside a box the fingers must stay clear of its walls.
-    m.let_go(held, 0.016)
+    m.let_go(held, opening)
     T = m.tcp()
     allowed = {(m.arm.body, obj.body), (m.arm.body, m.world.table)}
     if dest != "table":
@@ -109,41 +113,53 @@ def _tcp_for(held: Held, x: float, y: float, z: float, yaw: float) -> np.ndarray
     return top_grasp_tcp(x - float(offset[0]), y - float(offset[1]), z, yaw)
 
 
-def _free_spot(
-    m: Motions, box: SimObject, obj: SimObject, at: ObjectPose, fingers: bool
-) -> tuple[float, float] | None:
-    """A free spot (world x, y) on the box's floor for `obj`, laid along the box as place lays it."""
+def _spot_in_box(m: Motions, box: SimObject, obj: SimObject, at: ObjectPose) -> Spot | None:
+    """A free spot on the box's floor for `obj`, in the box's frame, laid along the box as place lays it."""
     wall = float(box.spec.extra.get("wall", 0.006))
     inner = (box.spec.size[0] / 2 - wall, box.spec.size[1] / 2 - wall)
-    c, s = math.cos(at.theta), math.sin(at.theta)
-    occupied = []
-    for body in m.contents(box, obj.name):
-        xs, ys = [], []
-        lo, hi = m.body_box(body)
-        for wx in (lo[0], hi[0]):
-            for wy in (lo[1], hi[1]):
-                dx, dy = wx - at.x, wy - at.y
-                xs.append(c * dx + s * dy)
-                ys.append(-s * dx + c * dy)
-        occupied.append(
-            Rect(
-                (min(xs) + max(xs)) / 2,
-                (min(ys) + max(ys)) / 2,
-                (max(xs) - min(xs)) / 2,
-                (max(ys) - min(ys)) / 2,
-            )
-        )
+    by_body = {o.body: o for o in m.world.objects.values()}
+    occupied = [_footprint(m, body, by_body.get(body), at) for body in m.contents(box, obj.name)]
     sx, sy = float(obj.spec.size[0]), float(obj.spec.size[1])
     if obj.spec.shape in ROUND_SHAPES:  # fingers along the box's length (place_yaws)
-        item = Item(0.5 * min(sx, sy), 0.5 * min(sx, sy), "x" if fingers else "")
+        item = Item(0.5 * min(sx, sy), 0.5 * min(sx, sy), "x")
     else:  # the long axis along the box's, the fingers across it
-        item = Item(sx / 2, sy / 2, "y" if fingers else "")
+        item = Item(sx / 2, sy / 2, "y")
     keep_clear = box_grasp_zone(*inner) if box.spec.shape == "open-box" else []
-    spot = free_spot(inner[0], inner[1], occupied, item, keep_clear)
-    if spot is None:
-        return None
-    lx, ly = spot
-    return at.x + c * lx - s * ly, at.y + s * lx + c * ly
+    return spot_in_box(inner[0], inner[1], occupied, item, keep_clear)
+
+
+def _footprint(m: Motions, body: int, obj: SimObject | None, box: ObjectPose) -> Rect:
+    """What a body lying in the box covers, in the box's frame: a catalog object's own footprint
+    turned by its yaw (a sphere's circle, a rectangle's turned bounds), else its world bounds'."""
+    c, s = math.cos(box.theta), math.sin(box.theta)
+
+    def local(wx: float, wy: float) -> tuple[float, float]:
+        dx, dy = wx - box.x, wy - box.y
+        return c * dx + s * dy, -s * dx + c * dy
+
+    if obj is not None:
+        pos, yaw = m.world.pose(obj.name)
+        x, y = local(float(pos[0]), float(pos[1]))
+        sx, sy = float(obj.spec.size[0]) / 2, float(obj.spec.size[1]) / 2
+        if obj.spec.shape in ROUND_SHAPES:
+            r = min(sx, sy)
+            return Rect(x, y, r, r)
+        a = yaw - box.theta
+        ca, sa = abs(math.cos(a)), abs(math.sin(a))
+        return Rect(x, y, ca * sx + sa * sy, sa * sx + ca * sy)
+    lo, hi = m.body_box(body)
+    corners = [local(float(wx), float(wy)) for wx in (lo[0], hi[0]) for wy in (lo[1], hi[1])]
+    xs, ys = [p[0] for p in corners], [p[1] for p in corners]
+    return Rect(
+        (min(xs) + max(xs)) / 2, (min(ys) + max(ys)) / 2, (max(xs) - min(xs)) / 2, (max(ys) - min(ys)) / 2
+    )
+
+
+def _in_world(box: ObjectPose, spot: Spot) -> ObjectPose:
+    """The box's pose moved to a spot given in its own frame (x along its length)."""
+    c, s = math.cos(box.theta), math.sin(box.theta)
+    lx, ly = spot.x, spot.y
+    return ObjectPose(box.cls, box.x + c * lx - s * ly, box.y + s * lx + c * ly, box.theta)
 
 
 def _place_side(

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from robot.skills.packing import GAP, Item, Rect, box_grasp_zone, free_spot
+from robot.skills.packing import GAP, Item, Rect, box_grasp_zone, free_spot, spot_in_box
 
 BOX = (0.104, 0.044)  # the plastic box's inner floor, half extents (m)
 
@@ -57,3 +57,24 @@ def test_items_keep_off_the_walls_where_the_box_is_grasped_but_fingers_may_pass(
         assert (
             abs(spot[1]) + 0.02 > BOX[1] - 0.02 or abs(spot[0]) >= 0.02
         )  # off the middle, or clear of its walls
+
+
+def test_three_items_fill_the_narrow_box_in_a_row_when_the_fingers_would_waste_its_length() -> None:
+    # complex-1: a 7 cm orange (fingers along the box), a 5 cm block and a 5 x 4 cm grape (fingers
+    # across). Set down with the fingers beside each, the orange alone takes 11 cm of the 20.8.
+    zone = box_grasp_zone(*BOX)
+    taken: list[Rect] = []
+    falls = []
+    for item in (Item(0.035, 0.035, "x"), Item(0.025, 0.025, "y"), Item(0.025, 0.02, "y")):
+        spot = spot_in_box(*BOX, taken, item, zone)
+        assert spot is not None, f"no room for the item after {taken}"
+        taken.append(Rect(spot.x, spot.y, item.hx, item.hy))
+        falls.append(spot.let_fall)
+    assert falls[0]  # the orange is let fall at the end wall rather than held 2 cm further in
+    assert taken[0].x - taken[0].hx <= -BOX[0] + GAP + 0.005
+    assert free_spot(*BOX, [], Item(0.035, 0.035, "x"))[0] > taken[0].x + 0.015
+
+
+def test_the_fingers_go_down_beside_an_item_when_they_cost_no_length() -> None:
+    spot = spot_in_box(*BOX, [], Item(0.08, 0.0175, "y"))  # a banana along the box
+    assert spot is not None and not spot.let_fall
