@@ -103,19 +103,22 @@ class Motions:
             raise SkillFailed(SkillStatus.GRASP_LOST, f"{held.name} was lost from the hand while {what}")
 
     def contents(self, box: SimObject, held: str) -> list[int]:
-        """Bodies of the objects lying in a container now (their centres over its footprint)."""
+        """Bodies lying in a container now (their centres over its footprint): the objects, and a
+        cap that came off and fell in (it rides with the box like the rest)."""
         pos, yaw = self.world.pose(box.name)
         c, s = math.cos(yaw), math.sin(yaw)
         out = []
         for name, obj in self.world.objects.items():
             if name in (box.name, held) or obj.spec.shape == "zone":
                 continue
-            p_obj, _ = self.world.pose(name)
-            d = p_obj[:2] - pos[:2]
-            lx, ly = c * d[0] + s * d[1], -s * d[0] + c * d[1]
-            over = abs(lx) <= box.spec.size[0] / 2 and abs(ly) <= box.spec.size[1] / 2
-            if over and p_obj[2] < pos[2] + 0.15:
-                out.append(obj.body)
+            bodies = [obj.body] + ([obj.cap_body] if obj.cap_body is not None and name != held else [])
+            for body in bodies:
+                p_obj = self.body_matrix(body)[:3, 3]
+                d = p_obj[:2] - pos[:2]
+                lx, ly = c * d[0] + s * d[1], -s * d[0] + c * d[1]
+                over = abs(lx) <= box.spec.size[0] / 2 and abs(ly) <= box.spec.size[1] / 2
+                if over and p_obj[2] < pos[2] + 0.15:
+                    out.append(body)
         return out
 
     def contents_top(self, box: SimObject, held: str) -> float:

@@ -291,3 +291,32 @@ def test_a_free_motion_looks_past_near_poses_whose_every_ik_solution_collides() 
             skills.go_to(low, skills.checker(), "test")
     finally:
         w.close()
+
+
+def test_a_cap_that_fell_into_the_box_rides_with_it_to_the_palm(world: World) -> None:
+    # complex-2 seed 14: the freed cap dropped into the paper box; it is not a scene object, and
+    # the carry refused to start because the box touched it. It lies in the box: it rides with it.
+    import pybullet as p
+
+    skills = _skills(
+        world,
+        (BOTTLE, 0.5, -0.1, 0.0),
+        (PAPER_BOX, 0.6, 0.15, 0.2),
+        (HAND, 0.42, -0.45, 0.0),
+        **{"blue-bottle": {"holder": True}, "human-hand": {"receiving_hand": True}},
+    )
+    assert skills.run("rotate", ["blue-bottle"]).ok
+    cap = world.objects["blue-bottle"].cap_body
+    assert cap is not None
+    box_at, _ = world.pose("paper-box")
+    p.resetBasePositionAndOrientation(
+        cap, [box_at[0] + 0.04, box_at[1], 0.03], [0, 0, 0, 1], physicsClientId=world.client
+    )
+    world.settle(0.5)
+    for action, args in (("pick", ["paper-box"]), ("place", ["paper-box", "human-hand"])):
+        result = skills.run(action, args)
+        assert result.ok, str(result)
+    world.settle(0.5)
+    cap_at = p.getBasePositionAndOrientation(cap, physicsClientId=world.client)[0]
+    box_at, _ = world.pose("paper-box")
+    assert np.hypot(cap_at[0] - box_at[0], cap_at[1] - box_at[1]) < 0.09 and cap_at[2] > box_at[2]
