@@ -3,8 +3,9 @@
 For each task its demonstration is rendered afresh from the seed and perceived once; then N trials
 run the whole pipeline (sensing, grounding, planning, execution) on the task's workspace objects
 placed at random, trial i from seed SEED + i. A wrong perception (the key primitives perceived are
-not the ones the video shows, or perception fails) is the paper's primitive-recognition failure: it
-fails every trial of that task, which then do not run.
+not the ones the video shows, or an acting one lies on other frames than the video shows it, or
+perception fails) is the paper's primitive-recognition failure: it fails every trial of that task,
+which then do not run.
 
 The work is a list of jobs that do not depend on how they are run: serially, in a process pool
 (`--jobs`, each process with its own pybullet client), or on a Ray cluster. What a job does comes
@@ -79,15 +80,57 @@ class Prepared:
     seconds: float  # rendering and perception
     error: str | None = None  # why perception failed, if it raised
     perception_seconds: float = 0.0  # perception alone (the pipeline's first stage, once per task)
+    # (primitive, start, end exclusive) frames of each key primitive: shown (the renderer's labels)
+    # and perceived; empty when not known (then the sequences alone are compared)
+    shown_segments: list[tuple[str, int, int]] = field(default_factory=list)
+    perceived_segments: list[tuple[str, int, int]] = field(default_factory=list)
 
     @property
     def recognised(self) -> bool:
-        return self.error is None and self.perceived == self.shown
+        return self.error is None and self.perceived == self.shown and self.misplaced() is None
+
+    def misplaced(self) -> str | None:
+        """The first acting key primitive whose perceived frames miss the shown ones (overlap below
+        MIN_SEGMENT_IOU, MS-TCN's F1@50 test): a sequence right by accident is no recognition."""
+        if not self.shown_segments or len(self.shown_segments) != len(self.perceived_segments):
+            return None
+        for k, (shown, seen) in enumerate(zip(self.shown_segments, self.perceived_segments, strict=True)):
+            if shown[0] in ("idle", "move"):
+                continue
+            if segment_iou(shown, seen) < MIN_SEGMENT_IOU:
+                return (
+                    f"key primitive {k + 1} ({shown[0]}) perceived at frames {seen[1]}-{seen[2] - 1}, "
+                    f"shown at {shown[1]}-{shown[2] - 1}"
+                )
+        return None
 
     def failure(self) -> str:
         if self.error is not None:
             return f"perception failed: {self.error}"
+        if self.perceived == self.shown:
+            return f"perceived the right key primitives at the wrong frames: {self.misplaced()}"
         return f"perceived [{' '.join(self.perceived)}] but the video shows [{' '.join(self.shown)}]"
+
+
+MIN_SEGMENT_IOU = 0.5
+
+
+def segment_iou(a: tuple[str, int, int], b: tuple[str, int, int]) -> float:
+    """Overlap of two frame ranges (start, end exclusive) over their union."""
+    inter = max(0, min(a[2], b[2]) - max(a[1], b[1]))
+    union = max(a[2], b[2]) - min(a[1], b[1])
+    return inter / union if union > 0 else 0.0
+
+
+def label_runs(labels: Sequence[str]) -> list[tuple[str, int, int]]:
+    """Per-frame labels as runs (primitive, start, end exclusive)."""
+    runs: list[tuple[str, int, int]] = []
+    for f, label in enumerate(labels):
+        if runs and runs[-1][0] == label:
+            runs[-1] = (label, runs[-1][1], f + 1)
+        else:
+            runs.append((label, f, f + 1))
+    return runs
 
 
 @dataclass
@@ -195,7 +238,19 @@ class PipelineBackend:
                 return Prepared(task, seed + attempt, None, shown, [], now - t0, str(exc), now - t1)
         now = time.perf_counter()
         perceived = list(demo["key_primitives"])
-        return Prepared(task, seed + attempt, demo, shown, perceived, now - t0, None, now - t1)
+        seen = [(str(g["primitive"]), int(g["start"]), int(g["end"])) for g in demo.get("segments", [])]
+        return Prepared(
+            task,
+            seed + attempt,
+            demo,
+            shown,
+            perceived,
+            now - t0,
+            None,
+            now - t1,
+            label_runs(rendered.labels),
+            seen,
+        )
 
     def trial(self, prepared: Prepared, job: TrialJob) -> TrialRecord:
         from mimic.run import run_pipeline

@@ -471,3 +471,19 @@ def test_real_eval_on_a_local_ray_instance() -> None:
     assert result.returncode == 0, result.stderr
     (t,) = json.loads(result.stdout)["tasks"]
     assert t["trials"] == 1 and t["task"] == "pick-place"
+
+
+def test_a_key_sequence_right_by_accident_is_not_recognised() -> None:
+    # complex-1's demonstration once: a missed pick/place and a place taken for a pick gave the
+    # right sequence with its segments on other steps' frames; roles read from those fail.
+    keys = ["idle", "move", "pick", "move", "place"]
+    shown = ev.label_runs(["idle"] * 5 + ["move"] * 10 + ["pick"] * 10 + ["move"] * 10 + ["place"] * 10)
+    assert shown == [("idle", 0, 5), ("move", 5, 15), ("pick", 15, 25), ("move", 25, 35), ("place", 35, 45)]
+    close = [("idle", 0, 6), ("move", 6, 16), ("pick", 16, 26), ("move", 26, 33), ("place", 33, 45)]
+    good = ev.Prepared("t", 0, {}, keys, keys, 0.0, None, 0.0, shown, close)
+    assert good.recognised
+    late = [("idle", 0, 6), ("move", 6, 16), ("pick", 16, 26), ("move", 26, 43), ("place", 43, 45)]
+    bad = ev.Prepared("t", 0, {}, keys, keys, 0.0, None, 0.0, shown, late)
+    assert not bad.recognised
+    assert "wrong frames" in bad.failure() and "key primitive 5 (place)" in bad.failure()
+    assert ev.Prepared("t", 0, {}, keys, keys, 0.0).recognised  # no frames known: the sequence decides
