@@ -122,17 +122,6 @@ def segment_iou(a: tuple[str, int, int], b: tuple[str, int, int]) -> float:
     return inter / union if union > 0 else 0.0
 
 
-def label_runs(labels: Sequence[str]) -> list[tuple[str, int, int]]:
-    """Per-frame labels as runs (primitive, start, end exclusive)."""
-    runs: list[tuple[str, int, int]] = []
-    for f, label in enumerate(labels):
-        if runs and runs[-1][0] == label:
-            runs[-1] = (label, runs[-1][1], f + 1)
-        else:
-            runs.append((label, f, f + 1))
-    return runs
-
-
 @dataclass
 class TrialRecord:
     task: str
@@ -224,6 +213,7 @@ class PipelineBackend:
                 if attempt == DEMO_ATTEMPTS - 1:
                     raise
         from mimic.run import perceive_demo
+        from perception.window_filter import runs_of
 
         # A folder of the process's own, gone after perception: on a cluster no folder is shared.
         with tempfile.TemporaryDirectory(prefix="mimic-eval-") as folder:
@@ -248,7 +238,7 @@ class PipelineBackend:
             now - t0,
             None,
             now - t1,
-            label_runs(rendered.labels),
+            [(g.primitive, g.start, g.end) for g in runs_of(rendered.labels)],
             seen,
         )
 

@@ -111,7 +111,7 @@ class Motions:
         for name, obj in self.world.objects.items():
             if name in (box.name, held) or obj.spec.shape == "zone":
                 continue
-            bodies = [obj.body] + ([obj.cap_body] if obj.cap_body is not None and name != held else [])
+            bodies = [obj.body] + ([obj.cap_body] if obj.cap_body is not None else [])
             for body in bodies:
                 p_obj = self.body_matrix(body)[:3, 3]
                 d = p_obj[:2] - pos[:2]

@@ -20,6 +20,7 @@ from typer.testing import CliRunner
 
 from kb.errors import InputError
 from mimic import evaluate as ev
+from perception.window_filter import runs_of
 
 REPO = Path(__file__).resolve().parents[2]
 DOMAINS = REPO / "domains"
@@ -477,7 +478,8 @@ def test_a_key_sequence_right_by_accident_is_not_recognised() -> None:
     # complex-1's demonstration once: a missed pick/place and a place taken for a pick gave the
     # right sequence with its segments on other steps' frames; roles read from those fail.
     keys = ["idle", "move", "pick", "move", "place"]
-    shown = ev.label_runs(["idle"] * 5 + ["move"] * 10 + ["pick"] * 10 + ["move"] * 10 + ["place"] * 10)
+    labels = ["idle"] * 5 + ["move"] * 10 + ["pick"] * 10 + ["move"] * 10 + ["place"] * 10
+    shown = [(g.primitive, g.start, g.end) for g in runs_of(labels)]  # what prepare() records
     assert shown == [("idle", 0, 5), ("move", 5, 15), ("pick", 15, 25), ("move", 25, 35), ("place", 35, 45)]
     close = [("idle", 0, 6), ("move", 6, 16), ("pick", 16, 26), ("move", 26, 33), ("place", 33, 45)]
     good = ev.Prepared("t", 0, {}, keys, keys, 0.0, None, 0.0, shown, close)
