@@ -214,6 +214,26 @@ def class_weights(clips: Sequence[Clip], n_classes: int) -> torch.Tensor:
     return torch.tensor(np.where(counts > 0, w, 1.0), dtype=torch.float32)
 
 
+def training_windows(
+    rng: np.random.Generator, lengths: Sequence[int], clip: int, n: int
+) -> list[tuple[int, int]]:
+    """n windows (video index, first frame) of `clip` frames, every frame of a video equally likely.
+
+    A start drawn uniformly among the windows that fit would show a video's last frame in one
+    window of every ~len and a middle frame in `clip` of them; a video that ends on its last
+    place (the hand still opening) was then read as a pick. So the start is drawn over every
+    window that overlaps the video and clamped to one that fits: the edge windows take the mass
+    of those that hang over the edge, and each frame is in a window with the same probability.
+    """
+    picks = rng.integers(0, len(lengths), n)
+    windows = []
+    for k in picks:
+        length = int(lengths[k])
+        start = int(rng.integers(-(clip - 1), length))
+        windows.append((int(k), min(max(start, 0), max(0, length - clip))))
+    return windows
+
+
 def augment(x: torch.Tensor, gen: torch.Generator) -> torch.Tensor:
     """(batch, time, 3, h, w) in [0, 1]: per window one colour change and one geometric warp.
 
@@ -289,14 +309,12 @@ def train(options: TrainOptions, log: Callable[[str], None] = lambda _m: None) -
     recognizer = Recognizer(net)
     frames_per_epoch = sum(len(c.labels) for c in clips["train"])
 
+    lengths = [len(c.labels) for c in clips["train"]]
+
     def batches(epoch: int) -> list[list[tuple[int, int]]]:
         rng = np.random.default_rng([options.seed, epoch])
         n_windows = max(options.batch, int(round(frames_per_epoch / options.clip)))
-        picks = rng.integers(0, len(clips["train"]), n_windows)
-        windows = [
-            (int(k), int(rng.integers(0, max(1, len(clips["train"][k].labels) - options.clip + 1))))
-            for k in picks
-        ]
+        windows = training_windows(rng, lengths, options.clip, n_windows)
         return [windows[i : i + options.batch] for i in range(0, len(windows), options.batch)]
 
     gen = torch.Generator().manual_seed(options.seed)

@@ -12,7 +12,7 @@ from recognizer_videos import write_dataset, write_demo
 from perception.errors import PerceptionInputError
 from perception.model_file import save_model
 from perception.recognizer import APCNN, Recognizer, RecognizerConfig, resample_indices
-from perception.train_recognizer import TrainOptions, discover, train
+from perception.train_recognizer import TrainOptions, discover, train, training_windows
 from perception.video import read_video
 
 TINY = {"height": 32, "width": 48, "channels": (8, 16, 16, 16), "feature": 32, "hidden": 16}
@@ -42,6 +42,20 @@ def trained(dataset: Path, tmp_path_factory: pytest.TempPathFactory) -> tuple[Pa
     out = tmp_path_factory.mktemp("model") / "r.pt"
     report = train(tiny_options(dataset, out, epochs=20))
     return out, report.val_accuracy
+
+
+def test_training_windows_show_a_videos_last_frames_as_often_as_its_middle() -> None:
+    # The last place of a video is its last frames: a sampler that favours the middle under-trains it.
+    rng = np.random.default_rng(0)
+    length, clip = 100, 20
+    seen = np.zeros(length)
+    windows = training_windows(rng, [length, 10], clip, 20000)
+    for k, start in windows:
+        assert 0 <= start and (start + clip <= [length, 10][k] or start == 0)
+        if k == 0:
+            seen[start : start + clip] += 1
+    middle = seen[40:60].mean()
+    assert abs(seen[-1] / middle - 1) < 0.1 and abs(seen[0] / middle - 1) < 0.1
 
 
 def test_resampling_30_fps_to_15_and_back() -> None:
