@@ -117,6 +117,8 @@ class Hand:
     def close(self, closure: float, *, snap: bool = False) -> None:
         """Command the fingers to a closure (0 open, 1 a fist); `snap` teleports them there."""
         self.closure = float(np.clip(closure, 0.0, 1.0))
+        if not self.finger_joints:  # frozen
+            return
         targets = [self.closure * c for c in self.curls]
         if snap:
             for j, t in zip(self.finger_joints, targets, strict=True):
@@ -129,6 +131,58 @@ class Hand:
             forces=[FINGER_FORCE] * len(targets),
             physicsClientId=self.client,
         )
+
+    def freeze(self) -> None:
+        """Make the hand one rigid body as it stands now: the same shapes, fingers fixed at their curl.
+
+        A hand that only holds still (the person receiving what the robot hands over) need not
+        pay for eleven jointed links and their motors in every physics step; one compound body with
+        the same capsules where they are now costs a fraction of it. `close` does nothing afterwards.
+        """
+        c, old = self.client, self.body
+        base_pos, base_quat = p.getBasePositionAndOrientation(old, physicsClientId=c)
+        to_base = p.invertTransform(base_pos, base_quat)
+
+        def in_base(link: int, local_pos: tuple[float, ...], local_quat: tuple[float, ...]) -> tuple:
+            if link == -1:
+                return tuple(local_pos), tuple(local_quat)
+            state = p.getLinkState(old, link, computeForwardKinematics=True, physicsClientId=c)
+            world = p.multiplyTransforms(state[4], state[5], local_pos, local_quat)
+            return p.multiplyTransforms(*to_base, *world)
+
+        col_kw: dict[str, list] = {k: [] for k in ("types", "radii", "lengths", "half", "pos", "orn")}
+        for link in self.links:
+            for shape in p.getCollisionShapeData(old, link, physicsClientId=c):
+                _add_shape(col_kw, shape[2], shape[3], *in_base(link, shape[5], shape[6]))
+        vis_kw: dict[str, list] = {k: [] for k in ("types", "radii", "lengths", "half", "pos", "orn")}
+        colours = []
+        for shape in p.getVisualShapeData(old, physicsClientId=c):
+            _add_shape(vis_kw, shape[2], shape[3], *in_base(shape[1], shape[5], shape[6]))
+            colours.append(list(shape[7]))
+        col = p.createCollisionShapeArray(
+            shapeTypes=col_kw["types"],
+            radii=col_kw["radii"],
+            lengths=col_kw["lengths"],
+            halfExtents=col_kw["half"],
+            collisionFramePositions=col_kw["pos"],
+            collisionFrameOrientations=col_kw["orn"],
+            physicsClientId=c,
+        )
+        vis = p.createVisualShapeArray(
+            shapeTypes=vis_kw["types"],
+            radii=vis_kw["radii"],
+            lengths=vis_kw["lengths"],
+            halfExtents=vis_kw["half"],
+            visualFramePositions=vis_kw["pos"],
+            visualFrameOrientations=vis_kw["orn"],
+            rgbaColors=colours,
+            physicsClientId=c,
+        )
+        mass = sum(p.getDynamicsInfo(old, link, physicsClientId=c)[0] for link in self.links)
+        self.body = p.createMultiBody(mass, col, vis, base_pos, base_quat, physicsClientId=c)
+        p.changeDynamics(self.body, -1, lateralFriction=0.9, physicsClientId=c)
+        p.removeBody(old, physicsClientId=c)
+        self.finger_joints, self.curls = (), ()
 
     def finger_closure(self) -> float:
         """How closed the fingers are now (0..1), from the joint angles."""
@@ -294,6 +348,17 @@ def build_hand(client: int, look: HandLook, at: tuple[float, float, float] = (2.
     )
     hand.close(0.1, snap=True)
     return hand
+
+
+def _add_shape(kw: dict[str, list], geom: int, dims: tuple[float, ...], pos: tuple, orn: tuple) -> None:
+    """Append one shape, as get{Collision,Visual}ShapeData reports it, to a shape array's arguments."""
+    kw["types"].append(geom)
+    box = geom == p.GEOM_BOX
+    kw["half"].append([d / 2 for d in dims[:3]] if box else [0.0, 0.0, 0.0])
+    kw["radii"].append(0.0 if box else dims[1])
+    kw["lengths"].append(0.0 if box else dims[0])
+    kw["pos"].append(list(pos))
+    kw["orn"].append(list(orn))
 
 
 def _rot(quat: np.ndarray | tuple[float, ...]) -> np.ndarray:

@@ -2,9 +2,11 @@
 
 It is the demonstrating person's hand model (robot.person.build_hand), turned palm up with the
 fingers pointing into the cell (+y, away from the person at the table's -y side), the fingers
-slightly curled so that the hand cups a little, and held in place by a fixed constraint of
-finite force (a relaxed arm: what is too heavy pushes it down). Objects lie on it by contact and
-friction; `robot.success.resting_on` reads that from the contacts.
+slightly curled so that the hand cups a little, then frozen into one rigid body of the same
+shapes (it only holds still, and eleven jointed links cost most of a resting step's physics),
+held in place by a fixed constraint of finite force (a relaxed arm: what is too heavy pushes it
+down). Objects lie on it by contact and friction; `robot.success.resting_on` reads that from the
+contacts.
 """
 
 from __future__ import annotations
@@ -32,6 +34,7 @@ def spawn_receiving_hand(client: int, spec: ObjectSpec, x: float, y: float) -> S
     pos = (x, y - 0.05, PALM_HEIGHT)
     hand.drive(np.array(pos), np.array(quat))
     hand.close(CUP, snap=True)
+    hand.freeze()  # it only holds still: one rigid body, not eleven jointed links
     hold = p.createConstraint(
         hand.body,
         -1,

@@ -34,7 +34,7 @@ RELEASE_ABOVE_RIM = 0.04  # m: the same, when it is let fall into a box from abo
 def place(m: Motions, name: str, dest: str) -> None:
     held = m.holding(name)
     obj = m.object(name)
-    dropped = False
+    drop_floor: float | None = None  # the floor that lets it fall from just above a box's rim
     if dest == "table":
         target = held.picked_from
         floor, yaw_goal = 0.0, None
@@ -48,27 +48,53 @@ def place(m: Motions, name: str, dest: str) -> None:
             wall = float(box.spec.extra.get("wall", 0.006))
             boxed = box.spec.shape == "open-box"
             spot = _spot_in_box(m, box, obj, target) if boxed else None
-            if spot is not None and not spot.let_fall:  # on the floor, beside what is there
+            if spot is not None:
                 target = _in_world(target, spot)
-                floor = wall
-            elif spot is not None:
-                # Let it go with the fingertips just above the rim.
-                target = _in_world(target, spot)
-                dropped = True
                 rim = float(m.world.pose(dest)[0][2]) + box.spec.height
-                floor = max(wall, rim + DROP_CLEARANCE + FINGERTIP_BELOW_TCP - held.z_offset - 0.012)
+                drop_floor = max(wall, rim + DROP_CLEARANCE + FINGERTIP_BELOW_TCP - held.z_offset - 0.012)
+                # On the floor beside what is there; or let go with the fingertips just above the rim.
+                floor = drop_floor if spot.let_fall else wall
             else:  # no room on the floor: on whatever the container already holds
                 floor = max(wall, m.contents_top(box, held.name))
         else:  # on top of another object
             floor, yaw_goal = box.spec.height, None
-    release_z = floor + 0.012 + held.z_offset
-    # Let go just enough (inside a box the fingers must stay clear of its walls), or, above the
-    # rim, wide: fingers that part slowly drag a falling thing sideways.
-    opening = RELEASE_ABOVE_RIM if dropped else RELEASE_INSIDE
     if held.side:
-        _place_side(m, held, obj, dest, target, release_z)
+        _place_side(m, held, obj, dest, target, floor + 0.012 + held.z_offset)
         return
     tool_yaws = place_yaws(held, m.world.objects[held.name].spec.shape, yaw_goal, m.tcp())
+    # Let go just enough (inside a box the fingers must stay clear of its walls), or, above the
+    # rim, wide: fingers that part slowly drag a falling thing sideways. When no way down to the
+    # floor is free (the fingers would brush what lies there), it is let fall from above the rim.
+    heights = [floor] if drop_floor is None or floor == drop_floor else [floor, drop_floor]
+    for k, level in enumerate(heights):
+        release_z = level + 0.012 + held.z_offset
+        try:
+            yaw = _lower(m, held, name, dest, target, tool_yaws, release_z)
+            break
+        except SkillFailed as exc:
+            if exc.status is SkillStatus.BLOCKED or k == len(heights) - 1:
+                raise
+    m.let_go(held, RELEASE_ABOVE_RIM if level == drop_floor else RELEASE_INSIDE)
+    T = m.tcp()
+    allowed = {(m.arm.body, obj.body), (m.arm.body, m.world.table)}
+    if dest != "table":
+        allowed.add((m.arm.body, m.object(dest).body))
+    away = m.checker(allowed=allowed, margin=0.003)
+    m.line(
+        top_grasp_tcp(T[0, 3], T[1, 3], release_z + APPROACH, yaw), away, f"retreat from {dest}", speed=0.5
+    )
+
+
+def _lower(
+    m: Motions,
+    held: Held,
+    name: str,
+    dest: str,
+    target: ObjectPose,
+    tool_yaws: list[float],
+    release_z: float,
+) -> float:
+    """Carry the held object above `target` and lower it to `release_z`; the tool yaw it went down at."""
     carry = m.checker(attached=held)
     poses = [_tcp_for(held, target.x, target.y, release_z + APPROACH, yaw) for yaw in tool_yaws]
     allowed = {(held.body, m.world.table)}
@@ -86,24 +112,14 @@ def place(m: Motions, name: str, dest: str) -> None:
         T_low[2, 3] = release_z
         try:
             m.line(T_low, lower, f"lower {name} into {dest}", speed=0.4)
-            break
+            return yaw
         except SkillFailed as exc:
             if exc.status is SkillStatus.BLOCKED:  # it moved and hit something: not a planning matter
                 raise
             tried = exc
             options = [(y, P) for y, P in options if P is not T_above]
-    else:
-        assert tried is not None
-        raise tried
-    m.let_go(held, opening)
-    T = m.tcp()
-    allowed = {(m.arm.body, obj.body), (m.arm.body, m.world.table)}
-    if dest != "table":
-        allowed.add((m.arm.body, m.object(dest).body))
-    away = m.checker(allowed=allowed, margin=0.003)
-    m.line(
-        top_grasp_tcp(T[0, 3], T[1, 3], release_z + APPROACH, yaw), away, f"retreat from {dest}", speed=0.5
-    )
+    assert tried is not None
+    raise tried
 
 
 def _tcp_for(held: Held, x: float, y: float, z: float, yaw: float) -> np.ndarray:

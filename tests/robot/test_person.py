@@ -229,3 +229,37 @@ def test_an_empty_script_is_refused_and_repeats_collapse() -> None:
         check_script([], [BANANA])
     assert collapse(["idle", "idle", "move", "pick", "pick"]) == ["idle", "move", "pick"]
     assert expected_primitives(steps("idle", "move", "move", "pick banana")) == ["idle", "move", "pick"]
+
+
+def _bounds(client: int, body: int) -> np.ndarray:
+    import pybullet as p
+
+    p.performCollisionDetection(physicsClientId=client)  # brings the bounds up to the poses set
+    links = [-1, *range(p.getNumJoints(body, physicsClientId=client))]
+    boxes = np.array([p.getAABB(body, k, physicsClientId=client) for k in links])
+    return np.concatenate([boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)])
+
+
+def test_a_frozen_hand_is_one_body_with_its_shapes_where_they_were() -> None:
+    # The receiving hand holds still: frozen, it must keep the curled fingers' geometry, not drop it.
+    import pybullet as p
+
+    from robot.person import HandLook, build_hand
+
+    client = p.connect(p.DIRECT)
+    try:
+        hand = build_hand(client, HandLook(size=1.05), at=(0.3, -0.4, 0.2))
+        # Unturned: a compound body's bounds are its own frame's box turned into the world's.
+        hand.drive(np.array([0.3, -0.4, 0.2]), np.array([0.0, 0.0, 0.0, 1.0]))
+        hand.close(0.4, snap=True)
+        jointed = _bounds(client, hand.body)
+        seen = len(p.getVisualShapeData(hand.body, physicsClientId=client))
+        before = p.getNumBodies(physicsClientId=client)
+        hand.freeze()
+        assert p.getNumJoints(hand.body, physicsClientId=client) == 0
+        assert p.getNumBodies(physicsClientId=client) == before  # the jointed body is gone
+        assert np.abs(_bounds(client, hand.body) - jointed).max() < 0.002
+        hand.close(1.0)  # does nothing once frozen
+        assert len(p.getVisualShapeData(hand.body, physicsClientId=client)) == seen
+    finally:
+        p.disconnect(client)

@@ -219,6 +219,49 @@ def test_a_second_object_is_set_down_beside_what_the_box_already_holds(world: Wo
     assert float(np.hypot(apart[0], apart[1])) > 0.05 and world.pose("grape")[0][2] < 0.01
 
 
+def test_no_way_down_beside_what_the_box_holds_lets_the_item_fall_from_above_the_rim(
+    world: World, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # The packing's room for the fingers is a model: where the real fingers would brush the block
+    # on the way down to the floor (a grasp off the grape's centre did, complex-1 seed 3), the
+    # grape is let fall from just above the rim at the same spot instead of the place failing.
+    from robot.skills.motions import Motions
+    from robot.skills.result import SkillFailed
+    from robot.success import Check, evaluate, snapshot
+
+    block = ObjectSpec("green-block", "box", (0.05, 0.05, 0.05), (0.1, 0.7, 0.2), 0.08)
+    grape = ObjectSpec("grape", "ellipsoid", (0.05, 0.04, 0.035), (0.45, 0.1, 0.45), 0.05)
+    skills = _skills(world, (BOX, 0.58, 0.15, 0.4), (block, 0.40, -0.15, 0.0), (grape, 0.45, -0.02, 1.2))
+    for action, args in (
+        ("pick", ["green-block"]),
+        ("place", ["green-block", "plastic-box"]),
+        ("pick", ["grape"]),
+    ):
+        result = skills.run(action, args)
+        assert result.ok, str(result)
+    line, rim = Motions.line, BOX.size[2]
+    lowered_to: list[float] = []
+
+    def below_the_rim_refused(self: Motions, goal: np.ndarray, *args: object, **kw: object) -> None:
+        what = str(args[1]) if len(args) > 1 else str(kw.get("what", ""))
+        if what.startswith("lower grape"):
+            lowered_to.append(float(goal[2, 3]))
+            if goal[2, 3] < rim:
+                raise SkillFailed(SkillStatus.NO_PATH, "a finger comes within 1 mm of 'green-block'")
+        line(self, goal, *args, **kw)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(Motions, "line", below_the_rim_refused)
+    result = skills.run("place", ["grape", "plastic-box"])
+    assert result.ok, str(result)
+    assert len(lowered_to) >= 2 and lowered_to[0] < rim < lowered_to[-1]  # refused, then from above
+    world.settle(1.0)
+    for name in ("green-block", "grape"):
+        check = evaluate(
+            world, Check("inside", {"object": name, "container": "plastic-box"}), snapshot(world)
+        )
+        assert check.ok, check.reason
+
+
 def test_an_object_3_cm_beside_another_can_be_picked(world: World) -> None:
     # Fingers opened to the full 110 mm would land on the block; to the banana's width + margin they fit.
     block = ObjectSpec("red-block", "box", (0.05, 0.05, 0.05), (0.8, 0.1, 0.1), 0.08)
