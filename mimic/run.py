@@ -480,12 +480,6 @@ def _execute(
         result.stages["planning"] += done.planning_ms / 1000.0
         failure = "" if done.ok else str(done)
         cause = "" if done.ok else _cause_of_skill(done)
-        if failure and step.action == "rotate" and cell.cap_off(step.args[0]):
-            # The thread let go; what failed was setting the cap aside: open the hand, it is done.
-            if cell.holding() is not None:
-                cell.release()
-            run.log(f"{outcome.label}: the cap is off its thread, not set aside ({failure})")
-            failure = cause = ""
         if done.ok and closed_loop and cell.holding() is None and step.action in ("place", "push", "rotate"):
             if run.look(f"after {outcome.label}"):
                 missing, note = _effect_seen(run, step, before, spec_of)

@@ -155,11 +155,6 @@ class CellModel:
         except SkillFailed:
             pass  # the fold that follows plans round whatever is in the way, or says it cannot
 
-    def cap_off(self, bottle: str) -> bool:
-        """Whether, in the robot's model, the bottle's cap has come off its thread."""
-        obj = self.skills.world.objects.get(bottle) if self.skills is not None else None
-        return obj is not None and obj.cap_joint is not None and obj.cap_body is not None
-
     def holding(self) -> str | None:
         return self.skills.held.name if self.skills is not None and self.skills.held is not None else None
 

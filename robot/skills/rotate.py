@@ -1,6 +1,7 @@
 """rotate: grip the cap from above and unscrew it in regrasp strokes of wrist_3 until the thread lets
 go, then lift the freed cap off and set it down on the table beside the bottle (the paper's
-primitive list has no pick and place of its own for the cap)."""
+primitive list has no pick and place of its own for the cap). A cap carried off the neck that
+cannot be set down is let fall where it is: off is what the turning was for."""
 
 from __future__ import annotations
 
@@ -65,7 +66,14 @@ def rotate(m: Motions, name: str) -> None:
             SkillStatus.GRASP_FAILED,
             f"the cap of {name} is still on its thread after {CAP_STROKES} strokes (the pads slipped)",
         )
-    _set_cap_down(m, obj, pose, yaw)
+    try:
+        _set_cap_down(m, obj, pose, yaw)
+    except SkillFailed:
+        cap = obj.cap_body
+        if m.held is None or cap is None or _on_the_neck(m, obj, cap):
+            raise
+        # Off its thread and off the neck: only setting it aside failed. Open, and let it fall.
+        _let_fall(m, m.held, f"let the cap of {name} fall")
 
 
 def _set_cap_down(m: Motions, bottle: SimObject, pose: ObjectPose, yaw: float) -> None:
@@ -163,8 +171,7 @@ def _on_the_neck(m: Motions, bottle: SimObject, cap: int) -> bool:
 
 def _let_fall(m: Motions, held: Held, what: str) -> None:
     """Open wide and draw the hand straight up: whatever it held drops where it is."""
-    m.let_go(held, 0.05)
-    m.grip(GRIPPER_STROKE)
+    m.let_go(held, GRIPPER_STROKE)
     T = m.tcp()
     up = top_grasp_tcp(T[0, 3], T[1, 3], T[2, 3] + APPROACH, math.atan2(T[1, 0], T[0, 0]))
     m.line(up, m.checker(allowed={(m.arm.body, held.body)}, margin=0.0), what, speed=0.5)

@@ -70,6 +70,32 @@ def test_rotate_unscrews_the_cap_lifts_it_off_and_sets_it_down(world: World) -> 
     assert pos[2] < 0.005 and abs(math.degrees(yaw)) < 15  # upright, kept from spinning by its holder
 
 
+def test_a_freed_cap_that_cannot_be_set_down_is_let_fall_beside_the_bottle(
+    world: World, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # Off its thread and carried away from the neck, the cap is off, which is what rotate is for:
+    # when every way down to the table is refused, the hand opens where it is.
+    from robot.skills.motions import Motions
+    from robot.skills.result import SkillFailed
+    from robot.success import Check, evaluate, snapshot
+
+    line = Motions.line
+
+    def no_set_down(self: Motions, goal: np.ndarray, checker: object, what: str, **kw: object) -> None:
+        if what.startswith("set the cap"):
+            raise SkillFailed(SkillStatus.NO_PATH, "straight line blocked (refused by the test)")
+        line(self, goal, checker, what, **kw)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(Motions, "line", no_set_down)
+    skills = _skills(world, (BOTTLE, 0.5, -0.1, 0.0), **{"blue-bottle": {"holder": True}})
+    result = skills.run("rotate", ["blue-bottle"])
+    assert result.ok, str(result)
+    assert skills.held is None
+    world.settle(1.0)
+    off = evaluate(world, Check("cap-off", {"object": "blue-bottle"}), snapshot(world))
+    assert off.ok, off.reason
+
+
 def test_a_thread_too_tight_for_the_pads_keeps_its_cap(world: World, monkeypatch: pytest.MonkeyPatch) -> None:
     # An RG2 at 40 N can turn about 1.4-2 N*m on a 35 mm cap; at 5 N*m the pads slip, as they would.
     import robot.objects as objects
