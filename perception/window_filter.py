@@ -220,9 +220,9 @@ FILTERS: dict[str, Filter] = {
     "grammar": grammar,
 }
 # Chosen on the validation split of the shipped model's data set (key sequences exactly right, w in
-# model frames at 15 fps): grammar 84 % at w = 6 against viterbi's and Algorithm 1's best 80 %. On
-# the test split (unseen camera and objects) the same choice gets 84 %, viterbi at w = 6 72 %,
-# Algorithm 1 72 %: a pick/place confusion that per-frame confidence cannot settle, what the hand
-# held before can. bench/README.md has the sweep.
+# model frames at 15 fps; 400 videos, 40 validation): grammar 100 % at w = 6 (and 8) against
+# viterbi's 95 % and Algorithm 1's 95 % (at w = 8). On the test split (unseen camera and objects)
+# the same choice gets 95 %, viterbi 85 %, Algorithm 1 82.5 %: a pick/place confusion that
+# per-frame confidence cannot settle, what the hand held before can. bench/README.md has the sweep.
 DEFAULT_FILTER = "grammar"
 DEFAULT_WINDOW = 6  # frames at the model's 15 fps

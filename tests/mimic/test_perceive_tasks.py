@@ -16,12 +16,11 @@ import pytest
 from mimic.tasks import load_task
 
 REPO = Path(__file__).resolve().parents[2]
-# The shipped recogniser still gets these two wrong (issue 7 stays open for them): it takes the
-# place that ends pick-place's video for a pick, and misses complex-2's tilt. Strict, so that a
-# better model that gets them right turns the mark into a failure to be removed.
+# The shipped recogniser still gets this one wrong (issue 7 stays open for it): the hand setting the
+# freed cap down on the table is read as a second rotate (seeds 7071 and 1; 2 and 3 are right).
+# Strict, so that a better model that gets it right turns the mark into a failure to be removed.
 KNOWN_WRONG = {
-    "pick-place": "the closing place is seen as a pick",
-    "complex-2": "the tilt is missed (seen as a place)",
+    "complex-2": "the cap set down after the rotate is read as a second rotate",
 }
 TASKS = [
     pytest.param(name, marks=pytest.mark.xfail(strict=True, reason=KNOWN_WRONG[name]))
