@@ -174,7 +174,9 @@ def _let_fall(m: Motions, held: Held, what: str) -> None:
     m.let_go(held, GRIPPER_STROKE)
     T = m.tcp()
     up = top_grasp_tcp(T[0, 3], T[1, 3], T[2, 3] + APPROACH, math.atan2(T[1, 0], T[0, 0]))
-    m.line(up, m.checker(allowed={(m.arm.body, held.body)}, margin=0.0), what, speed=0.5)
+    # The fingers may stand on the table (a set-down that went wrong): drawing up from it is fine.
+    allowed = {(m.arm.body, held.body), (m.arm.body, m.world.table)}
+    m.line(up, m.checker(allowed=allowed, margin=0.0), what, speed=0.5)
 
 
 def _free_spots(m: Motions, bottle: SimObject, pose: ObjectPose) -> list[tuple[float, float]]:
