@@ -70,7 +70,7 @@ def test_complex_2_opens_pours_and_delivers_in_ten_random_trials() -> None:
 @pytest.mark.slow
 def test_complex_1_puts_three_items_in_the_box_and_delivers_it() -> None:
     # Five trials (about 10 s each) guard the packing and the carried box; the bar (98% over
-    # 50) is measured by bench/physics.py (49/50 on seeds 0-49).
+    # 50) is measured by bench/physics.py (50/50 on seeds 0-49).
     report = simulate("complex-1", trials=5, seed=1000, domains=REPO / "domains")
     failures = [f"seed {t.seed}: {t.reason}" for t in report.trials if not t.success]
     assert report.success_rate >= 0.8, failures
