@@ -307,9 +307,8 @@ def train(options: TrainOptions, log: Callable[[str], None] = lambda _m: None) -
     weights = class_weights(clips["train"], n_classes)
     optimizer = torch.optim.Adam(net.parameters(), lr=options.lr)
     recognizer = Recognizer(net)
-    frames_per_epoch = sum(len(c.labels) for c in clips["train"])
-
     lengths = [len(c.labels) for c in clips["train"]]
+    frames_per_epoch = sum(lengths)
 
     def batches(epoch: int) -> list[list[tuple[int, int]]]:
         rng = np.random.default_rng([options.seed, epoch])

@@ -139,8 +139,8 @@ def spawn_object(
             0.0, -1, vis, basePosition=(x, y, z + 0.0005), baseOrientation=quat, physicsClientId=client
         )
         return SimObject(spec, body)
-    col = _collision_array(client, shapes)
-    vis = _visual_array(client, shapes, rgba)
+    col = collision_array(client, shapes)
+    vis = visual_array(client, shapes, rgba)
     body = p.createMultiBody(
         float(spec.mass), col, vis, basePosition=(x, y, z), baseOrientation=quat, physicsClientId=client
     )
@@ -255,7 +255,7 @@ def _shift(part: Part, dz: float) -> Part:
 MAX_SHAPES = 16  # pybullet drops shapes beyond 16 per link without a word
 
 
-def _collision_array(client: int, parts: list[Part]) -> int:
+def collision_array(client: int, parts: list[Part]) -> int:
     if len(parts) > MAX_SHAPES:
         raise ValueError(f"{len(parts)} collision shapes on one link; pybullet keeps only {MAX_SHAPES}")
     if len(parts) == 1 and parts[0][0] != p.GEOM_MESH:
@@ -291,7 +291,10 @@ def _col_kw(geom: int, kw: dict[str, Any]) -> dict[str, Any]:
     return {"radius": kw["radius"], "height": kw["height"]}
 
 
-def _visual_array(client: int, parts: list[Part], rgba: list[float]) -> int:
+def visual_array(client: int, parts: list[Part], rgba: list[float] | list[list[float]]) -> int:
+    """The parts' visual shape; `rgba` one colour for all, or one per part."""
+    colours = rgba if isinstance(rgba[0], list) else [rgba] * len(parts)
+    rgba = colours[0]
     if len(parts) == 1:
         geom, kw, pos, orn = parts[0]
         if geom == p.GEOM_MESH:
@@ -323,7 +326,7 @@ def _visual_array(client: int, parts: list[Part], rgba: list[float]) -> int:
         lengths=[kw.get("height", 0.0) for _, kw, *_ in parts],
         visualFramePositions=[pos for *_, pos, _ in parts],
         visualFrameOrientations=[orn for *_, orn in parts],
-        rgbaColors=[rgba for _ in parts],
+        rgbaColors=colours,
         physicsClientId=client,
     )
 
@@ -386,15 +389,15 @@ def _spawn_bottle(
         _shift(part, -neck_z)
         for part in _ring(g.neck_radius - w, g.neck_radius, neck_z + rise, g.neck_top, 8)
     ]
-    col = _collision_array(client, shell)
+    col = collision_array(client, shell)
     vis_parts: list[Part] = [
         (p.GEOM_CYLINDER, {"radius": g.radius, "height": g.shoulder_z}, (0, 0, g.shoulder_z / 2), _UP)
     ]
     if keyed:
         vis_parts += [_fin(g.radius, a) for a in (0.0, math.pi)]
-    vis = _visual_array(client, vis_parts, rgba)
-    neck_col = _collision_array(client, neck)
-    neck_vis = _visual_array(
+    vis = visual_array(client, vis_parts, rgba)
+    neck_col = collision_array(client, neck)
+    neck_vis = visual_array(
         client,
         [
             (
@@ -470,8 +473,8 @@ def _holder(client: int, g: BottleGeometry, pos: tuple[float, ...], quat: tuple[
         for k, part in enumerate(_ring(g.radius + gap, g.radius + FIN_LENGTH + 0.008, 0.0, HOLDER_HEIGHT, n))
         if k not in (0, n // 2)  # the slots, at the fins' angles (0 and pi)
     ]
-    col = _collision_array(client, parts)
-    vis = _visual_array(client, parts, [0.35, 0.35, 0.38, 1.0])
+    col = collision_array(client, parts)
+    vis = visual_array(client, parts, [0.35, 0.35, 0.38, 1.0])
     body = p.createMultiBody(0.0, col, vis, basePosition=pos, baseOrientation=quat, physicsClientId=client)
     p.changeDynamics(body, -1, lateralFriction=0.6, physicsClientId=client)
     return body

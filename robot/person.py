@@ -23,6 +23,8 @@ from dataclasses import dataclass
 import numpy as np
 import pybullet as p
 
+from robot.objects import Part, collision_array, visual_array
+
 # Skin tones from light to dark (sRGB 0..1); a look blends two neighbours.
 SKIN_TONES = (
     (0.97, 0.82, 0.71),
@@ -150,34 +152,15 @@ class Hand:
             world = p.multiplyTransforms(state[4], state[5], local_pos, local_quat)
             return p.multiplyTransforms(*to_base, *world)
 
-        col_kw: dict[str, list] = {k: [] for k in ("types", "radii", "lengths", "half", "pos", "orn")}
-        for link in self.links:
-            for shape in p.getCollisionShapeData(old, link, physicsClientId=c):
-                _add_shape(col_kw, shape[2], shape[3], *in_base(link, shape[5], shape[6]))
-        vis_kw: dict[str, list] = {k: [] for k in ("types", "radii", "lengths", "half", "pos", "orn")}
-        colours = []
-        for shape in p.getVisualShapeData(old, physicsClientId=c):
-            _add_shape(vis_kw, shape[2], shape[3], *in_base(shape[1], shape[5], shape[6]))
-            colours.append(list(shape[7]))
-        col = p.createCollisionShapeArray(
-            shapeTypes=col_kw["types"],
-            radii=col_kw["radii"],
-            lengths=col_kw["lengths"],
-            halfExtents=col_kw["half"],
-            collisionFramePositions=col_kw["pos"],
-            collisionFrameOrientations=col_kw["orn"],
-            physicsClientId=c,
-        )
-        vis = p.createVisualShapeArray(
-            shapeTypes=vis_kw["types"],
-            radii=vis_kw["radii"],
-            lengths=vis_kw["lengths"],
-            halfExtents=vis_kw["half"],
-            visualFramePositions=vis_kw["pos"],
-            visualFrameOrientations=vis_kw["orn"],
-            rgbaColors=colours,
-            physicsClientId=c,
-        )
+        shapes = [
+            _part(shape[2], shape[3], *in_base(link, shape[5], shape[6]))
+            for link in self.links
+            for shape in p.getCollisionShapeData(old, link, physicsClientId=c)
+        ]
+        seen = p.getVisualShapeData(old, physicsClientId=c)
+        looks = [_part(v[2], v[3], *in_base(v[1], v[5], v[6])) for v in seen]
+        col = collision_array(c, shapes)
+        vis = visual_array(c, looks, [list(v[7]) for v in seen])
         mass = sum(p.getDynamicsInfo(old, link, physicsClientId=c)[0] for link in self.links)
         self.body = p.createMultiBody(mass, col, vis, base_pos, base_quat, physicsClientId=c)
         p.changeDynamics(self.body, -1, lateralFriction=0.9, physicsClientId=c)
@@ -350,15 +333,11 @@ def build_hand(client: int, look: HandLook, at: tuple[float, float, float] = (2.
     return hand
 
 
-def _add_shape(kw: dict[str, list], geom: int, dims: tuple[float, ...], pos: tuple, orn: tuple) -> None:
-    """Append one shape, as get{Collision,Visual}ShapeData reports it, to a shape array's arguments."""
-    kw["types"].append(geom)
-    box = geom == p.GEOM_BOX
-    kw["half"].append([d / 2 for d in dims[:3]] if box else [0.0, 0.0, 0.0])
-    kw["radii"].append(0.0 if box else dims[1])
-    kw["lengths"].append(0.0 if box else dims[0])
-    kw["pos"].append(list(pos))
-    kw["orn"].append(list(orn))
+def _part(geom: int, dims: tuple[float, ...], pos: tuple, orn: tuple) -> Part:
+    """One shape as get{Collision,Visual}ShapeData reports it, as robot.objects builds shapes from."""
+    if geom == p.GEOM_BOX:
+        return (geom, {"halfExtents": [d / 2 for d in dims[:3]]}, pos, orn)
+    return (geom, {"radius": dims[1], "height": dims[0]}, pos, orn)  # capsule, cylinder: length, radius
 
 
 def _rot(quat: np.ndarray | tuple[float, ...]) -> np.ndarray:

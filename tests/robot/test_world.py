@@ -83,10 +83,10 @@ def test_objects_rest_on_the_table_with_their_size(world: World, spec: ObjectSpe
 def test_pybullet_shape_limit_is_guarded(world: World) -> None:
     many = ObjectSpec("bowl", "bowl", (0.16, 0.16, 0.06), (1, 1, 1), 0.2)
     spawn_object(world.client, many, 0.5, 0.0, 0.0)  # 15 shapes: fine
-    from robot.objects import _box, _collision_array
+    from robot.objects import _box, collision_array
 
     with pytest.raises(ValueError, match="only 16"):
-        _collision_array(world.client, [_box(0, 0, i * 0.01, 0.01, 0.01, 0.01) for i in range(17)])
+        collision_array(world.client, [_box(0, 0, i * 0.01, 0.01, 0.01, 0.01) for i in range(17)])
 
 
 def test_zones_are_seen_but_not_collided_with(world: World) -> None:
