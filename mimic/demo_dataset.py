@@ -292,7 +292,10 @@ def _make_one(job: dict[str, Any]) -> dict[str, Any]:
         )
         try:
             check_script(script, domains)
-            result = render_script(script, seed=render_seed, camera=camera, fps=fps, domains=domains)
+            # the recogniser learns primitives: a place whose object bounced out still shows a place
+            result = render_script(
+                script, seed=render_seed, camera=camera, fps=fps, domains=domains, check_places=False
+            )
         except (DemonstrationFailed, InputError) as exc:
             last = exc
             continue

@@ -300,8 +300,10 @@ def render_script(
     camera: str = "side",
     fps: int = 30,
     domains: Path = BUNDLED_DOMAINS,
+    check_places: bool = True,
 ) -> DemoResult:
-    """Render a checked script; a video that does not show the script is DemonstrationFailed."""
+    """Render a checked script; a video that does not show the script is DemonstrationFailed
+    (`check_places`: including an object that did not stay in the container it was placed in)."""
     from mimic.simulate import check_seed, quiet_imports
 
     check_seed(seed)
@@ -319,7 +321,14 @@ def render_script(
     steps = [DemoStep(a, args) for a, args in script.steps]
     try:
         return run_demonstration(
-            specs, steps, seed=seed, camera=camera, fps=fps, poses=poses, distractors=distractors
+            specs,
+            steps,
+            seed=seed,
+            camera=camera,
+            fps=fps,
+            poses=poses,
+            distractors=distractors,
+            check_places=check_places,
         )
     except DemonstrationError as exc:
         raise DemonstrationFailed(f"{script.source}: {exc}", "try another --seed", "D030") from None

@@ -13,7 +13,7 @@ pixel of the person is in the frame (segmentation buffer); `pick` from the closi
 of the final descent until the hand has opened and risen 3 cm; `push` from the first to the last
 frame of the step with the hand touching the object while it moves; `tilt` while the held vessel
 is more than 15 deg from upright; `rotate` from the first grip on the cap until the hand, done
-turning (and carrying the cap away when the bottle is poured later), has risen 3 cm; `move` for
+turning and carrying the cap off the neck, has risen 3 cm; `move` for
 every other frame with the hand in view. Hesitations keep the label of what they interrupt.
 """
 
@@ -42,6 +42,8 @@ from robot.person_scene import (
     place_objects,
 )
 from robot.scenes import ObjectPose
+from robot.skills.packing import Item, Rect, free_spot
+from robot.success import in_heap
 from robot.world import PHYSICS_HZ, Camera, World, make_world
 
 PRIMITIVES = ("idle", "move", "pick", "place", "push", "tilt", "rotate")
@@ -94,6 +96,7 @@ class FrameRecord:
     content_out: dict[str, int] = field(default_factory=dict)
     tilt_deg: float = 0.0
     gap: float | None = None  # m between the hand and the object the step acts on (None: no object)
+    caps_off: dict[str, tuple[float, float, float]] = field(default_factory=dict)  # bottle: its cap's place
 
 
 @dataclass
@@ -353,7 +356,8 @@ class _Run:
         self.until: Callable[[], bool] | None = None
         self.held: Held | None = None
         self.cap_drive: tuple[SimObject, float, float] | None = None  # bottle, cap angle, wrist yaw at grip
-        self.loose_caps: list[int] = []
+        self.loose_caps: list[int] = []  # constraints carrying a cap that came off in the hand
+        self.caps_off: dict[str, int] = {}  # bottle: the body its cap became
         self.hand.drive(self.pos, self.quat)
 
     # physics and frames
@@ -431,6 +435,7 @@ class _Run:
                 {n: self._content_out(o) for n, o in self.objects.items() if o.content},
                 math.degrees(self._held_tilt()),
                 self._gap(),
+                {n: self._body_position(cap) for n, cap in self.caps_off.items()},
             )
         )
 
@@ -443,7 +448,10 @@ class _Run:
         return min((float(c[8]) for c in points), default=0.5)
 
     def _position(self, name: str) -> tuple[float, float, float]:
-        pos = p.getBasePositionAndOrientation(self.objects[name].body, physicsClientId=self.client)[0]
+        return self._body_position(self.objects[name].body)
+
+    def _body_position(self, body: int) -> tuple[float, float, float]:
+        pos = p.getBasePositionAndOrientation(body, physicsClientId=self.client)[0]
         return (float(pos[0]), float(pos[1]), float(pos[2]))
 
     def _content_out(self, obj: SimObject) -> int:
@@ -820,11 +828,48 @@ class _Person:
         spec = self.specs[dest]
         pos, _ = self.r.object_pose(dest)
         lo, hi = self.r.aabb(dest)
+        xy = self.room_in(dest, name)
         if spec.shape in ("open-box", "bowl"):
-            return pos[:2].copy(), lo[2] + float(spec.extra.get("wall", 0.006))
+            return xy, lo[2] + float(spec.extra.get("wall", 0.006))
         if spec.shape == "zone":
-            return pos[:2].copy(), 0.001
-        return pos[:2].copy(), hi[2]
+            return xy, 0.001
+        return xy, hi[2]
+
+    def room_in(self, dest: str, name: str) -> np.ndarray:
+        """Where in `dest` the object goes: the middle when it is the one thing the script puts there;
+        else beside what already lies there, as a person fills a box (robot.skills.packing's order,
+        from one end), and the middle again when there is no room left (a heap)."""
+        spec = self.specs[dest]
+        pos, quat = self.r.object_pose(dest)
+        yaw = _yaw_of(quat)
+        c, s = math.cos(yaw), math.sin(yaw)
+        wall = float(spec.extra.get("wall", 0.006)) if spec.shape in ("open-box", "bowl") else 0.0
+        inner = [0.5 * float(spec.size[0]) - wall, 0.5 * float(spec.size[1]) - wall]
+        if spec.shape in ("bowl", "plate"):  # the square within the rim
+            inner = [0.7 * min(inner)] * 2
+        first = all(not (s.action == "place" and s.args[1] == dest) for s in self.steps[: self.plan_for])
+        if first and not any(
+            s.action == "place" and s.args[1] == dest for s in self.steps[self.plan_for + 1 :]
+        ):
+            return pos[:2].copy()  # the only thing put there: in the middle
+        occupied = []
+        for other, obj in self.r.objects.items():
+            if other in (name, dest) or obj.spec.shape == "zone":
+                continue
+            d = self.r.object_pose(other)[0][:2] - pos[:2]
+            x, y = c * d[0] + s * d[1], -s * d[0] + c * d[1]
+            if abs(x) < inner[0] and abs(y) < inner[1]:
+                hx, hy = 0.5 * float(obj.spec.size[0]), 0.5 * float(obj.spec.size[1])
+                a = _yaw_of(self.r.object_pose(other)[1]) - yaw
+                ca, sa = abs(math.cos(a)), abs(math.sin(a))
+                occupied.append(Rect(x, y, ca * hx + sa * hy, sa * hx + ca * hy))
+        sx, sy = (float(v) for v in self.specs[name].size[:2])
+        across = min(sx, sy) if spec.shape == "open-box" else max(sx, sy)  # place lays it along a box
+        item = Item(0.5 * max(sx, sy), 0.5 * across, "")  # the fingers close across it, over the rest
+        spot = free_spot(inner[0], inner[1], occupied, item)
+        if spot is None:
+            return pos[:2].copy()
+        return pos[:2] + np.array([c * spot[0] - s * spot[1], s * spot[0] + c * spot[1]])
 
     def free_spot(self, name: str) -> np.ndarray:
         own = self.specs[name].footprint_radius
@@ -1035,7 +1080,6 @@ class _Person:
         strokes = 2 if self.rng.uniform() < 0.75 else 3
         sweep = math.radians(float(self.rng.uniform(100.0, 130.0)))
         state: dict[str, float] = {}
-        later_tilt = any(s.action == "tilt" and s.args[0] == name for s in self.steps[i + 1 :])
 
         def start() -> None:
             r.active = "rotate"
@@ -1057,35 +1101,24 @@ class _Person:
             turn_fn = self._turn_path(name, a0, a0 + sweep)
             self.r.run(Segment(sweep / float(self.rng.uniform(2.5, 4.0)), turn_fn))
             done = self.cap_pose(name, a0 + sweep)
-            last = k == strokes - 1
-            if last and later_tilt:
+            if k == strokes - 1:  # opening a bottle: the cap comes off in the hand and is set down apart
                 self.take_cap(name)
                 state["z"] = float(r.hand.pose()[0][2])
                 break
             self.r.run(
                 Segment(
-                    float(self.rng.uniform(0.2, 0.35)),
-                    line(done, done),
-                    (0.7, 0.15),
-                    on_start=r.release_cap,
-                    on_end=None if not last else (lambda: state.__setitem__("z", float(r.hand.pose()[0][2]))),
+                    float(self.rng.uniform(0.2, 0.35)), line(done, done), (0.7, 0.15), on_start=r.release_cap
                 )
             )
-            if not last:
-                lifted = self.above(done, 0.012)
-                self.go(lifted, minimum=0.15)
-                back = self.above(self.cap_pose(name, a0), 0.012)
-                self.r.run(
-                    Segment(
-                        sweep / float(self.rng.uniform(3.0, 5.0)),
-                        self._turn_path(name, a0 + sweep, a0, 0.012),
-                    )
+            self.go(self.above(done, 0.012), minimum=0.15)
+            self.r.run(
+                Segment(
+                    sweep / float(self.rng.uniform(3.0, 5.0)), self._turn_path(name, a0 + sweep, a0, 0.012)
                 )
-                del back
-                self.go(self.cap_pose(name, a0), minimum=0.15)
+            )
+            self.go(self.cap_pose(name, a0), minimum=0.15)
         self.go(self.above((r.pos.copy(), r.quat.copy()), 0.10), minimum=0.4)
-        if later_tilt:
-            self.drop_cap()
+        self.drop_cap()
         r.collide(name, True)
         if r.active == "rotate":
             raise DemonstrationError(f"step {i + 1} `{step}`: the hand did not rise from the cap")
@@ -1137,7 +1170,7 @@ class _Person:
             r.hand.body, -1, cap, -1, p.JOINT_FIXED, [0, 0, 0], rp, [0, 0, 0], rq, physicsClientId=r.client
         )
         r.loose_caps.append(cid)
-        self._cap_body = cap
+        r.caps_off[name] = cap
 
     def drop_cap(self) -> None:
         """Set the cap down on the table beside the bottle, on the person's side."""
@@ -1156,6 +1189,22 @@ class _Person:
 
 
 # --- the entry point -------------------------------------------------------------------------
+
+
+def _check_places(world: World, steps: Sequence[DemoStep], seed: int) -> None:
+    """Each object placed into a container (and not moved by a later step) is inside it at the end."""
+    for i, step in enumerate(steps):
+        if step.action != "place" or step.args[1] == TABLE:
+            continue
+        name, dest = step.args
+        if any(s.args and s.args[0] == name for s in steps[i + 1 :]):
+            continue
+        ok, why = in_heap(world, world.objects[name], world.objects[dest])
+        if not ok:  # give it time to come to rest (after the last frame: the video is not changed)
+            world.settle(0.5)
+            ok, why = in_heap(world, world.objects[name], world.objects[dest])
+        if not ok:
+            raise DemonstrationError(f"step {i + 1} `{step}`: {why} (seed {seed})")
 
 
 def push_sweeps(steps: Sequence[DemoStep], rng: np.random.Generator) -> dict[str, Sweep]:
@@ -1177,8 +1226,13 @@ def run_demonstration(
     poses: Mapping[str, ObjectPose] | None = None,
     distractors: Sequence[ObjectSpec] = (),
     jitter: bool = True,
+    check_places: bool = True,
 ) -> DemoResult:
-    """Render a person demonstrating `steps` with the objects `specs`; labels per frame."""
+    """Render a person demonstrating `steps` with the objects `specs`; labels per frame.
+
+    With `check_places` every place into a container must leave its object there (read from the
+    physics, as the robot's trials are): a cake that bounces out of the box makes a video of another
+    script. A data set for the recogniser, which learns primitives and not objects, may skip it."""
     t0 = time.perf_counter()
     if camera not in CAMERAS:
         raise ValueError(f"unknown camera {camera!r}; use one of {', '.join(CAMERA_NAMES)}")
@@ -1229,6 +1283,8 @@ def run_demonstration(
                 else len(labels) - 1
             )
             frames, labels, records = frames[: last + 1], labels[: last + 1], records[: last + 1]
+        if check_places:
+            _check_places(world, steps, seed)
         want = expected_primitives(steps)
         if collapse(labels) != want:
             raise DemonstrationError(

@@ -29,7 +29,7 @@ import numpy as np
 import pybullet as p
 
 from robot.errors import RobotInputError
-from robot.objects import SimObject, cap_angle
+from robot.objects import ObjectSpec, SimObject, cap_angle
 from robot.predicates import SIGNATURES
 from robot.scenes import push_direction
 from robot.world import World
@@ -106,11 +106,7 @@ def _in_footprint(world: World, point: np.ndarray, container: SimObject) -> tupl
     """Is a world point over the container's inner floor (and below its rim, for a container with one)?"""
     local = _local(world, point, container)
     spec = container.spec
-    wall = float(spec.extra.get("wall", 0.0)) if spec.shape != "zone" else 0.0
-    if spec.shape == "bowl":
-        over = float(np.linalg.norm(local[:2])) <= 0.5 * min(spec.size[:2]) - wall
-    else:
-        over = abs(local[0]) <= spec.size[0] / 2 - wall and abs(local[1]) <= spec.size[1] / 2 - wall
+    over = _over_floor(local, spec)
     below = local[2] <= spec.height if spec.shape in CONTAINERS_WITH_RIM else True
     where = f"({local[0]:+.3f}, {local[1]:+.3f}) m from its centre"
     return bool(over and below), where
@@ -208,6 +204,36 @@ def inside(world: World, params: Mapping[str, Any], start: Snapshot) -> tuple[bo
             f"(it lies on the rim, on the table or on something that is not inside)"
         )
     return True, f"{obj.name} rests inside {box.name}, {where}"
+
+
+def in_heap(world: World, obj: SimObject, box: SimObject) -> tuple[bool, str]:
+    """Laxer than `inside`, for what a person's demonstration shows: the object's centre over the
+    container's inner floor at any height (a heap's top may stand above the rim), off the table, and
+    carried by the container or by something else over its floor. A full box is filled by heaping."""
+    if box.spec.shape == "zone":
+        return _inside_zone(world, obj, box)
+    local = _local(world, _centre(world, obj.body), box)
+    where = f"({local[0]:+.3f}, {local[1]:+.3f}) m from its centre"
+    if not _over_floor(local, box.spec):
+        return False, f"{obj.name} is not in {box.name}: {where}"
+    touching = _touching(world, obj.body)
+    if world.table in touching:
+        return False, f"{obj.name} is over {box.name} but touches the table"
+    heap = {
+        o.body
+        for o in world.objects.values()
+        if o is not obj and o is not box and _over_floor(_local(world, _centre(world, o.body), box), box.spec)
+    }
+    if box.body in touching or heap & set(touching):
+        return True, f"{obj.name} lies in {box.name}, {where}"
+    return False, f"{obj.name} is over {box.name} but nothing in it holds it up"
+
+
+def _over_floor(local: np.ndarray, spec: ObjectSpec) -> bool:
+    wall = float(spec.extra.get("wall", 0.0))
+    if spec.shape == "bowl":
+        return float(np.linalg.norm(local[:2])) <= 0.5 * min(spec.size[:2]) - wall
+    return bool(abs(local[0]) <= spec.size[0] / 2 - wall and abs(local[1]) <= spec.size[1] / 2 - wall)
 
 
 def _inside_zone(world: World, obj: SimObject, zone: SimObject) -> tuple[bool, str]:

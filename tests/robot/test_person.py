@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from robot.demonstration import (
+    DemonstrationError,
     DemoResult,
     DemoStep,
     ScriptError,
@@ -22,7 +23,7 @@ from robot.demonstration import (
 )
 from robot.objects import ObjectSpec
 from robot.person_scene import VIDEO_HEIGHT, VIDEO_WIDTH
-from tests.robot.cell_specs import BANANA, BOX, HAND, PAPER_BOX
+from tests.robot.cell_specs import BANANA, BOX, CROISSANT, HAND, PAPER_BOX
 
 BLACK_BOTTLE = ObjectSpec(
     "black-bottle",
@@ -32,6 +33,7 @@ BLACK_BOTTLE = ObjectSpec(
     0.35,
     {"cap_diameter": 0.035, "cap_height": 0.025},
 )
+CAKE = ObjectSpec("cake", "cylinder", (0.06, 0.06, 0.05), (0.95, 0.75, 0.8), 0.1)
 CUP = ObjectSpec("cup", "bowl", (0.08, 0.08, 0.09), (0.9, 0.9, 0.85), 0.1, {"wall": 0.005})
 FPS = 6
 
@@ -57,7 +59,8 @@ def push() -> DemoResult:
 
 @pytest.fixture(scope="module")
 def rotate() -> DemoResult:
-    return run_demonstration([BLACK_BOTTLE], steps("idle", "move", "rotate black-bottle"), seed=2, fps=FPS)
+    script = steps("idle", "move", "rotate black-bottle", "move", "idle")
+    return run_demonstration([BLACK_BOTTLE], script, seed=2, fps=FPS)
 
 
 def test_video_shape_and_one_label_per_frame(pick_place: DemoResult) -> None:
@@ -101,6 +104,31 @@ def test_place_sets_the_object_into_the_container(pick_place: DemoResult) -> Non
     assert end["banana"][2] < 0.03  # resting on the box's floor, not held in the air
 
 
+def test_items_put_into_one_box_lie_side_by_side_on_its_floor() -> None:
+    # A person filling a box starts at one end: dropped in its middle, the second item would
+    # land on the first (and a third roll out over the rim).
+    script = steps(
+        "idle", "move", "pick croissant", "move", "place croissant plastic-box",
+        "move", "pick cake", "move", "place cake plastic-box", "move", "idle",
+    )  # fmt: skip
+    result = run_demonstration([BOX, CROISSANT, CAKE], script, seed=6, fps=FPS)
+    end = result.records[-1].positions
+    for item in ("croissant", "cake"):
+        assert end[item][2] < 0.04, item  # on the floor, not on the other
+    apart = np.hypot(end["cake"][0] - end["croissant"][0], end["cake"][1] - end["croissant"][1])
+    assert apart > 0.08  # end to end along the box (their half lengths: 6 and 3 cm)
+
+
+def test_a_place_whose_object_does_not_stay_in_the_container_fails_the_video() -> None:
+    # A banana twice as long as the cup is wide stands out of it, leaning on the table: the video
+    # would show a script other than its own, so it is refused (the data set's videos skip this).
+    script = steps("idle", "move", "pick banana", "move", "place banana cup", "move", "idle")
+    with pytest.raises(DemonstrationError, match=r"place banana cup.*banana is"):
+        run_demonstration([CUP, BANANA], script, seed=1, fps=FPS)
+    result = run_demonstration([CUP, BANANA], script, seed=1, fps=FPS, check_places=False)
+    assert result.key_primitives == expected_primitives(script)
+
+
 def test_a_push_moves_the_object_by_contact(push: DemoResult) -> None:
     assert push.key_primitives == ["idle", "move", "push"]
     pushes = frames_of(push, "push")
@@ -116,13 +144,22 @@ def test_a_push_moves_the_object_by_contact(push: DemoResult) -> None:
 
 
 def test_a_rotate_turns_the_cap_on_its_joint(rotate: DemoResult) -> None:
-    assert rotate.key_primitives == ["idle", "move", "rotate"]
+    assert rotate.key_primitives == ["idle", "move", "rotate", "move", "idle"]
     rotates = frames_of(rotate, "rotate")
     angles = [r.cap_angles["black-bottle"] for r in rotate.records]
     assert abs(angles[rotates[0] - 1]) < 0.01  # untouched before the rotate
     assert angles[-1] >= math.radians(180)  # unscrewed (anticlockwise seen from above)
     body = [r.positions["black-bottle"] for r in rotate.records]
     assert np.linalg.norm(np.subtract(body[-1], body[0])) < 0.01  # the bottle itself stays put
+
+
+def test_a_rotate_takes_the_cap_off_and_sets_it_down_apart(rotate: DemoResult) -> None:
+    rotates = frames_of(rotate, "rotate")
+    assert "black-bottle" not in rotate.records[rotates[0]].caps_off  # on the neck while it turns
+    cap = rotate.records[-1].caps_off["black-bottle"]
+    bottle = rotate.records[-1].positions["black-bottle"]
+    assert cap[2] < 0.03  # on the table, not in the fingers (the bottle stands 20 cm tall)
+    assert np.hypot(cap[0] - bottle[0], cap[1] - bottle[1]) > 0.06
 
 
 @pytest.mark.slow

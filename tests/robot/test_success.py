@@ -11,7 +11,7 @@ from cell_specs import BANANA, BOTTLE, BOX, HAND
 
 from robot.execute import wait
 from robot.objects import CAP_PITCH, ObjectSpec
-from robot.success import Check, CheckError, evaluate, snapshot
+from robot.success import Check, CheckError, evaluate, in_heap, snapshot
 from robot.world import World, make_world
 
 
@@ -66,6 +66,38 @@ def test_a_tower_on_what_the_box_holds_is_not_inside(world: World) -> None:
     top = evaluate(world, Check("inside", {"object": "toy-train#2", "container": "plastic-box"}), start)
     assert sponge.ok, sponge.reason
     assert not top.ok and "above the rim" in top.reason
+
+
+def test_a_heap_in_the_box_is_in_it_for_a_demonstration_but_not_inside(world: World) -> None:
+    # What a person's demonstration shows (robot.demonstration checks its places with in_heap): the
+    # top of a heap stands above the rim and is still in the box; the robot's own trials need inside.
+    world.spawn(SPONGE, 0.55, 0.1, 0.5, z=0.0065)
+    world.spawn(TRAIN, 0.55, 0.1, 0.5, z=0.0375)
+    world.spawn(
+        ObjectSpec("toy-train#2", "box", TRAIN.size, TRAIN.colour, TRAIN.mass), 0.55, 0.1, 0.5, z=0.088
+    )
+    wait(world, 1.0)
+    box, top = world.objects["plastic-box"], world.objects["toy-train#2"]
+    ok, reason = in_heap(world, top, box)
+    assert ok and "lies in plastic-box" in reason
+    assert not evaluate(
+        world, Check("inside", {"object": "toy-train#2", "container": "plastic-box"}), snapshot(world)
+    ).ok
+
+
+def test_beside_the_box_is_not_in_its_heap(world: World) -> None:
+    world.spawn(BANANA, 0.40, -0.1, 0.0)
+    wait(world, 0.3)
+    ok, reason = in_heap(world, world.objects["banana"], world.objects["plastic-box"])
+    assert not ok and "not in plastic-box" in reason
+
+
+def test_leaning_on_the_box_from_the_table_is_not_in_its_heap(world: World) -> None:
+    long_stick = ObjectSpec("banana", "box", (0.30, 0.02, 0.02), (0.9, 0.8, 0.2), 0.05)
+    world.spawn(long_stick, 0.55, 0.1, 0.5, z=0.0)
+    wait(world, 1.0)
+    ok, reason = in_heap(world, world.objects["banana"], world.objects["plastic-box"])
+    assert not ok and "touches the table" in reason
 
 
 def test_an_apple_taller_than_the_box_on_its_floor_is_inside(world: World) -> None:
