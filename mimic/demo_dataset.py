@@ -418,6 +418,8 @@ def make_dataset(
                 for entry in pool.imap_unordered(_safe, jobs_list):
                     made, failed = _collect(entry, entries, manifest, fps, seed, made, failed)
                     bar.advance(task)
+                pool.close()  # let the workers end on their own: terminate() can catch one mid-send,
+                pool.join()  # and its BrokenPipeError traceback reached the user's terminal
     _write_manifest(manifest, fps, seed, entries)
     splits = {s: sum(1 for v in entries.values() if v["split"] == s) for s in SPLITS}
     return {

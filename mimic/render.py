@@ -389,6 +389,8 @@ def _run(todo: Sequence[_Job], out: Path, specs: list[ObjectSpec], jobs: int, fo
     # spawn: a fresh interpreter per worker, no pybullet client or progress thread inherited.
     with mp.get_context("spawn").Pool(jobs, initializer=_init_worker, initargs=(plain, focus)) as pool:
         yield from pool.imap_unordered(_make_one_star, [(job, out) for job in todo], chunksize=2)
+        pool.close()  # workers end on their own; terminate() can catch one mid-send (a BrokenPipe traceback)
+        pool.join()
 
 
 def _check_focus(focus: Sequence[str], specs: list[ObjectSpec]) -> tuple[str, ...]:

@@ -835,6 +835,10 @@ class _Person:
             return xy, 0.001
         return xy, hi[2]
 
+    def shared(self, dest: str) -> bool:
+        """Does the script put more than one thing into `dest`?"""
+        return sum(s.action == "place" and s.args[1] == dest for s in self.steps) > 1
+
     def room_in(self, dest: str, name: str) -> np.ndarray:
         """Where in `dest` the object goes: the middle when it is the one thing the script puts there;
         else beside what already lies there, as a person fills a box (robot.skills.packing's order,
@@ -847,10 +851,7 @@ class _Person:
         inner = [0.5 * float(spec.size[0]) - wall, 0.5 * float(spec.size[1]) - wall]
         if spec.shape in ("bowl", "plate"):  # the square within the rim
             inner = [0.7 * min(inner)] * 2
-        first = all(not (s.action == "place" and s.args[1] == dest) for s in self.steps[: self.plan_for])
-        if first and not any(
-            s.action == "place" and s.args[1] == dest for s in self.steps[self.plan_for + 1 :]
-        ):
+        if not self.shared(dest):
             return pos[:2].copy()  # the only thing put there: in the middle
         occupied = []
         for other, obj in self.r.objects.items():
@@ -927,6 +928,11 @@ class _Person:
             r.active = "place"
             r.until = lambda: "z" in state and r.hand.pose()[0][2] - state["z"] >= CLEAR
 
+        # Beside what already lies in a box, the fingers go down by its wall: a person's soft hand
+        # slides along it where this rigid one would shove the box across the table.
+        slide = dest != TABLE and self.specs[dest].shape in ("open-box", "bowl") and self.shared(dest)
+        if slide:
+            r.collide(dest, False)
         self.go(final, minimum=0.5, on_start=start)
         if self.rng.uniform() < 0.2:
             self.pause(0.2, 0.4)
@@ -945,6 +951,8 @@ class _Person:
         )
         self.go(self.above(final, float(self.rng.uniform(0.09, 0.13))), minimum=0.45)
         r.collide(name, True)
+        if slide:
+            r.collide(dest, True)
         if r.active == "place":
             raise DemonstrationError(f"step {i + 1} `{step}`: the hand did not rise from {name}")
 
