@@ -33,6 +33,7 @@ from perception.detectors import ClassInfo
 TABLE = "table"
 ACTING = ("pick", "place", "push", "tilt", "rotate")
 CONTAINER_SHAPES = ("open-box", "plate", "bowl", "zone")
+WALLED_SHAPES = ("open-box", "bowl")  # containers whose walls can hide what was put in them
 BOTTLE_SHAPES = ("bottle",)
 SMOOTH_SHAPES = ("sphere", "ellipsoid", "capsule")
 ROUND_SHAPES = ("sphere", "cylinder", "bottle", "plate", "bowl", "ellipsoid", "capsule")
@@ -49,6 +50,8 @@ LARGE = 0.03  # share of the frame: a background colour's own regions are at lea
 SPLIT = 18.0  # weighted Lab units between the two colours of a blob that is two objects
 LINE_HALF = 2.6  # pixels: a blob thinner than twice this everywhere is a painted line
 NEAR = 25.0  # pixels: the tip this close to an object is on it
+HAND_FRAMES, HAND_RADIUS = 6, 6  # frames before the first pick, and pixels round the tip: the empty hand
+HAND_LENGTH = 30.0  # pixels: from the sleeve's end to the finger tips, about 18 cm at the table
 MIN_SCORE = 0.3
 FAR = 0.05  # an object this unlikely (far from the tip, not moved) is not what the hand acted on
 HELD_COLOUR = 12.0  # weighted Lab units: a pixel this close to the held object's colour is of it
@@ -59,6 +62,8 @@ REST_FRAMES = 3  # the last frames of a place: the object rests where it was put
 ON_MIN = 0.4  # a place's mean fit below this: on the table
 ON_SCALE = 4.0  # pixels outside the container's outline that cost a place's fit a factor e
 MIN_CLASS_SCORE = 0.3  # a blob no class fits this well is not an object (a mark, a shadow)
+REFRESH_MARGIN = 4  # pixels round a region the background is brought up to date in
+PUT_ABOVE, PUT_BELOW, PUT_SIDE = 8, 30, 18  # pixels round the tip where a place's object came to rest
 SIDE_ELEVATION = math.radians(30.0)  # the side camera looks down at about this angle
 
 
@@ -317,22 +322,68 @@ def arm_tip(change: np.ndarray) -> tuple[float, float] | None:
 # --- roles ----------------------------------------------------------------------------------------
 
 
-@dataclass
 class _Track:
-    """Per frame: the changed mask and the arm's tip."""
+    """Per frame, computed when first asked: the pixels changed from the background, and the arm's tip.
 
-    change: list[np.ndarray]
-    tips: list[tuple[float, float] | None]
+    The background is brought up to date after a pick or a place (`refresh`): an item put into a box
+    otherwise stays "changed" for the rest of the video, joins the arm whenever the hand comes near
+    the box, and the arm's far end is then sought beyond the hand, in the box.
+    """
+
+    def __init__(self, frames: np.ndarray, background: np.ndarray) -> None:
+        self.frames = frames
+        self._versions: list[tuple[int, np.ndarray]] = [(0, to_lab(background, CHANGE_L_WEIGHT))]
+        self._change: dict[int, np.ndarray] = {}
+        self._tips: dict[int, tuple[float, float] | None] = {}
+        self.skin: np.ndarray | None = None  # the hand's colour (Lab, L_WEIGHT), once it is known
+
+    def __len__(self) -> int:
+        return len(self.frames)
+
+    def _background(self, t: int) -> np.ndarray:
+        return next(bg for start, bg in reversed(self._versions) if start <= t)
+
+    def change(self, t: int) -> np.ndarray:
+        if t not in self._change:
+            self._change[t] = changed(to_lab(self.frames[t], CHANGE_L_WEIGHT), self._background(t))
+        return self._change[t]
+
+    def tip(self, t: int) -> tuple[float, float] | None:
+        if not 0 <= t < len(self.frames):
+            return None
+        if t not in self._tips:
+            self._tips[t] = arm_tip(self.change(t))
+        return self._tips[t]
+
+    def tips(self, frames: range) -> list[tuple[float, float]]:
+        return [tp for t in frames if (tp := self.tip(t)) is not None]
+
+    def refresh(self, region: np.ndarray, frames: range) -> None:
+        """From frames.start on, the background within `region` (bool (H, W)) is what the last frame of
+        `frames` with the least of the arm in it shows there."""
+        if not len(frames) or not region.any():
+            return
+        source = min(reversed(frames), key=lambda t: int((arm_of(self.change(t)) & region).sum()))
+        bg = self._background(frames.start).copy()
+        bg[region] = to_lab(self.frames[source], CHANGE_L_WEIGHT)[region]
+        self._versions.append((frames.start, bg))
+        for cache in (self._change, self._tips):
+            for t in [t for t in cache if t >= frames.start]:
+                del cache[t]
+
+
+def arm_of(change: np.ndarray) -> np.ndarray:
+    """(H, W) bool: the changed pixels joined to the image border (the arm, and what it holds)."""
+    import cv2
+
+    n, comp = cv2.connectedComponents(change.astype(np.uint8), connectivity=8)
+    border = np.concatenate([comp[0], comp[-1], comp[:, 0], comp[:, -1]])
+    touching = np.unique(border[border > 0])
+    return np.isin(comp, touching)
 
 
 def track_arm(frames: np.ndarray, background: np.ndarray) -> _Track:
-    bg = to_lab(background, CHANGE_L_WEIGHT)
-    change, tips = [], []
-    for frame in frames:
-        c = changed(to_lab(frame, CHANGE_L_WEIGHT), bg)
-        change.append(c)
-        tips.append(arm_tip(c))
-    return _Track(change, tips)
+    return _Track(frames, background)
 
 
 def distance_to(obj: SceneObject, point: tuple[float, float]) -> float:
@@ -345,7 +396,7 @@ def vacated(obj: SceneObject, track: _Track, frames: range) -> float:
     """The median share of the object's blob changed over these frames (1: it has left; an arm that
     only passed in front of it changes it for a few frames)."""
     area = max(1, int(obj.mask.sum()))
-    shares = [float((track.change[t] & obj.mask).sum()) / area for t in frames]
+    shares = [float((track.change(t) & obj.mask).sum()) / area for t in frames]
     return float(np.median(shares)) if shares else 0.0
 
 
@@ -360,7 +411,9 @@ def assign_roles(
     shapes = {c.name: c.shape for c in classes}
     bg = background if background is not None else background_of(frames, segments)
     track = track_arm(frames, bg)
+    track.skin = _hand_colour(frames, track, segments)
     n = len(frames)
+    h, w = frames.shape[1:3]
     roles: list[Role] = []
     held: int | None = None  # index into objects of what the hand holds
     held_score = 0.0  # how sure the pick was that it took that one
@@ -371,6 +424,8 @@ def assign_roles(
             continue
         after_end = next((s.end for s in segments[i + 1 :] if s.primitive in ACTING), n)
         after = range(min(seg.end, n - 1), min(after_end, n))
+        next_start = next((s.start for s in segments[i + 1 :] if s.primitive in ACTING), n)
+        between = range(min(seg.end, n), max(min(seg.end, n), next_start))
         if seg.primitive in ("pick", "push", "rotate"):
             allowed = _allowed(seg.primitive, objects, shapes, gone)
             k, score = _acted_on(seg, objects, track, allowed, after, seg.primitive != "rotate")
@@ -381,7 +436,9 @@ def assign_roles(
             name, sure = _sure(obj.cls, score), round(score * obj.score, 4)
             if seg.primitive == "pick":
                 held, held_score = k, score
-                gone.add(k)
+                taken = [k, *_pieces_of(objects, k)]
+                gone.update(taken)
+                track.refresh(_grown(np.any([objects[j].mask for j in taken], axis=0)), between)
             if seg.primitive == "push":
                 gone.add(k)
                 roles.append(Role(name, TABLE, sure, 0.5))
@@ -398,13 +455,80 @@ def assign_roles(
         ]
         frames_of = range(seg.start, seg.end)
         if seg.primitive == "place":
-            target, fit = _placed_on(frames, track, seg, objects, held, allowed, bg)
+            walled = [j for j in allowed if shapes.get(objects[j].cls) in WALLED_SHAPES]
+            target, fit = _placed_on(frames, track, seg, objects, held, allowed, walled, bg)
+            track.refresh(_put_region((h, w), track.tip(seg.end - 1), objects, target), between)
             held = None
         else:  # a pour lasts: the container under the held vessel over the whole tilt
             target, fit = _container_over(frames, track, frames_of, objects, held, allowed, bg, _under_score)
         target_score = fit if target in (None, TABLE) else round(fit * _class_score(objects, target), 4)
         roles.append(Role(obj_name, _sure(target, fit), obj_score, target_score))
     return roles
+
+
+def _hand_colour(frames: np.ndarray, track: _Track, segments: Sequence[SegmentLike]) -> np.ndarray | None:
+    """The hand's colour: changed pixels round the tip over the frames before the first acting
+    segment, where the hand holds nothing yet (None: it was never seen empty)."""
+    first = next((s for s in segments if s.primitive in ACTING), None)
+    if first is None:
+        return None
+    pixels = []
+    for t in range(max(0, first.start - HAND_FRAMES), first.start):
+        tip = track.tip(t)
+        if tip is None:
+            continue
+        u, v = int(round(tip[0])), int(round(tip[1]))
+        near = np.zeros(track.change(t).shape, bool)
+        near[max(0, v - HAND_RADIUS) : v + HAND_RADIUS + 1, max(0, u - HAND_RADIUS) : u + HAND_RADIUS + 1] = (
+            True
+        )
+        pixels.append(to_lab(frames[t])[near & track.change(t)])
+    if not pixels or sum(len(p) for p in pixels) < MIN_BLOB:
+        return None
+    return np.median(np.concatenate(pixels), axis=0)
+
+
+def _pieces_of(objects: Sequence[SceneObject], k: int) -> list[int]:
+    """Other blobs of k's class touching it: one object split in two by its shading."""
+    u0, v0, u1, v1 = objects[k].box
+    out = []
+    for j, o in enumerate(objects):
+        a0, b0, a1, b1 = o.box
+        if (
+            j != k
+            and o.cls == objects[k].cls
+            and a0 <= u1 + 2
+            and u0 <= a1 + 2
+            and b0 <= v1 + 2
+            and v0 <= b1 + 2
+        ):
+            out.append(j)
+    return out
+
+
+def _grown(mask: np.ndarray, by: int = REFRESH_MARGIN) -> np.ndarray:
+    import cv2
+
+    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * by + 1, 2 * by + 1))
+    return cv2.dilate(mask.astype(np.uint8), kernel).astype(bool)
+
+
+def _put_region(
+    shape: tuple[int, int],
+    tip: tuple[float, float] | None,
+    objects: Sequence[SceneObject],
+    target: str | None,
+) -> np.ndarray:
+    """Where a place changed the scene: the container it went into, and below the hand's last tip
+    (the object hangs below the fingers)."""
+    region = np.zeros(shape, bool)
+    for o in objects:
+        if o.cls == target:
+            region |= o.mask
+    if tip is not None:
+        u, v = int(round(tip[0])), int(round(tip[1]))
+        region[max(0, v - PUT_ABOVE) : v + PUT_BELOW, max(0, u - PUT_SIDE) : u + PUT_SIDE] = True
+    return _grown(region)
 
 
 def _class_score(objects: Sequence[SceneObject], name: str) -> float:
@@ -429,14 +553,6 @@ def _allowed(
     return out or [j for j in range(len(objects)) if shapes.get(objects[j].cls) != "zone"]
 
 
-def _tip_near(track: _Track, t: int, start: int) -> tuple[float, float] | None:
-    """The tip at frame t, or at the nearest earlier frame of the segment that has one."""
-    for s in range(t, start - 1, -1):
-        if s < len(track.tips) and track.tips[s] is not None:
-            return track.tips[s]
-    return None
-
-
 def _acted_on(
     seg: SegmentLike,
     objects: Sequence[SceneObject],
@@ -446,7 +562,7 @@ def _acted_on(
     moves: bool,
 ) -> tuple[int | None, float]:
     """The allowed object the tip stays closest to during the segment (and that then left its place)."""
-    tips = [tp for tp in track.tips[seg.start : seg.end] if tp is not None]
+    tips = track.tips(range(seg.start, seg.end))
     if not tips or not allowed:
         return None, 0.0
     # the first half: the hand closes on (or touches) the object before it moves away with it
@@ -471,15 +587,19 @@ def _held_at(
     arm's tip (a sleeve may share its colour); None where it is hidden (in a box) or out of reach."""
     import cv2
 
-    tip = track.tips[t]
+    tip = track.tip(t)
     if tip is None:
         return None
-    h, w = track.change[t].shape
+    h, w = track.change(t).shape
     vv, uu = np.mgrid[0:h, 0:w]
     reach = np.hypot(uu - tip[0], vv - tip[1]) < HELD_REACH
     colour = np.median(to_lab(background)[obj.mask], axis=0)
-    near = np.linalg.norm(to_lab(frames[t]) - colour, axis=2) < HELD_COLOUR
-    mask = bool_mask(near & track.change[t] & reach)
+    lab = to_lab(frames[t])
+    off = np.linalg.norm(lab - colour, axis=2)
+    near = off < HELD_COLOUR
+    if track.skin is not None:  # a pixel nearer the hand's own colour is the hand's, not the object's
+        near &= off < np.linalg.norm(lab - track.skin, axis=2)
+    mask = bool_mask(near & track.change(t) & reach)
     n, comp, stats, _ = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
     if n < 2:
         return None
@@ -497,10 +617,12 @@ def _placed_on(
     objects: Sequence[SceneObject],
     held: int | None,
     allowed: Sequence[int],
+    walled: Sequence[int],
     background: np.ndarray,
 ) -> tuple[str | None, float]:
     """Where a place put the held object: what its bottom rests on when it still shows at the end
-    (a plate, the person's hand, the table), else (hidden: in a box) the container it went down over."""
+    (a plate, the person's hand, the table), else (hidden: in a box) the container it went down over,
+    else the walled container the hand went down nearest to."""
     last = range(max(seg.start, seg.end - REST_FRAMES), seg.end)
     resting = []
     if held is not None:
@@ -509,16 +631,52 @@ def _placed_on(
         bottom = (float(np.median([p[0] for p in resting])), float(np.median([p[1] for p in resting])))
         fits = {j: _on_score(bottom, objects[j]) for j in allowed}
         best = max(fits, key=lambda j: fits[j]) if fits else None
-        if best is None or fits[best] < ON_MIN:
-            return TABLE, round(1.0 - (fits[best] if best is not None else 0.0), 4)
-        return objects[best].cls, round(fits[best], 4)
+        if best is not None and fits[best] >= ON_MIN:
+            return objects[best].cls, round(fits[best], 4)
+        # a "bottom" higher in the image than a box's top edge: the hand, of the item's colour, over it
+        if bottom[1] < _top_of(objects, walled):
+            walled_target, walled_fit = _walled_near(track, seg, objects, walled)
+            if walled_target is not None:
+                return walled_target, walled_fit
+        return TABLE, round(1.0 - (fits[best] if best is not None else 0.0), 4)
     # hidden at the end: the container it was seen going down over (where it showed), else the tip's
     target, fit = _container_over(
         frames, track, range(seg.start, seg.end), objects, held, allowed, background, _on_score
     )
-    if target is None or fit < ON_MIN:
-        return TABLE, round(1.0 - fit, 4)
-    return target, fit
+    if target is not None and fit >= ON_MIN:
+        return target, fit
+    walled_target, walled_fit = _walled_near(track, seg, objects, walled)
+    if walled_target is not None:
+        return walled_target, walled_fit
+    return TABLE, round(1.0 - fit, 4)
+
+
+def _top_of(objects: Sequence[SceneObject], walled: Sequence[int]) -> float:
+    """The image row of the lowest top edge among the walled containers (-1: none)."""
+    return max((objects[j].box[1] for j in walled), default=-1.0)
+
+
+def _walled_near(
+    track: _Track, seg: SegmentLike, objects: Sequence[SceneObject], walled: Sequence[int]
+) -> tuple[str | None, float]:
+    """The walled container the tip stays nearest to over the place's second half (the hand down
+    in it), for a held object that vanished: the table or a plate would still show it. Where the hand
+    is the colour of the box the tip found is the sleeve's end, up to a hand's length short of the
+    fingers and above the box rather than on it, so a gap above the outline counts half."""
+    half = range((seg.start + seg.end) // 2, seg.end)
+    tips = track.tips(half)
+    if not tips or not walled:
+        return None, 0.0
+    raw = {}
+    for j in walled:
+        u0, v0, u1, v1 = objects[j].box
+        gaps = [math.hypot(max(0.0, u0 - u, u - u1), max(0.0, 0.5 * (v0 - v), v - v1)) for u, v in tips]
+        raw[j] = math.exp(-float(np.median(gaps)) / HAND_LENGTH)
+    best = max(raw, key=lambda j: raw[j])
+    score = raw[best] * raw[best] / (sum(raw.values()) + FAR)  # near, and nearer than the others
+    if score < MIN_SCORE:
+        return None, 0.0
+    return objects[best].cls, round(score, 4)
 
 
 def _container_over(
@@ -538,7 +696,7 @@ def _container_over(
         _held_at(frames, track, t, objects[held], background) if held is not None else None for t in frames_of
     ]
     if sum(p is not None for p in points) < 2:  # the held object hardly shows: follow the tip
-        points = [track.tips[t] for t in frames_of]
+        points = [track.tip(t) for t in frames_of]
     seen = 0
     for point in points:
         if point is None:

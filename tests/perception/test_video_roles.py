@@ -237,3 +237,105 @@ def test_the_class_survives_dimmer_light(gain: float) -> None:
     dim = np.clip(img.astype(float) * gain, 0, 255).astype(np.uint8)
     assert sorted(o.cls for o in find_objects(dim, CLASSES)) == ["apple", "blue-bottle"]
     assert math.isfinite(find_objects(dim, CLASSES)[0].score)
+
+
+BOX_RGB = (190, 150, 100)
+BOX_TOP = (150, 120, 200, 150)  # u0, v0, u1, v1
+BANANA_AT = (95, 135)
+WRIST = (134, 100)  # where the sleeve ends while the hand is down in the box
+
+
+def fill_box_video() -> tuple[np.ndarray, list[Seg]]:
+    """An apple, then a banana, put into a paper box by a hand the colour of the box: each drops
+    out of view inside it, and what the first leaves showing above the rim stays changed."""
+    frames: list[np.ndarray] = []
+    in_box: list[tuple[float, float]] = []  # what shows above the rim of what lies in the box
+
+    def scene(apple: tuple[float, float] | None, banana: tuple[float, float] | None) -> np.ndarray:
+        img = table()
+        cv2.rectangle(img, BOX_TOP[:2], BOX_TOP[2:], BOX_RGB, -1)
+        for top in in_box:
+            cv2.circle(img, (int(top[0]), int(top[1])), 4, (200, 25, 25), -1)
+        if apple is not None and apple[1] <= BOX_TOP[1] - 4 or apple is not None and apple[0] > BOX_TOP[2]:
+            draw_apple(img, apple)
+        if banana is not None and (banana[1] <= BOX_TOP[1] - 4 or banana[0] < BOX_TOP[0]):
+            cv2.ellipse(img, (int(banana[0]), int(banana[1])), (16, 5), 0, 0, 360, (230, 215, 50), -1)
+        return img
+
+    def arm(img: np.ndarray, tip: tuple[float, float]) -> np.ndarray:
+        elbow = (int(tip[0]) + 10, int(tip[1]) - 45)
+        cv2.line(img, (W + 20, elbow[1] - 25), elbow, SLEEVE, 16)
+        cv2.line(img, elbow, (int(tip[0]), int(tip[1])), BOX_RGB, 9)  # a hand the box's colour
+        return img
+
+    def lerp(a: tuple[float, float], b: tuple[float, float], f: float) -> tuple[float, float]:
+        return (a[0] + (b[0] - a[0]) * f, a[1] + (b[1] - a[1]) * f)
+
+    apple: tuple[float, float] | None = APPLE_AT
+    banana: tuple[float, float] | None = BANANA_AT
+    frames += [scene(apple, banana) for _ in range(8)]
+    segs = [Seg("idle", 0, 8)]
+    tip: tuple[float, float] = (330.0, 60.0)
+    into = (175.0, 132.0)
+    for name, at in (("apple", APPLE_AT), ("banana", BANANA_AT)):
+        start = len(frames)
+        above = (at[0], at[1] - 10)
+        for k in range(8):  # the hand comes to the item
+            tip = lerp(tip, above, (k + 1) / 8)
+            frames.append(arm(scene(apple, banana), tip))
+        segs.append(Seg("move", start, len(frames)))
+        start = len(frames)
+        held = at
+        for k in range(6):  # closes on it and lifts it
+            held = (at[0], at[1] - 3 * k)
+            apple, banana = (held, banana) if name == "apple" else (apple, held)
+            tip = (held[0], held[1] - 10)
+            frames.append(arm(scene(apple, banana), tip))
+        segs.append(Seg("pick", start, len(frames)))
+        start = len(frames)
+        lifted = held
+        for k in range(8):  # carries it over the box
+            held = lerp(lifted, (into[0], 100.0), (k + 1) / 8)
+            apple, banana = (held, banana) if name == "apple" else (apple, held)
+            tip = (held[0], held[1] - 10)
+            frames.append(arm(scene(apple, banana), tip))
+        segs.append(Seg("move", start, len(frames)))
+        start = len(frames)
+        for _ in range(8):  # lowers it into the box, hidden in the hand, and lets go: the hand
+            # shows no different from what lies behind it, so only the sleeve stands out, its end
+            # up and to the left of the box
+            apple, banana = (None, banana) if name == "apple" else (apple, None)
+            img = scene(apple, banana)
+            cv2.line(img, (W + 20, 75), WRIST, SLEEVE, 16)
+            frames.append(img)
+        tip = (float(WRIST[0]), float(WRIST[1]))
+        segs.append(Seg("place", start, len(frames)))
+        if name == "apple":
+            in_box.append((into[0] + 8, BOX_TOP[1] + 3))
+            apple = None
+        else:
+            banana = None
+        into = (162.0, 132.0)
+    start = len(frames)
+    for k in range(6):  # and leaves
+        tip = lerp(tip, (330.0, 60.0), (k + 1) / 6)
+        frames.append(arm(scene(apple, banana), tip))
+    segs.append(Seg("move", start, len(frames)))
+    return np.stack(frames), segs
+
+
+def test_items_dropped_out_of_view_into_a_box_by_a_hand_of_its_colour_went_into_the_box() -> None:
+    frames, segs = fill_box_video()
+    bg = background_of(frames, segs)
+    objects = find_objects(bg, CLASSES)
+    assert sorted(o.cls for o in objects) == ["apple", "banana", "paper-box"]
+    roles = assign_roles(frames, segs, objects, CLASSES, bg)
+    acting = [
+        (s.primitive, r.object, r.target) for s, r in zip(segs, roles, strict=True) if s.primitive != "move"
+    ]
+    assert acting[1:] == [
+        ("pick", "apple", None),
+        ("place", "apple", "paper-box"),
+        ("pick", "banana", None),
+        ("place", "banana", "paper-box"),
+    ]
