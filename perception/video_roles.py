@@ -45,6 +45,7 @@ STAND_OUT = 12.0  # weighted Lab units from every background colour: an object p
 BACKGROUND_SHARE = 0.06  # a colour cluster holding this share of the frame is background
 MIN_BLOB = 25  # pixels: smaller blobs are noise
 ARM_GAP = 5  # half-size pixels: gaps in the arm's changed pixels closed before its tip is sought
+HAND_GAP = 9  # half-size pixels: gaps closed between the sleeve's end and pieces of a faint hand
 PRESENCE = 12  # pixels: how far a background colour reaches from its own regions
 LARGE = 0.03  # share of the frame: a background colour's own regions are at least this big
 SPLIT = 18.0  # weighted Lab units between the two colours of a blob that is two objects
@@ -280,15 +281,35 @@ def arm_tip(change: np.ndarray) -> tuple[float, float] | None:
 
     Far along the arm, not as the crow flies: the arm bends at the elbow, and its straight-line far
     end is then the elbow. The geodesic distance from where it enters is grown by dilation within the
-    arm's pixels at half size; the last pixels reached are the finger tips (or what they hold).
+    arm's pixels at half size; the last pixels reached are the finger tips (or what they hold). A
+    hand little different from the table shows only in pieces beyond the sleeve's end: pieces within
+    a hand's length of that end are bridged to it, and the far end sought again.
     """
     import cv2
 
     size = (change.shape[1] // 2, change.shape[0] // 2)
-    half = cv2.resize(change.astype(np.uint8), size, interpolation=cv2.INTER_NEAREST)
+    raw = cv2.resize(change.astype(np.uint8), size, interpolation=cv2.INTER_NEAREST)
     # a sleeve the colour of the table shows in pieces: close the gaps between them
     gap = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (ARM_GAP, ARM_GAP))
-    half = cv2.morphologyEx(half, cv2.MORPH_CLOSE, gap)
+    half = cv2.morphologyEx(raw, cv2.MORPH_CLOSE, gap)
+    found = _arm_far_end(half)
+    if found is None:
+        return None
+    arm, (u, v) = found
+    reach = np.zeros_like(raw)
+    cv2.circle(reach, (int(round(u)), int(round(v))), int(HAND_LENGTH / 2), 1, -1)
+    wide = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (HAND_GAP, HAND_GAP))
+    pieces = cv2.morphologyEx(cv2.bitwise_and(raw, reach) | arm, cv2.MORPH_CLOSE, wide)
+    bridged = _arm_far_end(cv2.bitwise_or(half, cv2.bitwise_and(pieces, reach)))
+    if bridged is not None:
+        u, v = bridged[1]
+    return float(2 * u + 0.5), float(2 * v + 0.5)
+
+
+def _arm_far_end(half: np.ndarray) -> tuple[np.ndarray, tuple[float, float]] | None:
+    """(the arm's pixels, the (u, v) its geodesic far end reaches) in a half-size changed mask."""
+    import cv2
+
     n, comp = cv2.connectedComponents(half, connectivity=8)
     border = np.zeros(half.shape, bool)
     border[0, :] = border[-1, :] = True
@@ -316,7 +337,7 @@ def arm_tip(change: np.ndarray) -> tuple[float, float] | None:
             break
         front, reached = new, grown
     vs, us = np.nonzero(front)
-    return float(2 * us.mean() + 0.5), float(2 * vs.mean() + 0.5)
+    return small, (float(us.mean()), float(vs.mean()))
 
 
 # --- roles ----------------------------------------------------------------------------------------

@@ -173,6 +173,17 @@ def test_the_tip_is_the_far_end_along_a_bent_arm_not_the_elbow() -> None:
     assert tip[1] > 115 and 80 <= tip[0] <= 100
 
 
+def test_a_faint_hand_in_pieces_beyond_the_sleeve_still_ends_the_arm() -> None:
+    # a dark hand on a dark table: only specks of it differ from the background, a few pixels apart
+    change = np.zeros((H, W), bool)
+    change[60:76, 150:W] = True  # the sleeve, in from the right border, ending at u = 150
+    for k in range(6):  # the hand's specks, down and to the left of the sleeve's end
+        change[78 + 5 * k : 81 + 5 * k, 144 - 4 * k : 147 - 4 * k] = True
+    tip = arm_tip(change)
+    assert tip is not None
+    assert tip[0] < 130 and tip[1] > 95  # the last speck (u ~ 123, v ~ 104), not the cuff
+
+
 def test_no_arm_no_tip() -> None:
     change = np.zeros((H, W), bool)
     change[100:120, 100:120] = True  # a moved object, not touching the border
