@@ -39,8 +39,8 @@ DATA ?= data
 
 recipe-recognizer: setup
 	$(BIN)/mimic dataset demos --n 400 --seed 0 -o $(DATA)/demos --jobs 2 --fps 15
-	$(BIN)/mimic train recognizer --data $(DATA)/demos -o $(DATA)/recognizer-stage1.pt --size 40x60 --channels 16,32,48,64 --clip 64 --batch 3 --lr 3e-3 --epochs 60 --patience 60 --max-minutes 24 --threads 1
-	$(BIN)/mimic train recognizer --data $(DATA)/demos --init $(DATA)/recognizer-stage1.pt -o perception/models/recognizer.pt --clip 64 --batch 3 --lr 1e-3 --epochs 60 --patience 60 --max-minutes 7 --threads 1 --run-dir $(DATA)/demos/runs/recognizer-finetune
+	$(BIN)/mimic train recognizer --data $(DATA)/demos -o $(DATA)/recognizer-stage1.pt --size 40x60 --channels 16,32,48,64 --clip 64 --batch 3 --lr 3e-3 --epochs 60 --patience 60 --max-minutes 24 --threads 1 --seed 1
+	$(BIN)/mimic train recognizer --data $(DATA)/demos --init $(DATA)/recognizer-stage1.pt -o perception/models/recognizer.pt --clip 64 --batch 3 --lr 1e-3 --epochs 60 --patience 60 --max-minutes 7 --threads 1 --seed 1 --run-dir $(DATA)/demos/runs/recognizer-finetune
 	$(BIN)/mimic perceive --evaluate $(DATA)/demos --split test --confusion bench/figures/recognizer_confusion.png --json > $(DATA)/recognizer-test.json
 
 # The single-frame ablation (no frame differences), measured beside the shipped model.

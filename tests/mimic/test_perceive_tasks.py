@@ -16,18 +16,7 @@ import pytest
 from mimic.tasks import load_task
 
 REPO = Path(__file__).resolve().parents[2]
-# The shipped recogniser still gets this one wrong (issue 7 stays open for it): the hand setting the
-# freed cap down on the table is read as a second rotate (seeds 7071 and 1; 2 and 3 are right).
-# Strict, so that a better model that gets it right turns the mark into a failure to be removed.
-KNOWN_WRONG = {
-    "complex-2": "the cap set down after the rotate is read as a second rotate",
-}
-TASKS = [
-    pytest.param(name, marks=pytest.mark.xfail(strict=True, reason=KNOWN_WRONG[name]))
-    if name in KNOWN_WRONG
-    else name
-    for name in sorted(p.stem for p in (REPO / "domains" / "tasks").glob("*.yaml"))
-]
+TASKS = sorted(p.stem for p in (REPO / "domains" / "tasks").glob("*.yaml"))
 
 
 def mimic(*args: str) -> subprocess.CompletedProcess[str]:
