@@ -310,14 +310,9 @@ def _arm_far_end(half: np.ndarray) -> tuple[np.ndarray, tuple[float, float]] | N
     """(the arm's pixels, the (u, v) its geodesic far end reaches) in a half-size changed mask."""
     import cv2
 
-    n, comp = cv2.connectedComponents(half, connectivity=8)
-    border = np.zeros(half.shape, bool)
-    border[0, :] = border[-1, :] = True
-    border[:, 0] = border[:, -1] = True
-    touching = set(np.unique(comp[border & (half > 0)]).tolist()) - {0}
-    if not touching:
+    small = arm_of(half).astype(np.uint8)
+    if not small.any():
         return None
-    small = np.isin(comp, list(touching)).astype(np.uint8)
     # it enters where it crosses the border widest (the upper arm); the hand touching the bottom
     # edge while it works near the person must not count as a second way in
     every = slice(None)
@@ -357,9 +352,6 @@ class _Track:
         self._change: dict[int, np.ndarray] = {}
         self._tips: dict[int, tuple[float, float] | None] = {}
         self.skin: np.ndarray | None = None  # the hand's colour (Lab, L_WEIGHT), once it is known
-
-    def __len__(self) -> int:
-        return len(self.frames)
 
     def _background(self, t: int) -> np.ndarray:
         return next(bg for start, bg in reversed(self._versions) if start <= t)
@@ -403,10 +395,6 @@ def arm_of(change: np.ndarray) -> np.ndarray:
     return np.isin(comp, touching)
 
 
-def track_arm(frames: np.ndarray, background: np.ndarray) -> _Track:
-    return _Track(frames, background)
-
-
 def distance_to(obj: SceneObject, point: tuple[float, float]) -> float:
     """Pixels from a point to the nearest pixel of the object's blob (0 inside)."""
     vs, us = np.nonzero(obj.mask)
@@ -431,7 +419,7 @@ def assign_roles(
     """One Role per segment (empty for idle and move), in order."""
     shapes = {c.name: c.shape for c in classes}
     bg = background if background is not None else background_of(frames, segments)
-    track = track_arm(frames, bg)
+    track = _Track(frames, bg)
     track.skin = _hand_colour(frames, track, segments)
     n = len(frames)
     h, w = frames.shape[1:3]
@@ -498,11 +486,9 @@ def _hand_colour(frames: np.ndarray, track: _Track, segments: Sequence[SegmentLi
         tip = track.tip(t)
         if tip is None:
             continue
-        u, v = int(round(tip[0])), int(round(tip[1]))
+        u, v, r = int(round(tip[0])), int(round(tip[1])), HAND_RADIUS
         near = np.zeros(track.change(t).shape, bool)
-        near[max(0, v - HAND_RADIUS) : v + HAND_RADIUS + 1, max(0, u - HAND_RADIUS) : u + HAND_RADIUS + 1] = (
-            True
-        )
+        near[max(0, v - r) : v + r + 1, max(0, u - r) : u + r + 1] = True
         pixels.append(to_lab(frames[t])[near & track.change(t)])
     if not pixels or sum(len(p) for p in pixels) < MIN_BLOB:
         return None

@@ -843,16 +843,16 @@ class _Person:
         """Where in `dest` the object goes: the middle when it is the one thing the script puts there;
         else beside what already lies there, as a person fills a box (robot.skills.packing's order,
         from one end), and the middle again when there is no room left (a heap)."""
-        spec = self.specs[dest]
         pos, quat = self.r.object_pose(dest)
+        if not self.shared(dest):
+            return pos[:2].copy()  # the only thing put there: in the middle
+        spec = self.specs[dest]
         yaw = _yaw_of(quat)
         c, s = math.cos(yaw), math.sin(yaw)
         wall = float(spec.extra.get("wall", 0.006)) if spec.shape in ("open-box", "bowl") else 0.0
         inner = [0.5 * float(spec.size[0]) - wall, 0.5 * float(spec.size[1]) - wall]
         if spec.shape in ("bowl", "plate"):  # the square within the rim
             inner = [0.7 * min(inner)] * 2
-        if not self.shared(dest):
-            return pos[:2].copy()  # the only thing put there: in the middle
         occupied = []
         for other, obj in self.r.objects.items():
             if other in (name, dest) or obj.spec.shape == "zone":
@@ -861,9 +861,7 @@ class _Person:
             x, y = c * d[0] + s * d[1], -s * d[0] + c * d[1]
             if abs(x) < inner[0] and abs(y) < inner[1]:
                 hx, hy = 0.5 * float(obj.spec.size[0]), 0.5 * float(obj.spec.size[1])
-                a = _yaw_of(self.r.object_pose(other)[1]) - yaw
-                ca, sa = abs(math.cos(a)), abs(math.sin(a))
-                occupied.append(Rect(x, y, ca * hx + sa * hy, sa * hx + ca * hy))
+                occupied.append(Rect.turned(x, y, hx, hy, _yaw_of(self.r.object_pose(other)[1]) - yaw))
         sx, sy = (float(v) for v in self.specs[name].size[:2])
         across = min(sx, sy) if spec.shape == "open-box" else max(sx, sy)  # place lays it along a box
         item = Item(0.5 * max(sx, sy), 0.5 * across, "")  # the fingers close across it, over the rest

@@ -10,6 +10,7 @@ still finds room (a box as narrow as the plastic box holds one row: its length i
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -28,6 +29,12 @@ class Rect:
     y: float
     hx: float
     hy: float
+
+    @staticmethod
+    def turned(x: float, y: float, hx: float, hy: float, angle: float) -> Rect:
+        """The axis-aligned bounds, centred at (x, y), of a hx by hy rectangle turned by `angle`."""
+        ca, sa = abs(math.cos(angle)), abs(math.sin(angle))
+        return Rect(x, y, ca * hx + sa * hy, sa * hx + ca * hy)
 
     def overlaps(self, other: Rect, gap: float = 0.0) -> bool:
         return (

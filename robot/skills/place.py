@@ -160,9 +160,7 @@ def _footprint(m: Motions, body: int, obj: SimObject | None, box: ObjectPose) ->
         if obj.spec.shape in ROUND_SHAPES:
             r = min(sx, sy)
             return Rect(x, y, r, r)
-        a = yaw - box.theta
-        ca, sa = abs(math.cos(a)), abs(math.sin(a))
-        return Rect(x, y, ca * sx + sa * sy, sa * sx + ca * sy)
+        return Rect.turned(x, y, sx, sy, yaw - box.theta)
     lo, hi = m.body_box(body)
     corners = [local(float(wx), float(wy)) for wx in (lo[0], hi[0]) for wy in (lo[1], hi[1])]
     xs, ys = [p[0] for p in corners], [p[1] for p in corners]

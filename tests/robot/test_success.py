@@ -52,14 +52,19 @@ def test_a_banana_across_both_rims_is_not_inside(world: World) -> None:
     assert "above the rim" in reason
 
 
-def test_a_tower_on_what_the_box_holds_is_not_inside(world: World) -> None:
-    # A sponge on the floor, a train on it, a second train on that: only the sponge is inside.
+def _tower(world: World) -> None:
+    """A sponge on the box's floor, a train on it, a second train on that, left to settle."""
     world.spawn(SPONGE, 0.55, 0.1, 0.5, z=0.0065)
     world.spawn(TRAIN, 0.55, 0.1, 0.5, z=0.0375)
     world.spawn(
         ObjectSpec("toy-train#2", "box", TRAIN.size, TRAIN.colour, TRAIN.mass), 0.55, 0.1, 0.5, z=0.088
     )
     wait(world, 1.0)
+
+
+def test_a_tower_on_what_the_box_holds_is_not_inside(world: World) -> None:
+    # A sponge on the floor, a train on it, a second train on that: only the sponge is inside.
+    _tower(world)
     assert world.pose("toy-train#2")[0][2] > 0.08  # the tower stands
     start = snapshot(world)
     sponge = evaluate(world, Check("inside", {"object": "sponge", "container": "plastic-box"}), start)
@@ -71,12 +76,7 @@ def test_a_tower_on_what_the_box_holds_is_not_inside(world: World) -> None:
 def test_a_heap_in_the_box_is_in_it_for_a_demonstration_but_not_inside(world: World) -> None:
     # What a person's demonstration shows (robot.demonstration checks its places with in_heap): the
     # top of a heap stands above the rim and is still in the box; the robot's own trials need inside.
-    world.spawn(SPONGE, 0.55, 0.1, 0.5, z=0.0065)
-    world.spawn(TRAIN, 0.55, 0.1, 0.5, z=0.0375)
-    world.spawn(
-        ObjectSpec("toy-train#2", "box", TRAIN.size, TRAIN.colour, TRAIN.mass), 0.55, 0.1, 0.5, z=0.088
-    )
-    wait(world, 1.0)
+    _tower(world)
     box, top = world.objects["plastic-box"], world.objects["toy-train#2"]
     ok, reason = in_heap(world, top, box)
     assert ok and "lies in plastic-box" in reason
