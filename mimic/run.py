@@ -207,6 +207,8 @@ def _log_ignored(result: SenseResult, log: Callable[[str], None]) -> None:
 def _doubt(o: Any) -> str:
     from robot.world import TABLE_CENTRE, TABLE_SIZE
 
+    if class_of(o.cls) == "human-hand":
+        return "the person's hand is a fixture of the cell: its place is known (fixtures)"
     if o.score < MIN_SCORE:
         return f"score {o.score:.2f} below {MIN_SCORE}"
     # A centre off the table top is no object the arm could act on: a false detection at the image's

@@ -15,7 +15,7 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -36,6 +36,10 @@ FACTORS_FILE = MODELS_DIR / "segmenter.json"  # the bundled model's height facto
 # their true poses; with it the oracle's median centre error drops from 1.2 to 0.55 mm).
 RENDERER_OFFSET = (0.5, -0.5)
 ONE_COLOUR_RANGE = 3  # an image whose channels all vary by less than this (0..255) shows nothing
+# m: a detection centred this near the base frame's z axis is the robot's own base and parked arm
+# (a self filter, as MoveIt's for point clouds); the UR5 cannot act there and no scene puts anything
+# there (the nearest object in 3,300 rendered scenes stands 0.21 m away)
+SELF_RADIUS = 0.18
 
 
 # --- the bundled top camera --------------------------------------------------------------------------
@@ -132,6 +136,7 @@ class SenseResult:
     detector: str
     objects: list[SensedObject]
     unknown_classes: list[str] = field(default_factory=list)
+    ignored: list[dict[str, Any]] = field(default_factory=list)  # detections left out: class, why
 
     def to_json(self) -> dict[str, Any]:
         doc: dict[str, Any] = {
@@ -141,6 +146,8 @@ class SenseResult:
         }
         if self.unknown_classes:
             doc["unknown_classes"] = self.unknown_classes
+        if self.ignored:
+            doc["ignored"] = self.ignored
         return doc
 
 
@@ -183,19 +190,40 @@ def poses(
     classes: dict[str, ClassInfo],
     cal: Calibration,
     factors: dict[str, float],
+    ignored: list[dict[str, Any]] | None = None,
 ) -> list[SensedObject]:
-    """Each detection's pose in the base frame, named and ordered as the planner names instances."""
+    """Each detection's pose in the base frame, named and ordered as the planner names instances.
+
+    Left out, and said in `ignored` when given: an object cut by the image border (its centre would
+    be wrong; a zone, a fixed mark of the cell such as the person's hand at the image's edge, is
+    kept) and anything centred on the robot's own base (SELF_RADIUS). A ball or a cube whose outline
+    shows the other kind takes the network's candidate of that kind (perception.shape_check)."""
     from perception.pose import MID_HEIGHT, mask_pose, to_table
+
+    def leave(det: Detection, why: str) -> None:
+        if ignored is not None:
+            ignored.append({"class": det.cls, "score": round(float(det.score), 4), "why": why})
+
+    from perception.shape_check import checked_class
 
     rows = []
     for det in detections:
+        cls = checked_class(det, classes)
+        if cls != det.cls:
+            det = replace(det, cls=cls, extra={**det.extra, "network_class": det.cls})
         info = classes.get(det.cls)
         if info is None:
+            continue
+        if det.extra.get("cut") and info.shape != "zone":
+            leave(det, "cut by the image border")
             continue
         pp = mask_pose(det.mask, info.has_axis)
         if pp is None:
             continue
         tp = to_table(pp, cal, info.height, factors.get(det.cls, MID_HEIGHT))
+        if math.hypot(tp.x, tp.y) < SELF_RADIUS:
+            leave(det, f"on the robot's own base ({math.hypot(tp.x, tp.y):.2f} m from its axis)")
+            continue
         rows.append(
             SensedObject(
                 det.cls, det.cls, tp.x, tp.y, tp.theta, float(det.score), (pp.u, pp.v), det.mask, pp.theta
@@ -233,8 +261,9 @@ class Sensor:
             )
         if int(np.ptp(image.reshape(-1, 3), axis=0).max()) < ONE_COLOUR_RANGE:
             return SenseResult(name, self.detector.name, [], self.unknown_classes)  # nothing to see
-        objects = poses(self.detector.detect(image), self.classes, cal, self.factors)
-        return SenseResult(name, self.detector.name, objects, self.unknown_classes)
+        ignored: list[dict[str, Any]] = []
+        objects = poses(self.detector.detect(image), self.classes, cal, self.factors, ignored)
+        return SenseResult(name, self.detector.name, objects, self.unknown_classes, ignored)
 
 
 def make_sensor(

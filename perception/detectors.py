@@ -232,12 +232,13 @@ class ColourDetector:
         out = []
         for j in range(1, n):
             x0, y0, bw, bh, area = (int(v) for v in stats[j])
-            if area < MIN_BLOB_PIXELS or x0 == 0 or y0 == 0 or x0 + bw == w or y0 + bh == h:
-                continue  # too small, or cut by the image border (the arm, the floor beyond the table)
+            if area < MIN_BLOB_PIXELS:
+                continue
+            cut = x0 == 0 or y0 == 0 or x0 + bw == w or y0 + bh == h  # the sensor judges those
             mask = comp == j
             best, fit = self._best_class(mask, lab)  # touching objects stay one blob: the baseline's limit
             if fit > 0.1:
-                out.append(Detection(self.classes[best].name, mask, round(fit, 4)))
+                out.append(Detection(self.classes[best].name, mask, round(fit, 4), {"cut": cut}))
         return out
 
     def _best_class(self, mask: np.ndarray, lab: np.ndarray) -> tuple[int, float]:

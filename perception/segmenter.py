@@ -29,6 +29,7 @@ from perception.errors import PerceptionInputError
 MODEL_VERSION = 1
 BUNDLED_MODEL = Path(__file__).resolve().parent / "models" / "segmenter.pt"
 MEAN, STD = 0.5, 0.25
+PEAK_WINDOW = 7  # heat-map cells: a centre is the highest within this square
 MAX_VOTE_PX = 40.0  # full-resolution px (of a 600 px image) between a pixel's vote and its centre
 
 
@@ -40,6 +41,10 @@ class SegmenterConfig:
     size: int = 256
     widths: tuple[int, ...] = (16, 32, 48, 64, 96)
     sigma: float = 2.0  # centre Gaussian, in heat-map pixels
+    # The object-vs-background logit margin above which a pixel is an object's, fitted on the
+    # validation images after training (fit_fg_margin): the loss weights object pixels twice, so
+    # at 0 the masks come out a pixel or two too wide.
+    fg_margin: float = 0.0
     height_factors: tuple[tuple[str, float], ...] = ()  # per class, fitted on the training split
 
     def to_doc(self) -> dict[str, Any]:
@@ -48,6 +53,7 @@ class SegmenterConfig:
             "size": self.size,
             "widths": list(self.widths),
             "sigma": self.sigma,
+            "fg_margin": self.fg_margin,
             "height_factors": {k: v for k, v in self.height_factors},
         }
 
@@ -59,6 +65,7 @@ class SegmenterConfig:
                 int(doc["size"]),
                 tuple(int(w) for w in doc["widths"]),
                 float(doc["sigma"]),
+                float(doc.get("fg_margin", 0.0)),  # models trained before it: the plain argmax
                 tuple((str(k), float(v)) for k, v in dict(doc.get("height_factors", {})).items()),
             )
         except (KeyError, TypeError, ValueError) as exc:
@@ -158,6 +165,7 @@ class LearnedDetector:
         self.path = path
         self.min_heat = 0.2
         self.min_pixels = 30
+        self.fg_margin = cfg.fg_margin
 
     @classmethod
     def from_file(cls, path: Path | str | None = None, threads: int = 1) -> LearnedDetector:
@@ -191,7 +199,16 @@ class LearnedDetector:
         x = torch.from_numpy(to_input(image, self.cfg.size))[None]
         with torch.inference_mode():
             sem, heat, off = self.net(x)
-        return decode(sem[0], heat[0, 0], off[0], image.shape[:2], self.cfg, self.min_heat, self.min_pixels)
+        return decode(
+            sem[0],
+            heat[0, 0],
+            off[0],
+            image.shape[:2],
+            self.cfg,
+            self.min_heat,
+            self.min_pixels,
+            self.fg_margin,
+        )
 
 
 def decode(
@@ -202,6 +219,7 @@ def decode(
     cfg: SegmenterConfig,
     min_heat: float = 0.2,
     min_pixels: int = 30,
+    fg_margin: float = 0.0,
 ) -> list[Detection]:
     """Network outputs for one image -> detections at the image's full resolution."""
     import torch
@@ -216,7 +234,8 @@ def decode(
     on_object = (
         F.interpolate(margin[None, None], size=(gh, gw), mode="bilinear", align_corners=False)[0, 0] > 0
     )
-    peaks = (hm == F.max_pool2d(hm[None, None], 5, 1, 2)[0, 0]) & (hm > min_heat) & on_object
+    k = PEAK_WINDOW
+    peaks = (hm == F.max_pool2d(hm[None, None], k, 1, k // 2)[0, 0]) & (hm > min_heat) & on_object
     pv, pu = torch.nonzero(peaks, as_tuple=True)
     if pv.numel() == 0:
         return []
@@ -225,7 +244,9 @@ def decode(
     cv = (pv.float() + 0.5) * (h / gh) - 0.5
     # Only the object-vs-background margin is upsampled to full resolution (one channel: cheap);
     # the class of a pixel is read from the network's own grid.
-    fg = F.interpolate(margin[None, None], size=(h, w), mode="bilinear", align_corners=False)[0, 0] > 0
+    fg = (
+        F.interpolate(margin[None, None], size=(h, w), mode="bilinear", align_corners=False)[0, 0] > fg_margin
+    )
     ys, xs = torch.nonzero(fg, as_tuple=True)
     if ys.numel() == 0:
         return []
@@ -248,25 +269,28 @@ def decode(
             continue
         c = int(totals[k].argmax())
         sel = owner_np == k
-        mask = _main_part(ys_np[sel], xs_np[sel], h, w)
-        if mask is None:
+        part = _main_part(ys_np[sel], xs_np[sel], h, w)
+        if part is None:
             continue
+        mask, cut = part
         heat_k = float(hm[pv[k], pu[k]])
         score = float(totals[k, c] / n) * min(1.0, heat_k) ** 0.25
-        out.append(Detection(cfg.classes[c], mask, round(score, 4), {"centre_heat": heat_k}))
+        mean = totals[k] / n
+        top = torch.argsort(mean, descending=True)[:3].tolist()
+        extra = {"centre_heat": heat_k, "cut": cut, "classes": {cfg.classes[i]: float(mean[i]) for i in top}}
+        out.append(Detection(cfg.classes[c], mask, round(score, 4), extra))
     return out
 
 
-def _main_part(ys: np.ndarray, xs: np.ndarray, h: int, w: int) -> np.ndarray | None:
-    """An instance's largest connected part as a full-size mask; None when it touches the image
-    border (the arm, the floor beyond the table: an object cut by the border cannot be placed)."""
+def _main_part(ys: np.ndarray, xs: np.ndarray, h: int, w: int) -> tuple[np.ndarray, bool] | None:
+    """An instance's largest connected part as a full-size mask, and whether it touches the image
+    border (the sensor decides what a cut object is worth: nothing to place, but a fixed zone at the
+    image's edge is still that zone)."""
     import cv2
 
     if ys.size == 0:
         return None
     v0, v1, u0, u1 = int(ys.min()), int(ys.max()) + 1, int(xs.min()), int(xs.max()) + 1
-    if v0 == 0 or u0 == 0 or v1 == h or u1 == w:
-        return None
     crop = np.zeros((v1 - v0, u1 - u0), np.uint8)
     crop[ys - v0, xs - u0] = 1
     n, comp, stats, _ = cv2.connectedComponentsWithStats(crop, connectivity=8)
@@ -274,4 +298,5 @@ def _main_part(ys: np.ndarray, xs: np.ndarray, h: int, w: int) -> np.ndarray | N
         crop = (comp == 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))).astype(np.uint8)
     mask = np.zeros((h, w), bool)
     mask[v0:v1, u0:u1] = crop > 0
-    return mask
+    cut = bool(mask[0].any() or mask[-1].any() or mask[:, 0].any() or mask[:, -1].any())
+    return mask, cut

@@ -14,7 +14,9 @@ resume in DATA/runs/segmenter/, config.json and metrics.json there). Augmentatio
 and quarter turns of the square image (the top camera looks straight down) and a little
 brightness; never a change of scale, since size tells apple from tomato. After training the
 per-class height factors for the pose (perception.pose.fit_height_factor) are fitted on the
-training split's truth and stored with the model.
+training split's truth, and the object-vs-background margin (fit_fg_margin) on the validation
+images at full resolution; both are stored with the model. `epochs=0` with `init` trains nothing
+and only fits those two anew (a model trained before the margin existed gets one).
 """
 
 from __future__ import annotations
@@ -37,6 +39,8 @@ BATCH = 16
 CROP = 128  # px of the network input: training crops (the network is fully convolutional)
 CROPS_PER_IMAGE = 2  # crops of each training image per epoch
 MAX_VAL = 64  # validation images per epoch (whole images)
+MARGIN_GRID = tuple(0.25 * k for k in range(25))  # candidate fg_margin values, 0 .. 6
+MAX_MARGIN_IMAGES = 200  # validation images the fg_margin is fitted on
 
 
 @dataclass(frozen=True)
@@ -60,6 +64,7 @@ class TrainReport:
     train_images: int
     val_images: int
     height_factors: dict[str, float] = field(default_factory=dict)
+    fg_margin: float = 0.0
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -73,6 +78,7 @@ class TrainReport:
             "train_images": self.train_images,
             "val_images": self.val_images,
             "height_factors": {k: round(v, 4) for k, v in self.height_factors.items()},
+            "fg_margin": self.fg_margin,
         }
 
 
@@ -342,7 +348,8 @@ def train_segmenter(
     import torch
 
     from perception.model_file import save_model
-    from perception.training import FitConfig, fit
+    from perception.training import FitConfig, FitResult
+    from perception.training import fit as _fit
 
     t0 = time.perf_counter()
     crop = min(crop, size)
@@ -435,26 +442,42 @@ def train_segmenter(
         "init": str(init) if init else None,
         **cfg.to_doc(),
     }
-    result = fit(
-        net,
-        opt,
-        batches,
-        step,
-        validate,
-        FitConfig(
-            epochs=epochs,
-            run_dir=data_dirs[0] / "runs" / "segmenter",
-            patience=patience,
-            metric="val_loss",
-            higher_is_better=False,
-            resume=resume,
-            progress=progress,
-            max_seconds=None if math.isinf(budget) else budget,  # no new epoch once the budget is spent
-        ),
-        settings,
-    )
+    if epochs == 0:
+        if init is None:
+            raise PerceptionInputError(
+                "0 epochs trains nothing: it only refits a model's margin and height factors",
+                "give --init MODEL.pt, or --epochs 1 or more",
+                "G015",
+            )
+        trained = dict(start.config.get("trained", {}))
+        net.eval()
+        with torch.no_grad():
+            loss = validate()
+        result = FitResult(best_epoch=int(trained.get("best_epoch", 0)), best_metric=loss)
+    else:
+        result = _fit(
+            net,
+            opt,
+            batches,
+            step,
+            validate,
+            FitConfig(
+                epochs=epochs,
+                run_dir=data_dirs[0] / "runs" / "segmenter",
+                patience=patience,
+                metric="val_loss",
+                higher_is_better=False,
+                resume=resume,
+                progress=progress,
+                max_seconds=None if math.isinf(budget) else budget,  # no new epoch once the budget is spent
+            ),
+            settings,
+        )
     factors = fit_height_factors(train, calibration_of) if calibration_of else {}
-    cfg = SegmenterConfig(classes, size, tuple(widths), cfg.sigma, tuple(sorted(factors.items())))
+    say("fitting the object margin on the validation images at full resolution")
+    margin = fit_fg_margin(net, val[:MAX_MARGIN_IMAGES], va)
+    say(f"object margin {margin:.2f}")
+    cfg = SegmenterConfig(classes, size, tuple(widths), cfg.sigma, margin, tuple(sorted(factors.items())))
     config = cfg.to_doc()
     config["trained"] = {
         "data": ", ".join(map(str, data_dirs)),
@@ -464,6 +487,8 @@ def train_segmenter(
         "best_val_loss": result.best_metric,
         "seed": seed,
     }
+    if epochs == 0:  # nothing trained: the weights' own record stays, the refit is added to it
+        config["trained"] = {**start.config.get("trained", {}), "refitted_on": config["trained"]["data"]}
     save_model(Path(out), "segmenter", MODEL_VERSION, config, net.state_dict())
     return TrainReport(
         Path(out),
@@ -476,7 +501,43 @@ def train_segmenter(
         len(train),
         len(val),
         factors,
+        margin,
     )
+
+
+def fit_fg_margin(net: Any, items: list[SceneItem], arrays: dict[str, np.ndarray]) -> float:
+    """The object-vs-background logit margin (of MARGIN_GRID) whose full-resolution masks best cover
+    the objects of `items`: the pixel IoU of all objects against the background, over the images.
+    `arrays` are the items' cached network inputs, in the same order."""
+    import cv2
+    import torch
+    from torch.nn import functional as F  # noqa: N812
+
+    grid = np.asarray(MARGIN_GRID)
+    inside = np.zeros(grid.size)  # object pixels above each margin
+    outside = np.zeros(grid.size)  # background pixels above it
+    objects = 0
+    net.eval()
+    for i in range(0, len(items), BATCH):
+        idx = np.arange(i, min(len(items), i + BATCH))
+        with torch.inference_mode():
+            sem, _, _ = net(torch.from_numpy(arrays["images"][idx].astype(np.float32)))
+            margins = torch.logsumexp(sem[:, 1:], 1) - sem[:, 0]
+        for k, j in enumerate(idx):
+            masks_path, _ = _truth_objects(items[j].truth)
+            truth = cv2.imread(str(masks_path), cv2.IMREAD_UNCHANGED)
+            if truth is None:
+                continue
+            up = F.interpolate(margins[k][None, None], size=truth.shape, mode="bilinear", align_corners=False)
+            m = up[0, 0].numpy()
+            obj = truth > 0
+            inside += (m[obj][None, :] > grid[:, None]).sum(1)
+            outside += (m[~obj][None, :] > grid[:, None]).sum(1)
+            objects += int(obj.sum())
+    if objects == 0:
+        return 0.0
+    iou = inside / (objects + outside)
+    return float(grid[int(np.argmax(iou))])
 
 
 def fit_height_factors(items: list[SceneItem], calibration_of: Callable[[Path], Any]) -> dict[str, float]:

@@ -156,7 +156,10 @@ def train_segmenter_cmd(
     data: list[Path] = TRAIN_DATA,
     output: Path = OUTPUT,
     epochs: int = typer.Option(
-        12, "--epochs", help="At most this many epochs (early stopping may end sooner)."
+        12,
+        "--epochs",
+        help="At most this many epochs (early stopping may end sooner); 0 with --init only refits the "
+        "model's object margin and height factors.",
     ),
     seed: int = typer.Option(0, "--seed", help="Seed of the weights and the batch order."),
     resume: bool = typer.Option(False, "--resume", help="Continue from DATA/runs/segmenter/checkpoint.pt."),
@@ -187,9 +190,15 @@ def train_segmenter_cmd(
         raise InputError(f"-o {output} must end in .pt", "name it like segmenter.pt", "S108")
     if not output.parent.is_dir() and str(output.parent):
         raise InputError(f"cannot write {output}: folder {output.parent} does not exist", None, "S108")
-    if epochs < 1 or seed < 0 or size < 64 or size % 16:
+    if epochs < 0 or seed < 0 or size < 64 or size % 16:
         raise InputError(
-            "--epochs must be >= 1, --seed >= 0, --size a multiple of 16 and >= 64", None, "S109"
+            "--epochs must be >= 0, --seed >= 0, --size a multiple of 16 and >= 64", None, "S109"
+        )
+    if epochs == 0 and init is None:
+        raise InputError(
+            "--epochs 0 trains nothing: it refits a trained model's object margin and height factors",
+            "give --init MODEL.pt, or --epochs 1 or more",
+            "S109",
         )
     for folder in data:
         if not folder.is_dir():
@@ -217,6 +226,11 @@ def train_segmenter_cmd(
     side.write_text(json.dumps(report.to_json(), indent=2) + "\n", encoding="utf-8")
     if as_json:
         emit_json(report.to_json())
+    elif epochs == 0:
+        message(
+            f"wrote {output} (the weights of {init}; object margin {report.fg_margin:.2f}, "
+            "height factors refitted)"
+        )
     else:
         message(
             f"wrote {output} ({len(report.classes)} classes; best epoch {report.best_epoch} of "

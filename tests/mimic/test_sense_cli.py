@@ -49,7 +49,9 @@ def sense(*args: str) -> tuple[subprocess.CompletedProcess[str], dict | None]:
 
 
 def check_shape(doc: dict) -> None:
-    assert set(doc) <= {"image", "detector", "objects", "unknown_classes"}
+    assert set(doc) <= {"image", "detector", "objects", "unknown_classes", "ignored"}
+    for o in doc.get("ignored", []):
+        assert set(o) == {"class", "score", "why"}
     assert {"image", "detector", "objects"} <= set(doc)
     for o in doc["objects"]:
         assert set(o) == {"class", "instance", "x", "y", "theta", "score", "pixel"}
@@ -217,6 +219,10 @@ def test_train_segmenter_bad_input(tmp_path: Path) -> None:
     assert result.returncode == 2 and "must end in .pt" in result.stderr
     result = mimic("train", "segmenter", "--data", str(tmp_path), "-o", str(tmp_path / "m.pt"))
     assert result.returncode == 2 and "no manifest.json" in result.stderr
+    result = mimic(
+        "train", "segmenter", "--data", str(tmp_path), "-o", str(tmp_path / "m.pt"), "--epochs", "0"
+    )
+    assert result.returncode == 2 and "give --init" in result.stderr
 
 
 @pytest.mark.slow
@@ -247,3 +253,47 @@ def test_train_segmenter_cli_writes_model_and_metrics(tmp_path: Path) -> None:
     assert out.is_file() and json.loads(out.with_suffix(".json").read_text())["model"] == str(out)
     metrics = json.loads((tmp_path / "data" / "runs" / "segmenter" / "metrics.json").read_text())
     assert len(metrics["epochs"]) == 2
+    # --epochs 0: the same weights, the object margin and height factors fitted anew
+    refit = tmp_path / "refit.pt"
+    args = ("--data", str(tmp_path / "data"), "--init", str(out), "-o", str(refit), "--epochs", "0")
+    result = mimic("train", "segmenter", *args, "--size", "64", "--json")
+    assert result.returncode == 0, result.stderr
+    assert isinstance(json.loads(result.stdout)["fg_margin"], float)
+    import torch
+
+    a, b = (torch.load(p, weights_only=True) for p in (out, refit))
+    assert all(torch.equal(a["state_dict"][k], b["state_dict"][k]) for k in a["state_dict"])
+    assert b["config"]["trained"]["refitted_on"] == str(tmp_path / "data")
+
+
+def test_cut_objects_and_the_robots_own_base_are_left_out_and_said() -> None:
+    import cv2
+
+    from mimic.sense import catalog_classes, poses, top_camera_calibration
+    from perception.detectors import Detection
+
+    cal = top_camera_calibration()
+
+    def disc(u: int, v: int, r: int) -> np.ndarray:
+        layer = np.zeros((cal.height, cal.width), np.uint8)
+        cv2.circle(layer, (u, v), r, 1, -1)
+        return layer > 0
+
+    base_u, base_v = (int(round(c)) for c in cal.project([0.0, 0.0, 0.0]))
+    block = np.zeros((cal.height, cal.width), np.uint8)
+    cv2.fillPoly(block, [cv2.boxPoints(((420.0, 250.0), (34.0, 34.0), 15.0)).astype(np.int32)], 1)
+    block = block > 0  # a square outline the network took for an apple
+    detections = [
+        Detection("apple", disc(300, 300, 20), 0.9, {"cut": False}),
+        Detection("apple", disc(5, 300, 20), 0.9, {"cut": True}),  # half out of view: its centre is wrong
+        Detection("human-hand", disc(590, 340, 50), 0.8, {"cut": True}),  # a zone at the edge: kept
+        Detection("bowl", disc(base_u, base_v - 15, 12), 0.6, {"cut": False}),  # the robot's base
+        Detection("apple", block, 0.6, {"cut": False, "classes": {"apple": 0.55, "red-block": 0.4}}),
+    ]
+    ignored: list[dict] = []
+    seen = poses(detections, {c.name: c for c in catalog_classes()}, cal, {}, ignored)
+    assert sorted(o.cls for o in seen) == ["apple", "human-hand", "red-block"]
+    assert [(i["class"], i["why"].split(" (")[0]) for i in ignored] == [
+        ("apple", "cut by the image border"),
+        ("bowl", "on the robot's own base"),
+    ]

@@ -204,3 +204,46 @@ def test_two_data_sets_train_together_each_with_its_own_cache(tmp_path: Path) ->
         assert len(cached) == sum(1 for i in items if i.split in ("train", "val"))
     assert (tmp_path / "general" / "runs" / "segmenter" / "metrics.json").is_file()
     assert not (tmp_path / "focused" / "runs").exists()
+
+
+def test_decode_keeps_an_object_at_the_border_and_says_it_is_cut() -> None:
+    # The sensor decides what a cut object is worth (a zone at the image's edge is kept): decode
+    # must hand it over, flagged, with the classes it hesitated between.
+    masks = np.zeros((128, 128), np.uint16)
+    layer = np.zeros((128, 128), np.uint8)
+    cv2.circle(layer, (6, 64), 14, 1, -1)  # runs off the left edge
+    masks[layer > 0] = 1
+    cv2.circle(layer := np.zeros((128, 128), np.uint8), (80, 64), 14, 1, -1)
+    masks[layer > 0] = 2
+    cfg = SegmenterConfig(("red-disc",), size=64)
+    t = targets(masks, [1, 2], [0, 0], size=64, sigma=cfg.sigma)
+    sem = torch.stack([torch.from_numpy((t["sem"] == k).astype(np.float32) * 10) for k in (0, 1)])
+    heat = torch.logit(torch.from_numpy(t["heat"].astype(np.float32)).clamp(1e-4, 1 - 1e-4))
+    found = decode(sem, heat, torch.from_numpy(t["off"].astype(np.float32)), (128, 128), cfg, min_pixels=5)
+    by_side = sorted(found, key=lambda d: np.nonzero(d.mask)[1].mean())
+    assert [d.extra["cut"] for d in by_side] == [True, False]
+    assert set(by_side[1].extra["classes"]) == {"red-disc"} and by_side[1].extra["classes"]["red-disc"] > 0.9
+
+
+def test_the_object_margin_is_fitted_where_masks_match_the_truth(tmp_path: Path) -> None:
+    # A network whose object margin is 4 on objects and 1 on the background: every pixel is an
+    # object's at margin 0; the fit must find a margin between the two.
+    from perception.train_segmenter import build_cache, fit_fg_margin
+
+    write_dataset(tmp_path / "data", 5)
+    items = [i for i in read_manifest(tmp_path / "data") if i.split == "train"]
+    arrays = build_cache(items, ("blue-bar", "red-disc"), 64, 2.0)
+
+    class Fixed(torch.nn.Module):
+        def forward(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+            # the batch's own semantic targets, read back from the cache by matching inputs
+            rows = [
+                int(np.argmin(((arrays["images"].astype(np.float32) - im.numpy()) ** 2).sum((1, 2, 3))))
+                for im in x
+            ]
+            obj = torch.from_numpy(arrays["sem"][rows] > 0).float()
+            sem = torch.stack([torch.zeros_like(obj), 1.0 + 3.0 * obj], 1)
+            return sem, torch.zeros(len(rows), 1, 32, 32), torch.zeros(len(rows), 2, 32, 32)
+
+    margin = fit_fg_margin(Fixed(), items, arrays)
+    assert 1.0 <= margin < 4.0

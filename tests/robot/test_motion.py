@@ -202,14 +202,17 @@ def test_planners_by_name(cell, name: str) -> None:
     _, arm, checker, _, _ = cell
     assert name in PLANNERS
     # A generous limit: it only matters on a slow machine (each planner's search is seeded).
-    planner = MotionPlanner(arm, checker, planner=name, time_limit=3.0, seed=4)
+    optimal = name in ("RRTstar", "BITstar")
+    limit = 20.0 if optimal else 3.0
+    planner = MotionPlanner(arm, checker, planner=name, time_limit=limit, seed=4)
     q_a, T_b = _around_the_post(planner)
     result = planner.plan_to_pose(q_a, T_b)
     assert result.ok, f"{name}: {result.cause}"
     _assert_follows_limits_and_is_free(result, checker)
-    if name in ("RRTstar", "BITstar"):
-        # Asymptotically optimal planners stop at their first path unless asked to optimise.
-        assert result.planning_ms < 1000.0
+    if optimal:
+        # Asymptotically optimal planners stop at their first path unless asked to optimise, rather
+        # than refine it until the time limit (a behaviour, not a speed target: bench/motion.py times them).
+        assert result.planning_ms < 0.5 * limit * 1000.0
 
 
 def test_unknown_planner_lists_the_choices(cell) -> None:
