@@ -197,17 +197,18 @@ def poses(
     Left out, and said in `ignored` when given: an object cut by the image border (its centre would
     be wrong; a zone, a fixed mark of the cell such as the person's hand at the image's edge, is
     kept) and anything centred on the robot's own base (SELF_RADIUS). A ball or a cube whose outline
-    shows the other kind takes the network's candidate of that kind (perception.shape_check)."""
+    shows the other kind takes the network's candidate of that kind, and fragments of one object are
+    joined first (perception.catalog_checks)."""
     from perception.pose import MID_HEIGHT, mask_pose, to_table
 
     def leave(det: Detection, why: str) -> None:
         if ignored is not None:
             ignored.append({"class": det.cls, "score": round(float(det.score), 4), "why": why})
 
-    from perception.shape_check import checked_class
+    from perception.catalog_checks import checked_class, joined_fragments
 
     rows = []
-    for det in detections:
+    for det in joined_fragments(list(detections), classes, cal.fx / max(1e-6, cal.position[2] - cal.table_z)):
         cls = checked_class(det, classes)
         if cls != det.cls:
             det = replace(det, cls=cls, extra={**det.extra, "network_class": det.cls})

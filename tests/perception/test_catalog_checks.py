@@ -1,19 +1,21 @@
-"""The ball-or-cube check on the segmenter's class, on outlines drawn with OpenCV."""
+"""The catalog checks on detections (ball or cube, fragments joined), on outlines drawn with OpenCV."""
 
 from __future__ import annotations
 
 import cv2
 import numpy as np
 
+from perception.catalog_checks import checked_class, circle_fill, footprint_kind, joined_fragments
 from perception.detectors import ClassInfo, Detection
-from perception.shape_check import checked_class, circle_fill, footprint_kind
 
 CLASSES = {
     "apple": ClassInfo("apple", "sphere", (0.07, 0.07, 0.07), (0.8, 0.1, 0.1)),
     "red-block": ClassInfo("red-block", "box", (0.05, 0.05, 0.05), (0.85, 0.1, 0.1)),
     "cake": ClassInfo("cake", "cylinder", (0.06, 0.06, 0.05), (0.95, 0.8, 0.8)),
     "sponge": ClassInfo("sponge", "box", (0.1, 0.06, 0.03), (0.95, 0.9, 0.2)),
+    "spoon": ClassInfo("spoon", "box", (0.15, 0.03, 0.015), (0.75, 0.75, 0.78)),
 }
+PPM = 400.0  # pixels per metre: a spoon is 60 px long
 
 
 def disc() -> np.ndarray:
@@ -33,7 +35,7 @@ def test_outlines_fill_their_enclosing_circle_as_a_ball_or_a_cube_does() -> None
     assert circle_fill(disc()) > 0.85
     assert 0.55 < circle_fill(square()) < 0.7
     assert circle_fill(np.zeros((20, 20), bool)) is None
-    assert [footprint_kind(CLASSES[c]) for c in CLASSES] == ["ball", "cube", None, None]
+    assert [footprint_kind(CLASSES[c]) for c in CLASSES] == ["ball", "cube", None, None, None]
 
 
 def test_the_candidate_whose_kind_the_outline_shows_is_taken() -> None:
@@ -59,3 +61,25 @@ def test_the_candidate_whose_kind_the_outline_shows_is_taken() -> None:
         checked_class(Detection("cake", square(), 0.6, {"classes": {"cake": 0.5, "red-block": 0.4}}), CLASSES)
         == "cake"
     )
+
+
+def bar(u0: int, u1: int, v: int = 100, half_width: int = 6) -> np.ndarray:
+    mask = np.zeros((200, 300), bool)
+    mask[v - half_width : v + half_width, u0:u1] = True
+    return mask
+
+
+def test_two_halves_of_one_spoon_are_joined_but_two_spoons_end_to_end_are_not() -> None:
+    halves = [
+        Detection("spoon", bar(40, 70), 0.8, {"classes": {"spoon": 0.9}}),
+        Detection("spoon", bar(70, 100), 0.6, {"classes": {"spoon": 0.7, "carrot": 0.2}}),
+    ]
+    (one,) = joined_fragments(halves, CLASSES, PPM)
+    assert one.cls == "spoon" and one.mask.sum() == bar(40, 100).sum() and one.score == 0.7
+    assert abs(one.extra["classes"]["spoon"] - 0.8) < 1e-6 and one.extra["joined"] == 2
+    whole = [Detection("spoon", bar(40, 100), 0.8), Detection("spoon", bar(100, 160), 0.8)]
+    assert len(joined_fragments(whole, CLASSES, PPM)) == 2
+    apart = [Detection("spoon", bar(40, 70), 0.8), Detection("spoon", bar(75, 105), 0.8)]  # not touching
+    assert len(joined_fragments(apart, CLASSES, PPM)) == 2
+    other = [Detection("spoon", bar(40, 70), 0.8), Detection("sponge", bar(70, 100), 0.8)]
+    assert len(joined_fragments(other, CLASSES, PPM)) == 2

@@ -1,0 +1,144 @@
+"""The catalog's shapes and sizes as checks on the segmenter's detections.
+
+- joined_fragments: two detections of one class that touch, each too short for the class and
+  together its size, are one object the network split (two centre peaks on a long spoon or carrot,
+  a large box's two halves).
+- checked_class: a ball or a cube, told apart by the outline.
+
+The segmenter hesitates between a red block and an apple: both red, both about 1,200 pixels from the
+top camera (the block's sides show in perspective). Their outlines differ. A ball's outline is a
+disc from any side, filling about 0.9 of its smallest enclosing circle; a cube's is a square or a
+hexagon, filling about 2/pi = 0.64 (truth masks of 250 validation images, q10-q90: red block
+0.59-0.66, apple 0.86-0.93, tomato 0.84-0.92). So when the network's first class is one kind and
+one of its other candidates is the kind the outline shows, the candidate is taken.
+
+Only those two kinds are judged by outline: a cylinder, a bottle or a bowl shows its side in perspective and
+its outline depends on where it stands; everything with a main axis is left to the network.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+import numpy as np
+
+from perception.detectors import ClassInfo, Detection
+
+BALL_FILL, CUBE_FILL = 0.9, 0.64
+SPLIT_FILL = 0.5 * (BALL_FILL + CUBE_FILL)
+MIN_SHARE = 0.1  # a candidate the network gives less than this share of the pixels is no candidate
+PART_SHORT = 0.75  # a fragment's long side is under this share of the class's length
+WHOLE_LONG = 1.3  # the joined outline's long side within this share of it (tops look bigger)
+WHOLE_SHORT = 1.5  # and its short side within this share of the class's width
+
+
+def footprint_kind(info: ClassInfo) -> str | None:
+    """'ball', 'cube' or None (not judged by shape)."""
+    if info.shape == "sphere":
+        return "ball"
+    if info.shape == "box" and not info.has_axis and math.isclose(info.size[0], info.size[2], rel_tol=0.1):
+        return "cube"
+    return None
+
+
+def circle_fill(mask: np.ndarray) -> float | None:
+    """The mask's largest outline's area over its smallest enclosing circle's; None when too small."""
+    import cv2
+
+    contours, _ = cv2.findContours(mask.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    if not contours:
+        return None
+    outline = max(contours, key=cv2.contourArea)
+    area = cv2.contourArea(outline)
+    _, radius = cv2.minEnclosingCircle(outline)
+    if area < 30 or radius <= 0:
+        return None
+    return float(area / (math.pi * radius * radius))
+
+
+def checked_class(det: Detection, classes: Mapping[str, ClassInfo]) -> str:
+    """The detection's class after the shape check (its own when the check has nothing to say)."""
+    info = classes.get(det.cls)
+    if info is None or footprint_kind(info) is None:
+        return det.cls
+    fill = circle_fill(det.mask)
+    if fill is None:
+        return det.cls
+    seen = "cube" if fill < SPLIT_FILL else "ball"
+    if footprint_kind(info) == seen:
+        return det.cls
+    shares: dict[str, float] = det.extra.get("classes", {})
+    others = [
+        (share, cls)
+        for cls, share in shares.items()
+        if share >= MIN_SHARE and cls in classes and footprint_kind(classes[cls]) == seen
+    ]
+    return max(others)[1] if others else det.cls
+
+
+def extent(mask: np.ndarray) -> tuple[float, float]:
+    """The (long, short) sides, in pixels, of the mask's smallest rotated rectangle."""
+    import cv2
+
+    vs, us = np.nonzero(mask)
+    if us.size < 3:
+        return float(us.size), float(us.size)
+    (_, _), (a, b), _ = cv2.minAreaRect(np.stack([us, vs], 1).astype(np.float32))
+    return float(max(a, b)) + 1.0, float(min(a, b)) + 1.0
+
+
+def joined_fragments(
+    detections: list[Detection], classes: Mapping[str, ClassInfo], pixels_per_metre: float
+) -> list[Detection]:
+    """The detections with each pair of fragments of one object joined (greedily, the largest first).
+
+    Fragments: same class, touching (within 2 px), each one's long side under PART_SHORT of the
+    class's length in the image, and the two together no longer than WHOLE_LONG of it and no wider
+    than WHOLE_SHORT of its width. Two whole objects lying end to end are each long enough alone."""
+    import cv2
+
+    out = list(detections)
+    grow = np.ones((5, 5), np.uint8)
+    joined = True
+    while joined:
+        joined = False
+        order = sorted(range(len(out)), key=lambda i: -int(out[i].mask.sum()))
+        for a_i in order:
+            a = out[a_i]
+            info = classes.get(a.cls)
+            if info is None:
+                continue
+            length = max(info.size[0], info.size[1]) * pixels_per_metre
+            width = min(info.size[0], info.size[1]) * pixels_per_metre
+            if extent(a.mask)[0] >= PART_SHORT * length:
+                continue
+            near = cv2.dilate(a.mask.astype(np.uint8), grow) > 0
+            for b_i in order:
+                b = out[b_i]
+                if b_i == a_i or b.cls != a.cls or not (near & b.mask).any():
+                    continue
+                if extent(b.mask)[0] >= PART_SHORT * length:
+                    continue
+                union = a.mask | b.mask
+                long_side, short_side = extent(union)
+                if long_side > WHOLE_LONG * length or short_side > WHOLE_SHORT * width:
+                    continue
+                out[a_i] = _join(a, b)
+                del out[b_i]
+                joined = True
+                break
+            if joined:
+                break
+    return out
+
+
+def _join(a: Detection, b: Detection) -> Detection:
+    na, nb = float(a.mask.sum()), float(b.mask.sum())
+    wa, wb = na / (na + nb), nb / (na + nb)
+    shares: dict[str, float] = {}
+    for det, w in ((a, wa), (b, wb)):
+        for cls, share in det.extra.get("classes", {det.cls: 1.0}).items():
+            shares[cls] = shares.get(cls, 0.0) + w * share
+    extra = {**a.extra, "classes": shares, "joined": 2, "cut": bool(a.extra.get("cut") or b.extra.get("cut"))}
+    return Detection(a.cls, a.mask | b.mask, round(wa * a.score + wb * b.score, 4), extra)
