@@ -48,13 +48,16 @@ recipe-recognizer-ablation: setup
 	$(BIN)/mimic train recognizer --data $(DATA)/demos -o $(DATA)/recognizer-single-frame.pt --motion none --size 40x60 --channels 16,32,48,64 --clip 64 --batch 3 --lr 3e-3 --epochs 60 --patience 60 --max-minutes 24 --threads 1 --run-dir $(DATA)/demos/runs/recognizer-single-frame
 	$(BIN)/mimic perceive --evaluate $(DATA)/demos --split test --model $(DATA)/recognizer-single-frame.pt --json > $(DATA)/recognizer-single-frame-test.json
 
-# From scratch on the general scenes and the bottle-focused ones (bottles in their holders), then a
-# fine-tune at a lower rate: the shipped model came from this chain (its JSON says what it saw).
+# From scratch on the general scenes, the bottle-focused ones (bottles in their holders) and the
+# ones aimed at the classes most confused (red block, apple, tomato, spoon, toy train), then a
+# fine-tune at a lower rate, about two hours in all: the shipped model came from a longer chain of
+# the same steps (its JSON says what it saw); the object margin is fitted at the end of each.
 recipe-segmenter: setup
 	$(BIN)/mimic dataset scenes --n 2500 --seed 0 -o $(DATA)/scenes --jobs 2
 	$(BIN)/mimic dataset scenes --n 800 --seed 100000 --focus black-bottle,blue-bottle -o $(DATA)/scenes-bottles --jobs 2
-	$(BIN)/mimic train segmenter --data $(DATA)/scenes --data $(DATA)/scenes-bottles -o $(DATA)/segmenter-scratch.pt --epochs 30 --patience 8 --threads 1 --max-minutes 75
-	$(BIN)/mimic train segmenter --data $(DATA)/scenes --data $(DATA)/scenes-bottles --init $(DATA)/segmenter-scratch.pt -o perception/models/segmenter.pt --lr 5e-4 --epochs 8 --patience 3 --max-minutes 55
+	$(BIN)/mimic dataset scenes --n 700 --seed 200000 --focus red-block,apple,tomato,spoon,toy-train,green-block -o $(DATA)/scenes-similar --jobs 2
+	$(BIN)/mimic train segmenter --data $(DATA)/scenes --data $(DATA)/scenes-bottles --data $(DATA)/scenes-similar -o $(DATA)/segmenter-scratch.pt --epochs 30 --patience 8 --threads 1 --max-minutes 50
+	$(BIN)/mimic train segmenter --data $(DATA)/scenes --data $(DATA)/scenes-bottles --data $(DATA)/scenes-similar --init $(DATA)/segmenter-scratch.pt -o perception/models/segmenter.pt --lr 5e-4 --epochs 8 --patience 3 --max-minutes 45
 	$(BIN)/mimic sense --evaluate $(DATA)/scenes --split test --json > $(DATA)/segmenter-test.json
 
 lint: setup

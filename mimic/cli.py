@@ -32,6 +32,7 @@ from mimic.output import (
     exit_code_of,
     message,
     render,
+    start_command,
     wants_json,
 )
 
@@ -92,6 +93,7 @@ def main(argv: list[str] | None = None) -> None:
     click_error, usage_error = _click_errors()
     args = list(sys.argv[1:] if argv is None else argv)
     as_json = wants_json(args)
+    start_command()
     code = 0
     failure: BaseException | None = None
     failure_code: str | None = None

@@ -30,6 +30,12 @@ def emitted() -> bool:
     return _emitted
 
 
+def start_command() -> None:
+    """A new command starts with nothing emitted (main may run many times in one process)."""
+    global _emitted
+    _emitted = False
+
+
 def wants_json(argv: list[str]) -> bool:
     """`--json` among the options (not after `--`, where it would be an argument)."""
     head = argv[: argv.index("--")] if "--" in argv else argv

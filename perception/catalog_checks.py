@@ -8,9 +8,12 @@
 The segmenter hesitates between a red block and an apple: both red, both about 1,200 pixels from the
 top camera (the block's sides show in perspective). Their outlines differ. A ball's outline is a
 disc from any side, filling about 0.9 of its smallest enclosing circle; a cube's is a square or a
-hexagon, filling about 2/pi = 0.64 (truth masks of 250 validation images, q10-q90: red block
-0.59-0.66, apple 0.86-0.93, tomato 0.84-0.92). So when the network's first class is one kind and
-one of its other candidates is the kind the outline shows, the candidate is taken.
+hexagon, filling 2/pi = 0.64 at most. The network's masks round the corners and a neighbour may
+hide part of a ball, so the outline's convex hull is measured and a band between the kinds is no
+verdict: on the segmenter's own masks of the 250 validation images the hull fill of red blocks is
+0.70-0.79 (q10-q90), of apples 0.85-0.95, of tomatoes 0.80-0.94. When the network's first class is
+one kind, the outline shows the other and one of the network's other candidates is of that kind,
+the candidate is taken.
 
 Only those two kinds are judged by outline: a cylinder, a bottle or a bowl shows its side in perspective and
 its outline depends on where it stands; everything with a main axis is left to the network.
@@ -25,8 +28,7 @@ import numpy as np
 
 from perception.detectors import ClassInfo, Detection
 
-BALL_FILL, CUBE_FILL = 0.9, 0.64
-SPLIT_FILL = 0.5 * (BALL_FILL + CUBE_FILL)
+CUBE_BELOW, BALL_ABOVE = 0.79, 0.83  # hull fill: a cube's outline below, a ball's above; between, no verdict
 MIN_SHARE = 0.1  # a candidate the network gives less than this share of the pixels is no candidate
 PART_SHORT = 0.75  # a fragment's long side is under this share of the class's length
 WHOLE_LONG = 1.3  # the joined outline's long side within this share of it (tops look bigger)
@@ -43,13 +45,14 @@ def footprint_kind(info: ClassInfo) -> str | None:
 
 
 def circle_fill(mask: np.ndarray) -> float | None:
-    """The mask's largest outline's area over its smallest enclosing circle's; None when too small."""
+    """The convex hull of the mask's largest outline: its area over its smallest enclosing circle's;
+    None when too small."""
     import cv2
 
     contours, _ = cv2.findContours(mask.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
     if not contours:
         return None
-    outline = max(contours, key=cv2.contourArea)
+    outline = cv2.convexHull(max(contours, key=cv2.contourArea))
     area = cv2.contourArea(outline)
     _, radius = cv2.minEnclosingCircle(outline)
     if area < 30 or radius <= 0:
@@ -65,8 +68,8 @@ def checked_class(det: Detection, classes: Mapping[str, ClassInfo]) -> str:
     fill = circle_fill(det.mask)
     if fill is None:
         return det.cls
-    seen = "cube" if fill < SPLIT_FILL else "ball"
-    if footprint_kind(info) == seen:
+    seen = "cube" if fill < CUBE_BELOW else "ball" if fill > BALL_ABOVE else None
+    if seen is None or footprint_kind(info) == seen:
         return det.cls
     shares: dict[str, float] = det.extra.get("classes", {})
     others = [

@@ -179,4 +179,5 @@ def test_domain_without_an_acting_action_is_refused_by_check_and_plan(
     assert code == 2 and out == "" and f"{copy}:12:9: error[P127]" in err and fragment in err
     argv = ["plan", "--primitives", "rotate", "--objects", "blue-bottle", "--domain", str(copy), "--json"]
     code, out, err = run(capsys, *argv)
-    assert code == 2 and out == "" and fragment in err and "Traceback" not in err and "KeyError" not in err
+    assert code == 2 and fragment in err and "Traceback" not in err and "KeyError" not in err
+    assert json.loads(out)["error"]["code"] == "P127"  # under --json the error is a document on stdout
