@@ -77,7 +77,8 @@ def test_query_table_and_bad_query(capsys: pytest.CaptureFixture[str], tiny: Pat
     code, out, err = run(
         capsys, "kb", "query", "fly", "--objects", "banana", "--json", "--domains", str(tiny)
     )
-    assert code == 2 and out == "" and "E401" in err and "Traceback" not in err
+    assert code == 2 and "E401" in err and "Traceback" not in err
+    assert json.loads(out)["error"]["code"] == "E401"  # under --json the error is a document on stdout
     code, _, err = run(
         capsys, "kb", "query", "pick", "--objects", "banana", "--given", "x", "--domains", str(tiny)
     )
