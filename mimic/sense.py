@@ -199,16 +199,16 @@ def poses(
     kept) and anything centred on the robot's own base (SELF_RADIUS). A ball or a cube whose outline
     shows the other kind takes the network's candidate of that kind, and fragments of one object are
     joined first (perception.catalog_checks)."""
+    from perception.catalog_checks import checked_class, joined_fragments
     from perception.pose import MID_HEIGHT, mask_pose, to_table
 
     def leave(det: Detection, why: str) -> None:
         if ignored is not None:
             ignored.append({"class": det.cls, "score": round(float(det.score), 4), "why": why})
 
-    from perception.catalog_checks import checked_class, joined_fragments
-
+    pixels_per_metre = cal.fx / max(1e-6, cal.position[2] - cal.table_z)  # at the table top
     rows = []
-    for det in joined_fragments(list(detections), classes, cal.fx / max(1e-6, cal.position[2] - cal.table_z)):
+    for det in joined_fragments(list(detections), classes, pixels_per_metre):
         cls = checked_class(det, classes)
         if cls != det.cls:
             det = replace(det, cls=cls, extra={**det.extra, "network_class": det.cls})
