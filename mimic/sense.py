@@ -206,9 +206,8 @@ def poses(
         if ignored is not None:
             ignored.append({"class": det.cls, "score": round(float(det.score), 4), "why": why})
 
-    pixels_per_metre = cal.fx / max(1e-6, cal.position[2] - cal.table_z)  # at the table top
     rows = []
-    for det in joined_fragments(list(detections), classes, pixels_per_metre):
+    for det in joined_fragments(list(detections), classes, cal.pixels_per_metre):
         cls = checked_class(det, classes)
         if cls != det.cls:
             det = replace(det, cls=cls, extra={**det.extra, "network_class": det.cls})
@@ -284,8 +283,7 @@ def make_sensor(
         cal = calibration
     else:
         cal = load_calibration(calibration if calibration is not None else TOP_CAMERA_FILE)
-    ppm = cal.fx / max(1e-6, cal.position[2] - cal.table_z)
-    det = make_detector(detector, infos, model=model, truth=truth, pixels_per_metre=ppm)
+    det = make_detector(detector, infos, model=model, truth=truth, pixels_per_metre=cal.pixels_per_metre)
     unknown: list[str] = []
     if detector == "learned":
         factors = det.height_factors  # type: ignore[attr-defined]

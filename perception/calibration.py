@@ -79,6 +79,11 @@ class Calibration:
     def C(self) -> np.ndarray:  # noqa: N802 - the camera centre in the base frame
         return np.array(self.position, dtype=float)
 
+    @property
+    def pixels_per_metre(self) -> float:
+        """Image scale at the table top below the camera (a rough figure for sizes, not for poses)."""
+        return self.fx / max(1e-6, self.position[2] - self.table_z)
+
     def ray(self, u: float | np.ndarray, v: float | np.ndarray) -> np.ndarray:
         """Directions (base frame, not normalised) of the rays through pixels (u, v); shape (..., 3)."""
         d = np.stack(

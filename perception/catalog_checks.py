@@ -99,41 +99,42 @@ def joined_fragments(
     Fragments: same class, touching (within 2 px), each one's long side under PART_SHORT of the
     class's length in the image, and the two together no longer than WHOLE_LONG of it and no wider
     than WHOLE_SHORT of its width. Two whole objects lying end to end are each long enough alone."""
+    out = list(detections)
+    longs = [extent(d.mask)[0] for d in out]  # each mask's extent once; a joined one's anew
+    while (pair := _fragment_pair(out, longs, classes, pixels_per_metre)) is not None:
+        a_i, b_i = pair
+        out[a_i] = _join(out[a_i], out[b_i])
+        longs[a_i] = extent(out[a_i].mask)[0]
+        del out[b_i], longs[b_i]
+    return out
+
+
+def _fragment_pair(
+    out: list[Detection], longs: list[float], classes: Mapping[str, ClassInfo], pixels_per_metre: float
+) -> tuple[int, int] | None:
+    """The first pair (a, b) of `out`, each in order of decreasing size, that joined_fragments
+    joins, or None."""
     import cv2
 
-    out = list(detections)
-    grow = np.ones((5, 5), np.uint8)
-    joined = True
-    while joined:
-        joined = False
-        order = sorted(range(len(out)), key=lambda i: -int(out[i].mask.sum()))
-        for a_i in order:
-            a = out[a_i]
-            info = classes.get(a.cls)
-            if info is None:
+    order = sorted(range(len(out)), key=lambda i: -int(out[i].mask.sum()))
+    for a_i in order:
+        a = out[a_i]
+        info = classes.get(a.cls)
+        if info is None:
+            continue
+        length = max(info.size[0], info.size[1]) * pixels_per_metre
+        width = min(info.size[0], info.size[1]) * pixels_per_metre
+        if longs[a_i] >= PART_SHORT * length:
+            continue
+        near = cv2.dilate(a.mask.astype(np.uint8), np.ones((5, 5), np.uint8)) > 0
+        for b_i in order:
+            b = out[b_i]
+            if b_i == a_i or b.cls != a.cls or longs[b_i] >= PART_SHORT * length or not (near & b.mask).any():
                 continue
-            length = max(info.size[0], info.size[1]) * pixels_per_metre
-            width = min(info.size[0], info.size[1]) * pixels_per_metre
-            if extent(a.mask)[0] >= PART_SHORT * length:
-                continue
-            near = cv2.dilate(a.mask.astype(np.uint8), grow) > 0
-            for b_i in order:
-                b = out[b_i]
-                if b_i == a_i or b.cls != a.cls or not (near & b.mask).any():
-                    continue
-                if extent(b.mask)[0] >= PART_SHORT * length:
-                    continue
-                union = a.mask | b.mask
-                long_side, short_side = extent(union)
-                if long_side > WHOLE_LONG * length or short_side > WHOLE_SHORT * width:
-                    continue
-                out[a_i] = _join(a, b)
-                del out[b_i]
-                joined = True
-                break
-            if joined:
-                break
-    return out
+            long_side, short_side = extent(a.mask | b.mask)
+            if long_side <= WHOLE_LONG * length and short_side <= WHOLE_SHORT * width:
+                return a_i, b_i
+    return None
 
 
 def _join(a: Detection, b: Detection) -> Detection:

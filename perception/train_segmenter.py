@@ -348,9 +348,14 @@ def train_segmenter(
     import torch
 
     from perception.model_file import save_model
-    from perception.training import FitConfig, FitResult
-    from perception.training import fit as _fit
+    from perception.training import FitConfig, FitResult, fit
 
+    if epochs == 0 and init is None:
+        raise PerceptionInputError(
+            "0 epochs trains nothing: it only refits a trained model's object margin and height factors",
+            "give --init MODEL.pt, or --epochs 1 or more",
+            "G015",
+        )
     t0 = time.perf_counter()
     crop = min(crop, size)
     say = message or (lambda s: None)
@@ -442,20 +447,15 @@ def train_segmenter(
         "init": str(init) if init else None,
         **cfg.to_doc(),
     }
-    if epochs == 0:
-        if init is None:
-            raise PerceptionInputError(
-                "0 epochs trains nothing: it only refits a model's margin and height factors",
-                "give --init MODEL.pt, or --epochs 1 or more",
-                "G015",
-            )
-        trained = dict(start.config.get("trained", {}))
+    if epochs == 0:  # nothing to train: the init's weights as they are
         net.eval()
         with torch.no_grad():
             loss = validate()
-        result = FitResult(best_epoch=int(trained.get("best_epoch", 0)), best_metric=loss)
+        result = FitResult(
+            best_epoch=int(start.config.get("trained", {}).get("best_epoch", 0)), best_metric=loss
+        )
     else:
-        result = _fit(
+        result = fit(
             net,
             opt,
             batches,

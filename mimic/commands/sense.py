@@ -194,12 +194,6 @@ def train_segmenter_cmd(
         raise InputError(
             "--epochs must be >= 0, --seed >= 0, --size a multiple of 16 and >= 64", None, "S109"
         )
-    if epochs == 0 and init is None:
-        raise InputError(
-            "--epochs 0 trains nothing: it refits a trained model's object margin and height factors",
-            "give --init MODEL.pt, or --epochs 1 or more",
-            "S109",
-        )
     for folder in data:
         if not folder.is_dir():
             raise InputError(
