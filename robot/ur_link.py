@@ -306,10 +306,11 @@ def send_program(
     where = f"secondary {endpoint.host}:{endpoint.secondary}"
     sock = connect(endpoint.host, endpoint.secondary, endpoint.timeout, "secondary interface")
     watch = Watch()
-    sent = False
+    sent = False  # once any byte may have gone out, an error sends stopj
     try:
         with sock:
             try:
+                sent = True  # sendall may fail after part of the program reached the controller
                 sock.sendall(text.encode("utf-8"))
             except TimeoutError:
                 raise LinkError(
@@ -319,7 +320,6 @@ def send_program(
                 raise LinkError(
                     f"{where}: the connection dropped while sending ({exc.strerror or exc})", None, "R303"
                 ) from None
-            sent = True
             if progress:
                 progress(f"sent {len(text.encode('utf-8'))} bytes to {where}")
             _watch(sock, where, watch, endpoint.timeout, lambda w: w.running_seen)
