@@ -7,8 +7,11 @@ to `size` (256) and run through a four-level encoder-decoder. Three heads:
 - offset: per pixel, the vector to its instance's centre, at `size / 2` (in those pixels).
 Post-processing: centres are the heat map's local maxima; every foreground pixel joins the centre its
 offset points nearest to, so two touching apples are two instances. Logits and offsets are
-upsampled to the full image before that, so masks are drawn at full resolution. The class of an
-instance is the argmax of its pixels' summed class probabilities; its score their mean.
+upsampled to the full image before that, so masks are drawn at full resolution. A part of an
+instance plainly of another class is moved (an apple in a bowl shares the bowl's centre: it becomes
+its own instance; a piece of the hand that voted for the banana beside it goes back to the hand).
+The class of an instance is the argmax of its pixels' summed class probabilities; its score their
+mean.
 
 The fixed top-down scale lets the network see size: an apple (70 mm) and a tomato (60 mm), both
 red, differ by 15% in diameter.
@@ -31,6 +34,9 @@ BUNDLED_MODEL = Path(__file__).resolve().parent / "models" / "segmenter.pt"
 MEAN, STD = 0.5, 0.25
 PEAK_WINDOW = 7  # heat-map cells: a centre is the highest within this square
 MAX_VOTE_PX = 40.0  # full-resolution px (of a 600 px image) between a pixel's vote and its centre
+SPLIT_PX = 250  # pixels (of a 600x600 image) of another class that make their own instance
+SPLIT_CONFIDENCE = 0.85  # ... when their mean probability of that class is at least this
+FRAGMENT_RATIO = 0.5  # such a part smaller than this share of a touching instance of its class joins it
 
 
 @dataclass(frozen=True)
@@ -259,27 +265,130 @@ def decode(
     prob = torch.softmax(sem, 0)[1:]  # (classes, sh, sw)
     cell = prob[:, (ys * sh) // h, (xs * sw) // w]  # each pixel's class probabilities, (classes, n)
     k_all = pv.numel()
-    totals = torch.zeros(k_all, prob.shape[0]).index_add_(0, owner, cell.T)
-    counts = torch.bincount(owner, minlength=k_all)
     ys_np, xs_np, owner_np = ys.numpy(), xs.numpy(), owner.numpy()
+    cell_np = cell.numpy()
+    heats = [float(hm[pv[k], pu[k]]) for k in range(k_all)]
+    counts = np.bincount(owner_np, minlength=k_all)
+    kept = [k for k in range(k_all) if counts[k] >= min_pixels]
+    centre_heat = hm.numpy()[(ys_np * gh) // h, (xs_np * gw) // w]  # each pixel's cell's heat
+    split_pixels = round(SPLIT_PX * h * w / 600**2)
+    _give_other_class_parts_away(
+        owner_np, kept, heats, cell_np, centre_heat, ys_np, xs_np, (h, w), split_pixels, min_heat
+    )
     out = []
-    for k in range(k_all):
-        n = int(counts[k])
-        if n < min_pixels:
-            continue
-        c = int(totals[k].argmax())
-        sel = owner_np == k
-        part = _main_part(ys_np[sel], xs_np[sel], h, w)
-        if part is None:
-            continue
-        mask, cut = part
-        heat_k = float(hm[pv[k], pu[k]])
-        score = float(totals[k, c] / n) * min(1.0, heat_k) ** 0.25
-        mean = totals[k] / n
-        top = torch.argsort(mean, descending=True)[:3].tolist()
-        extra = {"centre_heat": heat_k, "cut": cut, "classes": {cfg.classes[i]: float(mean[i]) for i in top}}
-        out.append(Detection(cfg.classes[c], mask, round(score, 4), extra))
+    for k in [*kept, *range(k_all, len(heats))]:  # the instances, then the parts that became their own
+        det = _detection(owner_np == k, heats[k], cell_np, ys_np, xs_np, (h, w), cfg)
+        if det is not None and int(det.mask.sum()) >= min_pixels:
+            out.append(det)
     return out
+
+
+def _detection(
+    sel: np.ndarray,
+    heat: float,
+    prob: np.ndarray,
+    ys: np.ndarray,
+    xs: np.ndarray,
+    shape: tuple[int, int],
+    cfg: SegmenterConfig,
+) -> Detection | None:
+    """One instance's pixels -> a Detection: the class with the highest summed probability, the
+    largest connected part as its mask, score the class's mean probability damped by a weak centre."""
+    mean = prob[:, sel].mean(1)
+    c = int(mean.argmax())
+    part = _main_part(ys[sel], xs[sel], *shape)
+    if part is None:
+        return None
+    mask, cut = part
+    score = float(mean[c]) * min(1.0, heat) ** 0.25
+    top = np.argsort(-mean)[:3].tolist()
+    extra = {"centre_heat": heat, "cut": cut, "classes": {cfg.classes[i]: float(mean[i]) for i in top}}
+    return Detection(cfg.classes[c], mask, round(score, 4), extra)
+
+
+def _give_other_class_parts_away(
+    owner: np.ndarray,
+    kept: list[int],
+    heats: list[float],
+    prob: np.ndarray,
+    centre_heat: np.ndarray,
+    ys: np.ndarray,
+    xs: np.ndarray,
+    shape: tuple[int, int],
+    min_pixels: int,
+    min_heat: float,
+) -> None:
+    """Moves the parts of an instance that are plainly of another class (owner is changed in place).
+
+    An apple lying in a bowl at the bowl's centre shares the bowl's centre peak, so the pixels of
+    both vote for one centre; and the offsets near a big object's edge can point at a neighbour's
+    centre, so a piece of the hand joins the banana beside it. A part is a connected region of at
+    least min_pixels whose pixels' argmax is one class other than the instance's own, with a mean
+    probability of that class of at least SPLIT_CONFIDENCE (the rims where two classes blur are
+    smaller and less sure). It joins a touching instance of its class when there is one and it is
+    much the smaller (the hand's piece goes back to the hand; a second tomato against the first does
+    not), else it becomes an instance of its own (the apple) if the heat map has a centre inside it
+    (min_heat), appended to heats with that heat; a part with no centre stays where it was.
+    """
+    import cv2
+
+    pixel_class = prob.argmax(0)
+    h, w = shape
+    label = np.full((h, w), -1, np.int64)
+    label[ys, xs] = owner
+    major = {}
+    for k in kept:
+        sel = owner == k
+        major[k] = int(prob[:, sel].sum(1).argmax())
+    for k in kept:
+        idx = np.flatnonzero(owner == k)
+        if idx.size < 2 * min_pixels:
+            continue
+        classes, n = np.unique(pixel_class[idx], return_counts=True)
+        for c, count in zip(classes, n, strict=True):
+            if c == major[k] or count < min_pixels:
+                continue
+            mine = idx[pixel_class[idx] == c]
+            v0, u0 = int(ys[mine].min()), int(xs[mine].min())
+            crop = np.zeros((int(ys[mine].max()) - v0 + 1, int(xs[mine].max()) - u0 + 1), np.uint8)
+            crop[ys[mine] - v0, xs[mine] - u0] = 1
+            _, comp, stats, _ = cv2.connectedComponentsWithStats(crop, connectivity=8)
+            part_of = comp[ys[mine] - v0, xs[mine] - u0]
+            for part in range(1, len(stats)):
+                pixels = mine[part_of == part]
+                if pixels.size < min_pixels or prob[c, pixels].mean() < SPLIT_CONFIDENCE:
+                    continue
+                to = _touching_owner(label, ys[pixels], xs[pixels], k, c, major, len(heats))
+                if to == len(heats):
+                    heat = float(centre_heat[pixels].max())
+                    if heat < min_heat:  # no centre of its own: a piece of something, not an object
+                        continue
+                    heats.append(heat)
+                owner[pixels] = to
+                label[ys[pixels], xs[pixels]] = owner[pixels]
+
+
+def _touching_owner(
+    label: np.ndarray, ys: np.ndarray, xs: np.ndarray, k: int, c: int, major: dict[int, int], new: int
+) -> int:
+    """The instance of class c (not k) with most pixels in a 3-pixel ring round (ys, xs), if the part
+    is under FRAGMENT_RATIO of it; else new."""
+    import cv2
+
+    h, w = label.shape
+    v0, v1 = max(0, int(ys.min()) - 3), min(h, int(ys.max()) + 4)
+    u0, u1 = max(0, int(xs.min()) - 3), min(w, int(xs.max()) + 4)
+    region = np.zeros((v1 - v0, u1 - u0), np.uint8)
+    region[ys - v0, xs - u0] = 1
+    ring = cv2.dilate(region, np.ones((7, 7), np.uint8)).astype(bool) & (region == 0)
+    near = label[v0:v1, u0:u1][ring]
+    near = near[(near >= 0) & (near != k)]
+    ids, n = np.unique(near, return_counts=True)
+    best = [(cnt, i) for i, cnt in zip(ids.tolist(), n.tolist(), strict=True) if major.get(i) == c]
+    if not best:
+        return new
+    other = max(best)[1]
+    return other if ys.size < FRAGMENT_RATIO * int((label == other).sum()) else new
 
 
 def _main_part(ys: np.ndarray, xs: np.ndarray, h: int, w: int) -> tuple[np.ndarray, bool] | None:

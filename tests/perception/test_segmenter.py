@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 import torch
 
+from perception import segmenter
 from perception.errors import PerceptionInputError
 from perception.segmenter import LearnedDetector, SegmenterConfig, build_network, decode
 from perception.train_segmenter import read_manifest, targets, train_segmenter
@@ -59,6 +60,64 @@ def test_decode_splits_touching_objects_of_one_class() -> None:
     for det, k in ((left, 1), (right, 2)):
         inter = (det.mask & (truth == k)).sum()
         assert inter / (det.mask | (truth == k)).sum() > 0.85
+
+
+def perfect_outputs(
+    masks: np.ndarray, classes_of: list[int], cfg: SegmenterConfig
+) -> tuple[torch.Tensor, ...]:
+    """Network outputs that say exactly what the targets say (logits of +-10, the targets' heat)."""
+    ids = list(range(1, len(classes_of) + 1))
+    t = targets(masks, ids, classes_of, size=64, sigma=cfg.sigma)
+    sem = torch.stack(
+        [torch.from_numpy((t["sem"] == k).astype(np.float32) * 10) for k in range(len(cfg.classes) + 1)]
+    )
+    heat = torch.logit(torch.from_numpy(t["heat"].astype(np.float32)).clamp(1e-4, 1 - 1e-4))
+    return sem, heat, torch.from_numpy(t["off"].astype(np.float32))
+
+
+def iou(a: np.ndarray, b: np.ndarray) -> float:
+    return float((a & b).sum() / (a | b).sum())
+
+
+def test_decode_finds_an_apple_lying_at_a_bowls_centre() -> None:
+    # The bowl's visible ring and the apple have one centre, so there is one peak and every pixel
+    # votes for it: the apple's pixels, plainly of another class, must still be an instance.
+    masks = np.zeros((128, 128), np.uint16)
+    cv2.circle(layer := np.zeros((128, 128), np.uint8), (64, 64), 34, 1, -1)
+    masks[layer > 0] = 1
+    cv2.circle(layer := np.zeros((128, 128), np.uint8), (64, 64), 11, 1, -1)
+    masks[layer > 0] = 2
+    cfg = SegmenterConfig(("apple", "bowl"), size=64)
+    found = decode(*perfect_outputs(masks, [1, 0], cfg), (128, 128), cfg, min_pixels=5)
+    by_class = {d.cls: d for d in found}
+    assert sorted(by_class) == ["apple", "bowl"] and len(found) == 2
+    assert iou(by_class["apple"].mask, masks == 2) > 0.85
+    assert iou(by_class["bowl"].mask, masks == 1) > 0.85
+
+
+def test_a_piece_of_the_hand_that_voted_for_the_banana_goes_back_to_the_hand(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # Offsets near a big object's edge can point at the neighbour's centre; the piece must neither
+    # stay with the banana nor become a second hand. (Every vote counts here: the votes blended
+    # between the piece's and the hand's offsets would otherwise cut the piece off the hand.)
+    monkeypatch.setattr(segmenter, "MAX_VOTE_PX", 1000.0)
+    masks = np.zeros((128, 128), np.uint16)
+    masks[30:100, 12:70] = 1  # the hand (a centre off the cell grid: no tied peaks)
+    masks[55:75, 70:110] = 2  # the banana against its right side
+    cfg = SegmenterConfig(("banana", "human-hand"), size=64)
+    sem, heat, off = perfect_outputs(masks, [1, 0], cfg)
+    banana_u, banana_v = (89.5 + 0.5) / 4 - 0.5, (64.5 + 0.5) / 4 - 0.5  # its centre, in heat-map cells
+    yy, xx = np.mgrid[0:32, 0:32]
+    piece = (yy >= 13) & (yy < 19) & (xx >= 14) & (xx < 17)  # the hand's cells next to the banana
+    off[0][piece] = torch.from_numpy((banana_u - xx[piece]).astype(np.float32))
+    off[1][piece] = torch.from_numpy((banana_v - yy[piece]).astype(np.float32))
+    found = decode(sem, heat, off, (128, 128), cfg, min_pixels=5)
+    assert sorted(d.cls for d in found) == ["banana", "human-hand"]
+    hand, banana = (next(d.mask for d in found if d.cls == c) for c in ("human-hand", "banana"))
+    assert (banana & (masks == 1)).sum() < 10 and iou(banana, masks == 2) > 0.8
+    piece_px = np.kron(piece, np.ones((4, 4), bool)) & (masks == 1)
+    assert (hand & piece_px).sum() > 0.9 * piece_px.sum()
 
 
 def write_dataset(folder: Path, n: int, seed: int = 0) -> None:
