@@ -199,7 +199,7 @@ def poses(
     kept) and anything centred on the robot's own base (SELF_RADIUS). A ball or a cube whose outline
     shows the other kind takes the network's candidate of that kind, and fragments of one object are
     joined first (perception.catalog_checks)."""
-    from perception.catalog_checks import checked_class, joined_fragments
+    from perception.catalog_checks import checked_class, joined_fragments, seen_whole
     from perception.pose import MID_HEIGHT, mask_pose, to_table
 
     def leave(det: Detection, why: str) -> None:
@@ -207,7 +207,11 @@ def poses(
             ignored.append({"class": det.cls, "score": round(float(det.score), 4), "why": why})
 
     rows = []
-    for det in joined_fragments(list(detections), classes, cal.pixels_per_metre):
+    found = joined_fragments(list(detections), classes, cal.pixels_per_metre)
+    anything = np.zeros(found[0].mask.shape, bool) if found else None
+    for det in found:
+        anything |= det.mask
+    for det in found:
         cls = checked_class(det, classes)
         if cls != det.cls:
             det = replace(det, cls=cls, extra={**det.extra, "network_class": det.cls})
@@ -217,7 +221,7 @@ def poses(
         if det.extra.get("cut") and info.shape != "zone":
             leave(det, "cut by the image border")
             continue
-        pp = mask_pose(det.mask, info.has_axis)
+        pp = mask_pose(seen_whole(det.mask, anything & ~det.mask, info), info.has_axis)
         if pp is None:
             continue
         tp = to_table(pp, cal, info.height, factors.get(det.cls, MID_HEIGHT))

@@ -4,6 +4,8 @@
   together its size, are one object the network split (two centre peaks on a long spoon or carrot,
   a large box's two halves).
 - checked_class: a ball or a cube, told apart by the outline.
+- seen_whole: a container's or the hand's mask with what lies in or on it added back, for its pose
+  (an apple in the box hides part of it: the visible pixels' mean moves away from the apple).
 
 The segmenter hesitates between a red block and an apple: both red, both about 1,200 pixels from the
 top camera (the block's sides show in perspective). Their outlines differ. A ball's outline is a
@@ -33,6 +35,7 @@ MIN_SHARE = 0.1  # a candidate the network gives less than this share of the pix
 PART_SHORT = 0.75  # a fragment's long side is under this share of the class's length
 WHOLE_LONG = 1.3  # the joined outline's long side within this share of it (tops look bigger)
 WHOLE_SHORT = 1.5  # and its short side within this share of the class's width
+RECEIVER_SHAPES = frozenset({"bowl", "open-box", "plate", "zone"})  # others lie in or on them
 
 
 def footprint_kind(info: ClassInfo) -> str | None:
@@ -146,3 +149,20 @@ def _join(a: Detection, b: Detection) -> Detection:
             shares[cls] = shares.get(cls, 0.0) + w * share
     extra = {**a.extra, "classes": shares, "joined": 2, "cut": bool(a.extra.get("cut") or b.extra.get("cut"))}
     return Detection(a.cls, a.mask | b.mask, round(wa * a.score + wb * b.score, 4), extra)
+
+
+def seen_whole(mask: np.ndarray, others: np.ndarray, info: ClassInfo) -> np.ndarray:
+    """For a shape others lie in or on (RECEIVER_SHAPES), the mask with the pixels of other
+    detections (others, one boolean image) that lie within its outline's convex hull: what hides
+    part of it. Their footprints are convex from above, so the hull is their outline. Any other
+    shape's mask is returned as it is."""
+    import cv2
+
+    if info.shape not in RECEIVER_SHAPES:
+        return mask
+    contours, _ = cv2.findContours(mask.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+    if not contours:
+        return mask
+    hull = np.zeros(mask.shape, np.uint8)
+    cv2.fillConvexPoly(hull, cv2.convexHull(np.concatenate(contours)), 1)
+    return mask | (hull.astype(bool) & others)

@@ -34,6 +34,7 @@ BUNDLED_MODEL = Path(__file__).resolve().parent / "models" / "segmenter.pt"
 MEAN, STD = 0.5, 0.25
 PEAK_WINDOW = 7  # heat-map cells: a centre is the highest within this square
 MAX_VOTE_PX = 40.0  # full-resolution px (of a 600 px image) between a pixel's vote and its centre
+PART_SHARE = 0.3  # an instance's parts this share of its largest are kept (a box crossed by a banana)
 SPLIT_PX = 250  # pixels (of a 600x600 image) of another class that make their own instance
 SPLIT_CONFIDENCE = 0.85  # ... when their mean probability of that class is at least this
 FRAGMENT_RATIO = 0.5  # such a part smaller than this share of a touching instance of its class joins it
@@ -392,9 +393,10 @@ def _touching_owner(
 
 
 def _main_part(ys: np.ndarray, xs: np.ndarray, h: int, w: int) -> tuple[np.ndarray, bool] | None:
-    """An instance's largest connected part as a full-size mask, and whether it touches the image
-    border (the sensor decides what a cut object is worth: nothing to place, but a fixed zone at the
-    image's edge is still that zone)."""
+    """An instance's largest connected part, with any other at least PART_SHARE of its size (what
+    lies across a box or the hand cuts it in two), as a full-size mask, and whether it touches the
+    image border (the sensor decides what a cut object is worth: nothing to place, but a fixed zone
+    at the image's edge is still that zone)."""
     import cv2
 
     if ys.size == 0:
@@ -404,7 +406,9 @@ def _main_part(ys: np.ndarray, xs: np.ndarray, h: int, w: int) -> tuple[np.ndarr
     crop[ys - v0, xs - u0] = 1
     n, comp, stats, _ = cv2.connectedComponentsWithStats(crop, connectivity=8)
     if n > 2:
-        crop = (comp == 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))).astype(np.uint8)
+        areas = stats[1:, cv2.CC_STAT_AREA]
+        big = np.flatnonzero(areas >= PART_SHARE * areas.max()) + 1
+        crop = np.isin(comp, big).astype(np.uint8)
     mask = np.zeros((h, w), bool)
     mask[v0:v1, u0:u1] = crop > 0
     cut = bool(mask[0].any() or mask[-1].any() or mask[:, 0].any() or mask[:, -1].any())

@@ -5,7 +5,13 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from perception.catalog_checks import checked_class, circle_fill, footprint_kind, joined_fragments
+from perception.catalog_checks import (
+    checked_class,
+    circle_fill,
+    footprint_kind,
+    joined_fragments,
+    seen_whole,
+)
 from perception.detectors import ClassInfo, Detection
 
 CLASSES = {
@@ -83,3 +89,21 @@ def test_two_halves_of_one_spoon_are_joined_but_two_spoons_end_to_end_are_not() 
     assert len(joined_fragments(apart, CLASSES, PPM)) == 2
     other = [Detection("spoon", bar(40, 70), 0.8), Detection("sponge", bar(70, 100), 0.8)]
     assert len(joined_fragments(other, CLASSES, PPM)) == 2
+
+
+def test_what_lies_in_a_box_is_added_back_to_its_mask_for_its_pose() -> None:
+    # An apple near one end of a box hides part of it: the visible pixels' mean moves away from the
+    # apple; the box seen whole has its centre back. A spoon's mask is never changed: nothing lies in it.
+    box = ClassInfo("plastic-box", "open-box", (0.22, 0.1, 0.06), (0.6, 0.85, 0.95))
+    whole = np.zeros((120, 160), np.uint8)
+    cv2.rectangle(whole, (20, 30), (139, 89), 1, -1)
+    apple = np.zeros_like(whole)
+    cv2.circle(apple, (110, 60), 18, 1, -1)
+    beside = np.zeros_like(whole)
+    cv2.circle(beside, (150, 110), 8, 1, -1)  # another object outside the box
+    visible = (whole > 0) & (apple == 0)
+    others = (apple > 0) | (beside > 0)
+    assert np.nonzero(visible)[1].mean() < 77  # biased away from the apple (centre 79.5)
+    restored = seen_whole(visible, others, box)
+    assert np.array_equal(restored, whole > 0)
+    assert seen_whole(visible, others, CLASSES["spoon"]) is visible

@@ -120,6 +120,17 @@ def test_a_piece_of_the_hand_that_voted_for_the_banana_goes_back_to_the_hand(
     assert (hand & piece_px).sum() > 0.9 * piece_px.sum()
 
 
+def test_a_box_cut_in_two_by_what_lies_across_it_keeps_both_parts() -> None:
+    masks = np.zeros((128, 128), np.uint16)
+    masks[40:90, 20:110] = 1  # the box
+    masks[30:100, 50:60] = 2  # a bar across it, nearer its left end
+    cfg = SegmenterConfig(("bar", "box"), size=64)
+    found = decode(*perfect_outputs(masks, [1, 0], cfg), (128, 128), cfg, min_pixels=5)
+    box = next(d.mask for d in found if d.cls == "box")
+    assert box[60, 30] and box[60, 90]  # both sides of the bar
+    assert iou(box, masks == 1) > 0.85
+
+
 def write_dataset(folder: Path, n: int, seed: int = 0) -> None:
     """Images like the scene data set's: discs and bars on a grey table, masks PNG, truth.json, manifest."""
     rng = np.random.default_rng(seed)
