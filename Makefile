@@ -52,12 +52,14 @@ recipe-recognizer-ablation: setup
 # ones aimed at the classes most confused (red block, apple, tomato, spoon, toy train), then a
 # fine-tune at a lower rate, about two hours in all: the shipped model came from a longer chain of
 # the same steps (its JSON says what it saw); the object margin is fitted at the end of each.
+SEG_DATA = --data $(DATA)/scenes --data $(DATA)/scenes-bottles --data $(DATA)/scenes-similar --data $(DATA)/scenes-confused
 recipe-segmenter: setup
 	$(BIN)/mimic dataset scenes --n 2500 --seed 0 -o $(DATA)/scenes --jobs 2
 	$(BIN)/mimic dataset scenes --n 800 --seed 100000 --focus black-bottle,blue-bottle -o $(DATA)/scenes-bottles --jobs 2
 	$(BIN)/mimic dataset scenes --n 700 --seed 200000 --focus red-block,apple,tomato,spoon,toy-train,green-block -o $(DATA)/scenes-similar --jobs 2
-	$(BIN)/mimic train segmenter --data $(DATA)/scenes --data $(DATA)/scenes-bottles --data $(DATA)/scenes-similar -o $(DATA)/segmenter-scratch.pt --epochs 30 --patience 8 --threads 1 --max-minutes 50
-	$(BIN)/mimic train segmenter --data $(DATA)/scenes --data $(DATA)/scenes-bottles --data $(DATA)/scenes-similar --init $(DATA)/segmenter-scratch.pt -o perception/models/segmenter.pt --lr 5e-4 --epochs 8 --patience 3 --max-minutes 45
+	$(BIN)/mimic dataset scenes --n 500 --seed 300000 --focus toy-train,cucumber,pear,black-bottle,spoon,croissant,apple,red-block -o $(DATA)/scenes-confused --jobs 2
+	$(BIN)/mimic train segmenter $(SEG_DATA) -o $(DATA)/segmenter-scratch.pt --epochs 30 --patience 8 --threads 1 --max-minutes 45
+	$(BIN)/mimic train segmenter $(SEG_DATA) --init $(DATA)/segmenter-scratch.pt -o perception/models/segmenter.pt --lr 5e-4 --epochs 8 --patience 3 --max-minutes 40
 	$(BIN)/mimic sense --evaluate $(DATA)/scenes --split test --json > $(DATA)/segmenter-test.json
 
 lint: setup

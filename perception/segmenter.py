@@ -295,6 +295,8 @@ def _detection(
 ) -> Detection | None:
     """One instance's pixels -> a Detection: the class with the highest summed probability, the
     largest connected part as its mask, score the class's mean probability damped by a weak centre."""
+    if not sel.any():  # every pixel went to other instances
+        return None
     mean = prob[:, sel].mean(1)
     c = int(mean.argmax())
     part = _main_part(ys[sel], xs[sel], *shape)
