@@ -206,11 +206,11 @@ def poses(
         if ignored is not None:
             ignored.append({"class": det.cls, "score": round(float(det.score), 4), "why": why})
 
-    rows = []
     found = joined_fragments(list(detections), classes, cal.pixels_per_metre)
-    anything = np.zeros(found[0].mask.shape, bool) if found else None
-    for det in found:
-        anything |= det.mask
+    if not found:
+        return []
+    detected = np.logical_or.reduce([d.mask for d in found])
+    rows = []
     for det in found:
         cls = checked_class(det, classes)
         if cls != det.cls:
@@ -221,7 +221,7 @@ def poses(
         if det.extra.get("cut") and info.shape != "zone":
             leave(det, "cut by the image border")
             continue
-        pp = mask_pose(seen_whole(det.mask, anything & ~det.mask, info), info.has_axis)
+        pp = mask_pose(seen_whole(det.mask, detected, info), info.has_axis)
         if pp is None:
             continue
         tp = to_table(pp, cal, info.height, factors.get(det.cls, MID_HEIGHT))

@@ -151,11 +151,11 @@ def _join(a: Detection, b: Detection) -> Detection:
     return Detection(a.cls, a.mask | b.mask, round(wa * a.score + wb * b.score, 4), extra)
 
 
-def seen_whole(mask: np.ndarray, others: np.ndarray, info: ClassInfo) -> np.ndarray:
-    """For a shape others lie in or on (RECEIVER_SHAPES), the mask with the pixels of other
-    detections (others, one boolean image) that lie within its outline's convex hull: what hides
-    part of it. Their footprints are convex from above, so the hull is their outline. Any other
-    shape's mask is returned as it is."""
+def seen_whole(mask: np.ndarray, detected: np.ndarray, info: ClassInfo) -> np.ndarray:
+    """For a shape others lie in or on (RECEIVER_SHAPES), the mask with the detected pixels
+    (`detected`: every detection's, this one's among them, one boolean image) that lie within its
+    outline's convex hull: what hides part of it. Their footprints are convex from above, so the
+    hull is their outline. Any other shape's mask is returned as it is."""
     import cv2
 
     if info.shape not in RECEIVER_SHAPES:
@@ -165,4 +165,4 @@ def seen_whole(mask: np.ndarray, others: np.ndarray, info: ClassInfo) -> np.ndar
         return mask
     hull = np.zeros(mask.shape, np.uint8)
     cv2.fillConvexPoly(hull, cv2.convexHull(np.concatenate(contours)), 1)
-    return mask | (hull.astype(bool) & others)
+    return mask | (hull.astype(bool) & detected)

@@ -272,9 +272,9 @@ def decode(
     counts = np.bincount(owner_np, minlength=k_all)
     kept = [k for k in range(k_all) if counts[k] >= min_pixels]
     centre_heat = hm.numpy()[(ys_np * gh) // h, (xs_np * gw) // w]  # each pixel's cell's heat
-    split_pixels = round(SPLIT_PX * h * w / 600**2)
+    part_pixels = round(SPLIT_PX * h * w / 600**2)
     _give_other_class_parts_away(
-        owner_np, kept, heats, cell_np, centre_heat, ys_np, xs_np, (h, w), split_pixels, min_heat
+        owner_np, kept, heats, cell_np, centre_heat, ys_np, xs_np, (h, w), part_pixels, min_heat
     )
     out = []
     for k in [*kept, *range(k_all, len(heats))]:  # the instances, then the parts that became their own
@@ -318,7 +318,7 @@ def _give_other_class_parts_away(
     ys: np.ndarray,
     xs: np.ndarray,
     shape: tuple[int, int],
-    min_pixels: int,
+    part_pixels: int,
     min_heat: float,
 ) -> None:
     """Moves the parts of an instance that are plainly of another class (owner is changed in place).
@@ -326,40 +326,33 @@ def _give_other_class_parts_away(
     An apple lying in a bowl at the bowl's centre shares the bowl's centre peak, so the pixels of
     both vote for one centre; and the offsets near a big object's edge can point at a neighbour's
     centre, so a piece of the hand joins the banana beside it. A part is a connected region of at
-    least min_pixels whose pixels' argmax is one class other than the instance's own, with a mean
+    least part_pixels whose pixels' argmax is one class other than the instance's own, with a mean
     probability of that class of at least SPLIT_CONFIDENCE (the rims where two classes blur are
     smaller and less sure). It joins a touching instance of its class when there is one and it is
     much the smaller (the hand's piece goes back to the hand; a second tomato against the first does
     not), else it becomes an instance of its own (the apple) if the heat map has a centre inside it
     (min_heat), appended to heats with that heat; a part with no centre stays where it was.
     """
-    import cv2
-
     pixel_class = prob.argmax(0)
     h, w = shape
     label = np.full((h, w), -1, np.int64)
     label[ys, xs] = owner
-    major = {}
-    for k in kept:
-        sel = owner == k
-        major[k] = int(prob[:, sel].sum(1).argmax())
+    totals = np.zeros((len(heats), prob.shape[0]))
+    np.add.at(totals, owner, prob.T)  # each instance's summed class probabilities, in one pass
+    major = {k: int(totals[k].argmax()) for k in kept}
     for k in kept:
         idx = np.flatnonzero(owner == k)
-        if idx.size < 2 * min_pixels:
+        if idx.size < 2 * part_pixels:
             continue
         classes, n = np.unique(pixel_class[idx], return_counts=True)
         for c, count in zip(classes, n, strict=True):
-            if c == major[k] or count < min_pixels:
+            if c == major[k] or count < part_pixels:
                 continue
             mine = idx[pixel_class[idx] == c]
-            v0, u0 = int(ys[mine].min()), int(xs[mine].min())
-            crop = np.zeros((int(ys[mine].max()) - v0 + 1, int(xs[mine].max()) - u0 + 1), np.uint8)
-            crop[ys[mine] - v0, xs[mine] - u0] = 1
-            _, comp, stats, _ = cv2.connectedComponentsWithStats(crop, connectivity=8)
-            part_of = comp[ys[mine] - v0, xs[mine] - u0]
-            for part in range(1, len(stats)):
+            part_of, areas = _components(ys[mine], xs[mine])
+            for part in np.flatnonzero(areas >= part_pixels):
                 pixels = mine[part_of == part]
-                if pixels.size < min_pixels or prob[c, pixels].mean() < SPLIT_CONFIDENCE:
+                if prob[c, pixels].mean() < SPLIT_CONFIDENCE:
                     continue
                 to = _touching_owner(label, ys[pixels], xs[pixels], k, c, major, len(heats))
                 if to == len(heats):
@@ -368,7 +361,7 @@ def _give_other_class_parts_away(
                         continue
                     heats.append(heat)
                 owner[pixels] = to
-                label[ys[pixels], xs[pixels]] = owner[pixels]
+                label[ys[pixels], xs[pixels]] = to
 
 
 def _touching_owner(
@@ -399,19 +392,25 @@ def _main_part(ys: np.ndarray, xs: np.ndarray, h: int, w: int) -> tuple[np.ndarr
     lies across a box or the hand cuts it in two), as a full-size mask, and whether it touches the
     image border (the sensor decides what a cut object is worth: nothing to place, but a fixed zone
     at the image's edge is still that zone)."""
-    import cv2
-
     if ys.size == 0:
         return None
-    v0, v1, u0, u1 = int(ys.min()), int(ys.max()) + 1, int(xs.min()), int(xs.max()) + 1
-    crop = np.zeros((v1 - v0, u1 - u0), np.uint8)
-    crop[ys - v0, xs - u0] = 1
-    n, comp, stats, _ = cv2.connectedComponentsWithStats(crop, connectivity=8)
-    if n > 2:
-        areas = stats[1:, cv2.CC_STAT_AREA]
-        big = np.flatnonzero(areas >= PART_SHARE * areas.max()) + 1
-        crop = np.isin(comp, big).astype(np.uint8)
+    part_of, areas = _components(ys, xs)
+    keep = areas[part_of] >= PART_SHARE * areas.max()
     mask = np.zeros((h, w), bool)
-    mask[v0:v1, u0:u1] = crop > 0
+    mask[ys[keep], xs[keep]] = True
     cut = bool(mask[0].any() or mask[-1].any() or mask[:, 0].any() or mask[:, -1].any())
     return mask, cut
+
+
+def _components(ys: np.ndarray, xs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The 8-connected parts of a set of pixels: each pixel's part (1..n) and each part's area
+    (index 0, the background of the pixels' bounding box, counted as 0)."""
+    import cv2
+
+    v0, u0 = int(ys.min()), int(xs.min())
+    crop = np.zeros((int(ys.max()) - v0 + 1, int(xs.max()) - u0 + 1), np.uint8)
+    crop[ys - v0, xs - u0] = 1
+    _, comp, stats, _ = cv2.connectedComponentsWithStats(crop, connectivity=8)
+    areas = stats[:, cv2.CC_STAT_AREA].copy()
+    areas[0] = 0
+    return comp[ys - v0, xs - u0], areas
