@@ -228,9 +228,7 @@ def fixtures(workspace: Sequence[str]) -> list[ObjectPose]:
 def poses_of(result: SenseResult) -> list[ObjectPose]:
     from robot.scenes import ObjectPose
 
-    return [
-        ObjectPose(o.instance, o.x, o.y, 0.0 if o.theta is None else o.theta) for o in seen_objects(result)
-    ]
+    return [ObjectPose(o.instance, o.x, o.y, o.yaw) for o in seen_objects(result)]
 
 
 # --- the run -------------------------------------------------------------------------------------------

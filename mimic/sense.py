@@ -117,9 +117,16 @@ class SensedObject:
     pixel: tuple[float, float]
     mask: np.ndarray = field(repr=False)
     image_theta: float | None = None
+    sides: float | None = None  # a square footprint's side yaw, (-pi/4, pi/4]: it has no main axis
+
+    @property
+    def yaw(self) -> float:
+        """The yaw a scene file and the robot use: the main axis, else a square's sides (it is
+        grasped across two faces and laid square), else 0."""
+        return self.theta if self.theta is not None else self.sides if self.sides is not None else 0.0
 
     def to_json(self) -> dict[str, Any]:
-        return {
+        doc = {
             "class": self.cls,
             "instance": self.instance,
             "x": round(self.x, 4),
@@ -128,6 +135,9 @@ class SensedObject:
             "score": round(self.score, 4),
             "pixel": [round(self.pixel[0], 2), round(self.pixel[1], 2)],
         }
+        if self.sides is not None:
+            doc["sides"] = round(self.sides, 4)
+        return doc
 
 
 @dataclass
@@ -200,7 +210,7 @@ def poses(
     shows the other kind takes the network's candidate of that kind, and fragments of one object are
     joined first (perception.catalog_checks)."""
     from perception.catalog_checks import checked_class, joined_fragments, seen_whole
-    from perception.pose import MID_HEIGHT, mask_pose, to_table
+    from perception.pose import MID_HEIGHT, mask_pose, side_angle, table_angle, to_table, wrap_quarter
 
     def leave(det: Detection, why: str) -> None:
         if ignored is not None:
@@ -224,13 +234,26 @@ def poses(
         pp = mask_pose(seen_whole(det.mask, detected, info), info.has_axis)
         if pp is None:
             continue
-        tp = to_table(pp, cal, info.height, factors.get(det.cls, MID_HEIGHT))
+        factor = factors.get(det.cls, MID_HEIGHT)
+        tp = to_table(pp, cal, info.height, factor)
+        sides = None
+        if info.shape == "box" and not info.has_axis and (angle := side_angle(det.mask)) is not None:
+            sides = wrap_quarter(table_angle(pp.u, pp.v, angle, cal, factor * info.height))
         if math.hypot(tp.x, tp.y) < SELF_RADIUS:
             leave(det, f"on the robot's own base ({math.hypot(tp.x, tp.y):.2f} m from its axis)")
             continue
         rows.append(
             SensedObject(
-                det.cls, det.cls, tp.x, tp.y, tp.theta, float(det.score), (pp.u, pp.v), det.mask, pp.theta
+                det.cls,
+                det.cls,
+                tp.x,
+                tp.y,
+                tp.theta,
+                float(det.score),
+                (pp.u, pp.v),
+                det.mask,
+                pp.theta,
+                sides,
             )
         )
     rows.sort(key=lambda o: (-o.score, o.x, o.y))
@@ -305,7 +328,7 @@ def sense(image_path: Path, sensor: Sensor) -> SenseResult:
 
 
 def write_sensed_scene(path: Path, result: SenseResult) -> list[str]:
-    """The scene format mimic/scenes.py reads (theta 0 where there is no axis), atomically.
+    """The scene format mimic/scenes.py reads (theta the object's `yaw`), atomically.
 
     Returns the warnings: objects sensed off the table are left out (a scene file cannot hold them),
     and with nothing left no file is written (a scene needs one object at least).
@@ -316,7 +339,7 @@ def write_sensed_scene(path: Path, result: SenseResult) -> list[str]:
     warnings, objs = [], []
     for o in result.objects:
         if TABLE_X[0] <= o.x <= TABLE_X[1] and TABLE_Y[0] <= o.y <= TABLE_Y[1]:
-            objs.append(ObjectPose(o.instance, o.x, o.y, 0.0 if o.theta is None else o.theta))
+            objs.append(ObjectPose(o.instance, o.x, o.y, o.yaw))
         else:
             warnings.append(f"{o.instance} at x {o.x:.3f}, y {o.y:.3f} is off the table: left out of {path}")
     if not objs:

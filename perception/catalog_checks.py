@@ -101,7 +101,10 @@ def joined_fragments(
 
     Fragments: same class, touching (within 2 px), each one's long side under PART_SHORT of the
     class's length in the image, and the two together no longer than WHOLE_LONG of it and no wider
-    than WHOLE_SHORT of its width. Two whole objects lying end to end are each long enough alone."""
+    than WHOLE_SHORT of its width. Two whole objects lying end to end are each long enough alone.
+    A container (RECEIVER_SHAPES) is cut by what lies in it: its pieces may touch through the
+    detections lying on them (a grape across a box leaves its end apart), and one piece may be most
+    of it; the joined size alone keeps two whole boxes apart."""
     out = list(detections)
     longs = [extent(d.mask)[0] for d in out]  # each mask's extent once; a joined one's anew
     while (pair := _fragment_pair(out, longs, classes, pixels_per_metre)) is not None:
@@ -119,6 +122,7 @@ def _fragment_pair(
     joins, or None."""
     import cv2
 
+    grow = np.ones((5, 5), np.uint8)
     order = sorted(range(len(out)), key=lambda i: -int(out[i].mask.sum()))
     for a_i in order:
         a = out[a_i]
@@ -127,12 +131,19 @@ def _fragment_pair(
             continue
         length = max(info.size[0], info.size[1]) * pixels_per_metre
         width = min(info.size[0], info.size[1]) * pixels_per_metre
-        if longs[a_i] >= PART_SHORT * length:
+        receiver = info.shape in RECEIVER_SHAPES
+        if longs[a_i] >= PART_SHORT * length and not receiver:
             continue
-        near = cv2.dilate(a.mask.astype(np.uint8), np.ones((5, 5), np.uint8)) > 0
+        near = cv2.dilate(a.mask.astype(np.uint8), grow) > 0
+        if receiver:  # through what lies on it: the other classes' detections that touch it
+            lying = [d.mask for d in out if d.cls != a.cls and (near & d.mask).any()]
+            if lying:
+                near = cv2.dilate((a.mask | np.logical_or.reduce(lying)).astype(np.uint8), grow) > 0
         for b_i in order:
             b = out[b_i]
-            if b_i == a_i or b.cls != a.cls or longs[b_i] >= PART_SHORT * length or not (near & b.mask).any():
+            if b_i == a_i or b.cls != a.cls or not (near & b.mask).any():
+                continue
+            if longs[b_i] >= PART_SHORT * length and (longs[a_i] >= PART_SHORT * length or not receiver):
                 continue
             long_side, short_side = extent(a.mask | b.mask)
             if long_side <= WHOLE_LONG * length and short_side <= WHOLE_SHORT * width:

@@ -80,18 +80,45 @@ def principal_angle(us: np.ndarray, vs: np.ndarray) -> float | None:
     return wrap_axis(math.atan2(dv, du))
 
 
+def wrap_quarter(angle: float) -> float:
+    """A square's side angle in (-pi/4, pi/4]: its four sides are alike."""
+    a = math.fmod(angle, math.pi / 2)
+    if a > math.pi / 4:
+        a -= math.pi / 2
+    elif a <= -math.pi / 4:
+        a += math.pi / 2
+    return a
+
+
+def side_angle(mask: np.ndarray) -> float | None:
+    """The sides' angle in the image of a square footprint's outline (its smallest rotated
+    rectangle, OpenCV), in (-pi/4, pi/4]; None for too small a mask. A square has no main axis, but
+    the fingers close across two of its faces and it is laid square in a box."""
+    import cv2
+
+    vs, us = np.nonzero(mask)
+    if us.size < 10:
+        return None
+    (_, _), (_, _), degrees = cv2.minAreaRect(np.stack([us, vs], 1).astype(np.float32))
+    return wrap_quarter(math.radians(float(degrees)))
+
+
 def to_table(
     pose: PixelPose, cal: Calibration, height: float, height_factor: float = MID_HEIGHT
 ) -> TablePose:
     """The footprint centre and yaw in the base frame of an object `height` m tall seen as `pose`."""
     z = height_factor * height
     x, y = cal.to_plane(pose.u, pose.v, z)
-    theta = None
-    if pose.theta is not None:
-        step = 10.0  # px along the axis; both ends on the same plane, so the plane's scale cancels
-        x2, y2 = cal.to_plane(pose.u + step * math.cos(pose.theta), pose.v + step * math.sin(pose.theta), z)
-        theta = wrap_axis(math.atan2(float(y2 - y), float(x2 - x)))
+    theta = None if pose.theta is None else table_angle(pose.u, pose.v, pose.theta, cal, z)
     return TablePose(float(x), float(y), theta)
+
+
+def table_angle(u: float, v: float, angle: float, cal: Calibration, z: float) -> float:
+    """An axis through pixel (u, v) at image angle `angle`, as a yaw on the plane at height z."""
+    step = 10.0  # px along the axis; both ends on the same plane, so the plane's scale cancels
+    x, y = cal.to_plane(u, v, z)
+    x2, y2 = cal.to_plane(u + step * math.cos(angle), v + step * math.sin(angle), z)
+    return wrap_axis(math.atan2(float(y2 - y), float(x2 - x)))
 
 
 def fit_height_factor(

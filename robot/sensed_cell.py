@@ -28,6 +28,7 @@ from robot.arm import CAMERA_CLEAR_Q, GRIPPER_STROKE, HOME_Q, hold_arm, set_arm_
 from robot.objects import ObjectSpec
 from robot.scenes import ObjectPose, Scene
 from robot.skills import Executor, SimExecutor, SkillResult, Skills, WorldPoses
+from robot.skills.grasps import square_block
 from robot.skills.mirror import MirrorExecutor
 from robot.success import Check, CheckResult, Snapshot, evaluate, snapshot
 from robot.world import SIDE_CAMERA, TOP_CAMERA, World, make_world
@@ -88,12 +89,16 @@ class CellModel:
                 continue
             (x, y, z), yaw = self.model.pose(pose.cls)
             far = math.hypot(pose.x - x, pose.y - y)
-            turned = abs((pose.theta - yaw + math.pi / 2) % math.pi - math.pi / 2)
+            # an axis is alike after a half turn; a square's sides after a quarter turn
+            period = math.pi / 2 if square_block(obj.spec) else math.pi
+            turned = abs((pose.theta - yaw + period / 2) % period - period / 2)
             if far <= POSITION_TOLERANCE and turned <= AXIS_TOLERANCE:
                 continue
             quat = p.getQuaternionFromEuler((0.0, 0.0, pose.theta))
-            rest = 0.0 if far > POSITION_TOLERANCE else z  # moved: it lies on the table where it was seen
-            inside = self.skills.contents(obj, held or "") if obj.spec.shape in ("open-box", "bowl") else []
+            container = obj.spec.shape in ("open-box", "bowl")
+            inside = self.skills.contents(obj, held or "") if container else []
+            # moved: it lies where it was seen, on the table, or on a box's floor when seen in one
+            rest = z if far <= POSITION_TOLERANCE else 0.0 if container else self._support_z(obj.body, pose)
             self._place(obj.body, (pose.x, pose.y, rest), quat)
             for body in inside:  # what lies in a container goes with it
                 (bx, by, bz), bq = p.getBasePositionAndOrientation(body, physicsClientId=self.model.client)
@@ -102,6 +107,17 @@ class CellModel:
         if moved:
             self.model.settle(MODEL_SETTLE)
         return moved
+
+    def _support_z(self, body: int, at: ObjectPose) -> float:
+        """The height of what lies under (x, y) in the model, the body itself taken out of the way:
+        the table (0), or the floor of a box it was seen in, or what lies on that floor."""
+        assert self.model is not None
+        client = self.model.client
+        xyz, quat = p.getBasePositionAndOrientation(body, physicsClientId=client)
+        p.resetBasePositionAndOrientation(body, (at.x, at.y, 10.0), quat, physicsClientId=client)
+        hit = p.rayTest((at.x, at.y, 1.0), (at.x, at.y, -0.05), physicsClientId=client)[0]
+        p.resetBasePositionAndOrientation(body, xyz, quat, physicsClientId=client)
+        return max(0.0, float(hit[3][2])) if hit[0] >= 0 else 0.0
 
     def _place(self, body: int, xyz: Sequence[float], quat: Sequence[float]) -> None:
         assert self.model is not None

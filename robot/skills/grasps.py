@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robot.objects import SimObject, bottle_geometry
+from robot.objects import ObjectSpec, SimObject, bottle_geometry
 from robot.scenes import ObjectPose
 
 APPROACH = 0.12  # m above the grasp / release height
@@ -48,19 +48,27 @@ def grasp_z(obj: SimObject) -> float:
     return max(MIN_GRASP_Z, min(h / 2, h - 0.015))
 
 
+def square_block(spec: ObjectSpec) -> bool:
+    """A box whose footprint is square: alike after a quarter turn, so held across either pair of faces."""
+    return spec.shape == "box" and math.isclose(spec.size[0], spec.size[1], rel_tol=0.1)
+
+
 def yaw_choices(obj: SimObject, pose: ObjectPose) -> list[float]:
-    """Tool yaws for a top-down grasp: across the long axis; any quarter turn for round things."""
-    if obj.spec.shape in ROUND_SHAPES:
+    """Tool yaws for a top-down grasp: across the long axis; any quarter turn for round things and
+    square blocks (across either pair of faces)."""
+    if obj.spec.shape in ROUND_SHAPES or square_block(obj.spec):
         return [pose.theta + k * math.pi / 2 for k in range(4)]
     return [pose.theta, pose.theta + math.pi]
 
 
-def place_yaws(held: Held, shape: str, yaw_goal: float | None, tcp_now: np.ndarray) -> list[float]:
+def place_yaws(held: Held, spec: ObjectSpec, yaw_goal: float | None, tcp_now: np.ndarray) -> list[float]:
     """Tool yaws to set a held object down: as the wrist is, or along the container (`yaw_goal`)."""
     if yaw_goal is None:  # keep the wrist as it is
         now = math.atan2(tcp_now[1, 0], tcp_now[0, 0])
         return [now, now + math.pi]
-    if shape in ROUND_SHAPES:
+    if square_block(spec):  # laid square whichever faces it is held by: the fingers across the box
+        return [yaw_goal, yaw_goal + math.pi]
+    if spec.shape in ROUND_SHAPES:
         # A round thing has no long axis to align; the fingers go along the container's length,
         # where there is room for them.
         return [yaw_goal + math.pi / 2, yaw_goal - math.pi / 2]

@@ -121,6 +121,21 @@ class Motions:
                     out.append(body)
         return out
 
+    def balance_point(self, box: SimObject) -> float:
+        """Where along its length (m from its centre, in its frame) a container and what lies in it
+        balance: their centre of mass, from the model's bodies and masses."""
+        import pybullet as p
+
+        pos, yaw = self.world.pose(box.name)
+        c, s = math.cos(yaw), math.sin(yaw)
+        total, moment = float(box.spec.mass), 0.0
+        for body in self.contents(box, ""):
+            mass = float(p.getDynamicsInfo(body, -1, physicsClientId=self.world.client)[0])
+            d = self.body_matrix(body)[:2, 3] - pos[:2]
+            total += mass
+            moment += mass * (c * d[0] + s * d[1])
+        return moment / total if total > 0 else 0.0
+
     def contents_top(self, box: SimObject, held: str) -> float:
         """Height above the container's base of the highest thing lying in it (0 when empty)."""
         import pybullet as p

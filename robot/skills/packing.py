@@ -115,7 +115,8 @@ def spot_in_box(
 
 def box_grasp_zone(inner_hx: float, inner_hy: float) -> list[Rect]:
     """Inside the long walls at their middle, where the pads close on them when the box itself is
-    carried (robot.skills.pick grasps a box across its width at its centre): kept clear of items,
+    carried (robot.skills.pick takes a box across its width at its balance point, near the middle
+    but for a heavy thing at one end): kept clear of items,
     so that a pad pressed into the wall does not touch what lies behind it."""
     return [Rect(0.0, side * inner_hy, FINGER_HALF_WIDTH + GAP, BOX_GRASP_DEPTH) for side in (-1.0, 1.0)]
 

@@ -4,9 +4,13 @@ instead (tool axis horizontal, palm towards the robot), so that they can pour.""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from robot.arm import GRIPPER_STROKE
+from robot.collision import CollisionChecker
+from robot.kinematics import ik_all_closest
 from robot.objects import SimObject
 from robot.scenes import ObjectPose, push_direction, top_grasp_tcp
 from robot.skills.grasps import (
@@ -20,6 +24,7 @@ from robot.skills.grasps import (
     yaw_choices,
 )
 from robot.skills.motions import Motions
+from robot.skills.packing import FINGER_HALF_WIDTH, GAP
 from robot.skills.result import SkillFailed, SkillStatus
 from robot.world import wrap_angle
 
@@ -42,10 +47,12 @@ def pick(m: Motions, name: str) -> None:
         _pick_side(m, obj, pose)
         return
     z = grasp_z(obj)
+    x, y = _grasp_point(m, obj, pose)
     m.grip(pre_grasp_opening(width))
-    yaw = m.go_above(pose.x, pose.y, z + APPROACH, yaw_choices(obj, pose), m.checker(), f"approach {name}")
     near = m.checker(allowed={(m.arm.body, obj.body), (m.arm.body, m.world.table)}, margin=0.003)
-    m.line(top_grasp_tcp(pose.x, pose.y, z, yaw), near, f"descend to {name}", speed=0.4)
+    yaws = _clear_yaws(m, x, y, z, yaw_choices(obj, pose), near)
+    yaw = m.go_above(x, y, z + APPROACH, yaws, m.checker(), f"approach {name}")
+    m.line(top_grasp_tcp(x, y, z, yaw), near, f"descend to {name}", speed=0.4)
     T_tcp, T_obj = close_on(m, obj, pose, wrap_angle(pose.theta - yaw), side=False)
     lift = m.checker(allowed={(obj.body, m.world.table), (m.arm.body, m.world.table)}, margin=0.003)
     z0 = float(T_obj[2, 3])
@@ -53,6 +60,33 @@ def pick(m: Motions, name: str) -> None:
     if float(m.object_matrix(obj)[2, 3]) < z0 + 0.5 * APPROACH:
         m.held = None
         raise SkillFailed(SkillStatus.GRASP_LOST, f"{name} slipped out of the fingers while lifting")
+
+
+def _clear_yaws(
+    m: Motions, x: float, y: float, z: float, yaws: list[float], near: CollisionChecker
+) -> list[float]:
+    """The yaws whose grasp pose the fingers reach clear of the neighbours (a block beside a box is
+    taken across its other faces); all of them when none is, so that the failure names the blocker."""
+    planner = m.planner(near)
+    q0 = m.joints()
+
+    def clear(yaw: float) -> bool:
+        goal = planner.flange_goal(top_grasp_tcp(x, y, z, yaw))
+        return any(near.is_valid(q) for q in ik_all_closest(goal, q0))
+
+    return [yaw for yaw in yaws if clear(yaw)] or yaws
+
+
+def _grasp_point(m: Motions, obj: SimObject, pose: ObjectPose) -> tuple[float, float]:
+    """Where the fingers close: the object's centre; a filled box's balance point along its length,
+    as a person lifts a loaded box (held at its middle, a heavy thing at one end turns it about
+    the pads, whose friction alone resists), the pads kept on its long walls."""
+    if obj.spec.shape != "open-box":
+        return pose.x, pose.y
+    wall = float(obj.spec.extra.get("wall", 0.006))
+    reach = obj.spec.size[0] / 2 - wall - FINGER_HALF_WIDTH - GAP
+    along = max(-reach, min(reach, m.balance_point(obj)))
+    return pose.x + along * math.cos(pose.theta), pose.y + along * math.sin(pose.theta)
 
 
 GRASP_MARGIN = 0.012  # m each side of the object: room for a centimetre of pose error

@@ -41,8 +41,12 @@ def place(m: Motions, name: str, dest: str) -> None:
     else:
         box = m.object(dest)
         target = m.pose(dest)
-        if box.spec.shape == "zone":  # a patch on the table, or the person's palm held out over it
-            floor, yaw_goal = (box.surface_z or 0.0), None
+        if box.spec.shape == "zone" and box.surface_z is not None:  # the person's palm held out
+            # across the hand: laid along it, a long thing's end meets the forearm rising to the
+            # shoulder and tips it off the palm
+            floor, yaw_goal = box.surface_z, target.theta + math.pi / 2
+        elif box.spec.shape == "zone":  # a patch on the table
+            floor, yaw_goal = 0.0, None
         elif box.spec.shape in CONTAINER_SHAPES:
             yaw_goal = target.theta
             wall = float(box.spec.extra.get("wall", 0.006))
@@ -61,7 +65,7 @@ def place(m: Motions, name: str, dest: str) -> None:
     if held.side:
         _place_side(m, held, obj, dest, target, floor + 0.012 + held.z_offset)
         return
-    tool_yaws = place_yaws(held, m.world.objects[held.name].spec.shape, yaw_goal, m.tcp())
+    tool_yaws = place_yaws(held, m.world.objects[held.name].spec, yaw_goal, m.tcp())
     # Let go just enough (inside a box the fingers must stay clear of its walls), or, above the
     # rim, wide: fingers that part slowly drag a falling thing sideways. When no way down to the
     # floor is free (the fingers would brush what lies there), it is let fall from above the rim.

@@ -22,6 +22,7 @@ objects:
   - {class: banana, x: 0.60, y: -0.15, theta: 0.5}
   - {class: blue-bottle, x: 0.62, y: 0.20, theta: 0.0}
   - {class: plastic-box, x: 0.38, y: -0.16, theta: -0.3}
+  - {class: green-block, x: 0.52, y: 0.03, theta: 0.4}
 """
 
 
@@ -54,7 +55,8 @@ def check_shape(doc: dict) -> None:
         assert set(o) == {"class", "score", "why"}
     assert {"image", "detector", "objects"} <= set(doc)
     for o in doc["objects"]:
-        assert set(o) == {"class", "instance", "x", "y", "theta", "score", "pixel"}
+        assert set(o) - {"sides"} == {"class", "instance", "x", "y", "theta", "score", "pixel"}
+        assert "sides" not in o or (o["theta"] is None and -math.pi / 4 < o["sides"] <= math.pi / 4)
         assert isinstance(o["x"], float) and isinstance(o["y"], float) and 0 <= o["score"] <= 1
         assert o["theta"] is None or -math.pi / 2 < o["theta"] <= math.pi / 2
         assert len(o["pixel"]) == 2
@@ -79,13 +81,18 @@ def test_oracle_senses_the_scene_back(rendered: dict[str, Path]) -> None:
     check_shape(doc)
     assert doc["detector"] == "oracle"
     by_instance = {o["instance"]: o for o in doc["objects"]}
-    assert set(by_instance) == {"apple", "apple#2", "banana", "blue-bottle", "plastic-box"}
+    assert set(by_instance) == {"apple", "apple#2", "banana", "blue-bottle", "plastic-box", "green-block"}
     assert by_instance["apple"]["theta"] is None and by_instance["blue-bottle"]["theta"] is None
+    assert "sides" not in by_instance["apple"]  # round: no sides either
+    # a cube has no main axis, but its sides' yaw (mod a quarter turn) is what a grasp needs
+    block = by_instance["green-block"]
+    assert block["theta"] is None and abs(block["sides"] - 0.4) < math.radians(3)
     truth = {
         "apple": (0.42, 0.12),
         "banana": (0.60, -0.15),
         "blue-bottle": (0.62, 0.20),
         "plastic-box": (0.38, -0.16),
+        "green-block": (0.52, 0.03),
     }
     for name, (x, y) in truth.items():
         if name == "apple":  # which apple is `apple` follows the scores: either may be first
@@ -101,6 +108,7 @@ def test_oracle_senses_the_scene_back(rendered: dict[str, Path]) -> None:
     scene, _ = read_scene(out)
     assert sorted(scene.names) == sorted(by_instance)
     assert scene.get("apple").theta == 0.0  # no axis: theta 0 in a scene file
+    assert scene.get("green-block").theta == pytest.approx(block["sides"])  # a square: its sides
     assert (rendered["folder"] / "fig4.png").stat().st_size > 1000
 
 

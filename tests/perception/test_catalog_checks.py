@@ -107,3 +107,38 @@ def test_what_lies_in_a_box_is_added_back_to_its_mask_for_its_pose() -> None:
     restored = seen_whole(visible, others, box)
     assert np.array_equal(restored, whole > 0)
     assert seen_whole(visible, others, CLASSES["spoon"]) is visible
+
+
+BOX = ClassInfo("plastic-box", "open-box", (0.22, 0.1, 0.06), (0.6, 0.85, 0.95))
+
+
+def test_a_box_cut_in_two_by_what_lies_across_it_is_one_box_but_two_boxes_are_two() -> None:
+    # A grape lying across a box near its end leaves the end apart from the rest: the two pieces
+    # touch only through the grape, and the larger one is most of the box. At 400 px/m the box is
+    # 88 x 40 px.
+    rest = bar(40, 100, half_width=20)
+    grape = bar(100, 110, half_width=20)
+    end = bar(110, 128, half_width=20)
+    pieces = [
+        Detection("plastic-box", rest, 0.9),
+        Detection("grape", grape, 0.9),
+        Detection("plastic-box", end, 0.95),
+    ]
+    joined = joined_fragments(pieces, {**CLASSES, "plastic-box": BOX}, PPM)
+    boxes = [d for d in joined if d.cls == "plastic-box"]
+    assert len(boxes) == 1 and boxes[0].mask.sum() == rest.sum() + end.sum()
+    # Two whole boxes end to end with a grape between them stay two: together far too long.
+    two = [
+        Detection("plastic-box", bar(10, 98, half_width=20), 0.9),
+        Detection("grape", bar(98, 108, half_width=20), 0.9),
+        Detection("plastic-box", bar(108, 196, half_width=20), 0.9),
+    ]
+    assert (
+        len(
+            [d for d in joined_fragments(two, {**CLASSES, "plastic-box": BOX}, PPM) if d.cls == "plastic-box"]
+        )
+        == 2
+    )
+    # Pieces of a box that nothing joins (a gap of table between them) stay apart.
+    gap = [Detection("plastic-box", rest, 0.9), Detection("plastic-box", bar(110, 128, half_width=20), 0.9)]
+    assert len(joined_fragments(gap, {**CLASSES, "plastic-box": BOX}, PPM)) == 2

@@ -98,3 +98,17 @@ def test_height_factor_fit_recovers_a_known_factor() -> None:
     k = fit_height_factor(pixels, truths, heights, TOP)
     assert k == pytest.approx(0.6, abs=1e-6)
     assert fit_height_factor([], [], [], TOP) is None
+
+
+def test_a_square_has_no_main_axis_but_its_sides_have_an_angle() -> None:
+    from perception.pose import side_angle, wrap_quarter
+
+    for degrees in (0.0, 20.0, 32.0, 44.0, 60.0, -70.0):
+        mask = np.zeros((120, 120), np.uint8)
+        box = cv2.boxPoints(((60.0, 60.0), (40.0, 40.0), degrees)).astype(np.int32)
+        cv2.fillPoly(mask, [box], 1)
+        angle = side_angle(mask > 0)
+        assert angle is not None and -math.pi / 4 < angle <= math.pi / 4
+        assert abs(wrap_quarter(angle - math.radians(degrees))) < math.radians(2.0)
+    assert side_angle(np.zeros((10, 10), bool)) is None
+    assert wrap_quarter(math.radians(50)) == pytest.approx(math.radians(-40))

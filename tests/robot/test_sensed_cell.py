@@ -35,3 +35,25 @@ def test_from_the_camera_fold_the_arm_comes_back_ready_before_it_acts() -> None:
         assert placed.ok, str(placed)
     finally:
         cell.close()
+
+
+def test_an_item_seen_elsewhere_in_a_box_is_moved_onto_its_floor_not_into_it() -> None:
+    # The model had the grape on the table; the camera sees it inside the box. Moved there, it
+    # lies on the box's floor (6 mm up), not at table height inside the floor, where the physics
+    # would throw it out and turn the box.
+    from cell_specs import BOX
+
+    box = ObjectPose("plastic-box", 0.5, 0.1, 0.3)
+    grape = ObjectPose("grape", 0.45, -0.15, 0.0)
+    cell = SensedCell([BOX, GRAPE], Scene([box, grape], 4), {})
+    try:
+        cell.build_model([BOX, GRAPE], [box, grape], {})
+        assert cell.model is not None
+        moved = cell.update_model([box, ObjectPose("grape", 0.52, 0.105, 0.3)])
+        assert len(moved) == 1 and "grape" in moved[0]
+        (x, y, z), _ = cell.model.pose("grape")
+        assert abs(x - 0.52) < 0.01 and abs(y - 0.105) < 0.01 and z > 0.004, (x, y, z)
+        (bx, by, _), yaw = cell.model.pose("plastic-box")
+        assert abs(bx - 0.5) < 0.003 and abs(by - 0.1) < 0.003 and abs(yaw - 0.3) < 0.02
+    finally:
+        cell.close()

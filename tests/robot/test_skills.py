@@ -299,6 +299,19 @@ def test_an_object_3_cm_beside_another_can_be_picked(world: World) -> None:
     assert np.linalg.norm(world.pose("red-block")[0] - before) < 0.005  # the neighbour was not touched
 
 
+def test_a_block_beside_a_box_is_taken_across_its_other_faces(world: World) -> None:
+    # Across the faces facing the box a finger would go down 1.5 cm from its wall; a cube is as
+    # well taken across the other two.
+    block = ObjectSpec("green-block", "box", (0.05, 0.05, 0.05), (0.2, 0.7, 0.2), 0.08)
+    skills = _skills(world, (block, 0.5, 0.0, 0.0), (BOX, 0.5, 0.025 + 0.015 + 0.05, 0.0))
+    before = world.pose("plastic-box")[0]
+    result = skills.run("pick", ["green-block"])
+    assert result.ok, str(result)
+    tcp = skills.tcp()
+    assert abs(tcp[1, 1]) < 0.2, tcp[:3, :3]  # the fingers close along x, not towards the box
+    assert np.linalg.norm(world.pose("plastic-box")[0] - before) < 0.003
+
+
 def test_a_filled_box_is_carried_to_the_palm_with_its_contents_inside(world: World) -> None:
     # Two items packed on the floor, the box taken across its width (10 cm, a 110 mm stroke) with
     # its contents riding in the collision model, and laid on the person's palm.
@@ -324,7 +337,16 @@ def test_a_filled_box_is_carried_to_the_palm_with_its_contents_inside(world: Wor
     for action, args in steps:
         result = skills.run(action, args)
         assert result.ok, str(result)
+        if action == "pick" and args == ["plastic-box"]:
+            # The apple lies at the box's -x end (packing order): the fingers close nearer it, where
+            # box and contents balance, not at the box's middle.
+            assert skills.held is not None
+            tcp_in_box = np.linalg.inv(skills.held.tcp_to_object)[:3, 3]
+            assert tcp_in_box[0] < -0.01, tcp_in_box
     world.settle(1.0)
+    # Laid across the palm (the fingers point along +y): along it, the forearm would tip it off.
+    yaw = world.pose("plastic-box")[1]
+    assert abs(math.sin(yaw)) < math.sin(math.radians(15)), math.degrees(yaw)
     from robot.success import Check, evaluate, snapshot
 
     start = snapshot(world)
