@@ -97,8 +97,9 @@ class CellModel:
             quat = p.getQuaternionFromEuler((0.0, 0.0, pose.theta))
             container = obj.spec.shape in ("open-box", "bowl")
             inside = self.skills.contents(obj, held or "") if container else []
-            # moved: it lies where it was seen, on the table, or on a box's floor when seen in one
-            rest = z if far <= POSITION_TOLERANCE else 0.0 if container else self._support_z(obj.body, pose)
+            rest = z  # moved: on the table where it was seen, or on the floor of a box it was seen in
+            if far > POSITION_TOLERANCE:
+                rest += self._floor_under(pose.cls, pose.x, pose.y) - self._floor_under(pose.cls, x, y)
             self._place(obj.body, (pose.x, pose.y, rest), quat)
             for body in inside:  # what lies in a container goes with it
                 (bx, by, bz), bq = p.getBasePositionAndOrientation(body, physicsClientId=self.model.client)
@@ -108,16 +109,21 @@ class CellModel:
             self.model.settle(MODEL_SETTLE)
         return moved
 
-    def _support_z(self, body: int, at: ObjectPose) -> float:
-        """The height of what lies under (x, y) in the model, the body itself taken out of the way:
-        the table (0), or the floor of a box it was seen in, or what lies on that floor."""
+    def _floor_under(self, name: str, x: float, y: float) -> float:
+        """The height of the floor under (x, y) in the model: a box's or bowl's (other than `name`)
+        whose inside holds the point, else the table (0)."""
         assert self.model is not None
-        client = self.model.client
-        xyz, quat = p.getBasePositionAndOrientation(body, physicsClientId=client)
-        p.resetBasePositionAndOrientation(body, (at.x, at.y, 10.0), quat, physicsClientId=client)
-        hit = p.rayTest((at.x, at.y, 1.0), (at.x, at.y, -0.05), physicsClientId=client)[0]
-        p.resetBasePositionAndOrientation(body, xyz, quat, physicsClientId=client)
-        return max(0.0, float(hit[3][2])) if hit[0] >= 0 else 0.0
+        floor = 0.0
+        for other, obj in self.model.objects.items():
+            if other == name or obj.spec.shape not in ("open-box", "bowl"):
+                continue
+            (bx, by, bz), yaw = self.model.pose(other)
+            wall = float(obj.spec.extra.get("wall", 0.006))
+            c, s = math.cos(yaw), math.sin(yaw)
+            lx, ly = c * (x - bx) + s * (y - by), -s * (x - bx) + c * (y - by)
+            if abs(lx) <= obj.spec.size[0] / 2 - wall and abs(ly) <= obj.spec.size[1] / 2 - wall:
+                floor = max(floor, float(bz) + wall)
+        return floor
 
     def _place(self, body: int, xyz: Sequence[float], quat: Sequence[float]) -> None:
         assert self.model is not None

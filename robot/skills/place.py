@@ -35,6 +35,7 @@ def place(m: Motions, name: str, dest: str) -> None:
     held = m.holding(name)
     obj = m.object(name)
     drop_floor: float | None = None  # the floor that lets it fall from just above a box's rim
+    palm = False
     if dest == "table":
         target = held.picked_from
         floor, yaw_goal = 0.0, None
@@ -42,9 +43,10 @@ def place(m: Motions, name: str, dest: str) -> None:
         box = m.object(dest)
         target = m.pose(dest)
         if box.spec.shape == "zone" and box.surface_z is not None:  # the person's palm held out
-            # across the hand: laid along it, a long thing's end meets the forearm rising to the
-            # shoulder and tips it off the palm
+            # across the hand if the arm can: laid along it, a long thing's end meets the forearm
+            # rising to the shoulder and tips it off the palm
             floor, yaw_goal = box.surface_z, target.theta + math.pi / 2
+            palm = True
         elif box.spec.shape == "zone":  # a patch on the table
             floor, yaw_goal = 0.0, None
         elif box.spec.shape in CONTAINER_SHAPES:
@@ -65,18 +67,24 @@ def place(m: Motions, name: str, dest: str) -> None:
     if held.side:
         _place_side(m, held, obj, dest, target, floor + 0.012 + held.z_offset)
         return
-    tool_yaws = place_yaws(held, m.world.objects[held.name].spec, yaw_goal, m.tcp())
+    spec = m.world.objects[held.name].spec
+    tool_yaws = place_yaws(held, spec, yaw_goal, m.tcp())
     # Let go just enough (inside a box the fingers must stay clear of its walls), or, above the
     # rim, wide: fingers that part slowly drag a falling thing sideways. When no way down to the
     # floor is free (the fingers would brush what lies there), it is let fall from above the rim.
-    heights = [floor] if drop_floor is None or floor == drop_floor else [floor, drop_floor]
-    for k, level in enumerate(heights):
+    # On the palm, where the arm cannot lay it across the hand, it goes down as the wrist is.
+    tries = [(floor, tool_yaws)]
+    if drop_floor is not None and floor != drop_floor:
+        tries.append((drop_floor, tool_yaws))
+    if palm:
+        tries.append((floor, place_yaws(held, spec, None, m.tcp())))
+    for k, (level, yaws) in enumerate(tries):
         release_z = level + 0.012 + held.z_offset
         try:
-            yaw = _lower(m, held, name, dest, target, tool_yaws, release_z)
+            yaw = _lower(m, held, name, dest, target, yaws, release_z)
             break
         except SkillFailed as exc:
-            if exc.status is SkillStatus.BLOCKED or k == len(heights) - 1:
+            if exc.status is SkillStatus.BLOCKED or k == len(tries) - 1:
                 raise
     m.let_go(held, RELEASE_ABOVE_RIM if level == drop_floor else RELEASE_INSIDE)
     T = m.tcp()
