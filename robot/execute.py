@@ -114,6 +114,7 @@ def actuate_gripper(
     world: World,
     opening: float,
     *,
+    force: float | None = None,
     timeout: float = 1.2,
     hook: StepHook | None = None,
 ) -> float:
@@ -122,7 +123,10 @@ def actuate_gripper(
     Closing on an object, the fingers stop where the object blocks them and keep squeezing with
     the gripper's force: a friction grasp, nothing glued.
     """
-    command_gripper(world.arm, opening)
+    if force is None:
+        command_gripper(world.arm, opening)
+    else:
+        command_gripper(world.arm, opening, force)
     last = gripper_opening(world.arm)
     still = 0
     for i in range(int(timeout * PHYSICS_HZ)):

@@ -35,6 +35,7 @@ class Motion:
 class Grip:
     width: float  # m asked for
     measured: float  # m the fingers stopped at in simulation
+    force: float | None = None  # N asked for; None: the gripper's configured force
 
 
 @dataclass(frozen=True)
@@ -79,9 +80,9 @@ class RecordingExecutor:
         self._log(Motion(what, copy))
         return self.inner.play(trajectory, what)
 
-    def grip(self, opening: float) -> float:
-        measured = self.inner.grip(opening)
-        self._log(Grip(float(opening), float(measured)))
+    def grip(self, opening: float, force: float | None = None) -> float:
+        measured = self.inner.grip(opening, force)
+        self._log(Grip(float(opening), float(measured), force))
         return measured
 
     def wait(self, seconds: float) -> None:

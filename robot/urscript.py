@@ -297,7 +297,8 @@ def _at(where: Where, waypoint: int) -> Where:
 def _grip_commands(grip: Grip, where: Where, settings: URSettings, opening: float) -> list[Command]:
     g = settings.gripper
     if g.interface == "rg_grip":
-        return [Command("rg_grip", where, a=g.force, v=grip.width * 1000.0)]
+        force = g.force if grip.force is None else grip.force
+        return [Command("rg_grip", where, a=force, v=grip.width * 1000.0)]
     close = grip.width < opening - 1e-6  # a tool output cannot set a width: closing or opening
     return [
         Command("digital_out", where, a=g.digital_output, on=close),

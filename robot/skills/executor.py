@@ -39,8 +39,9 @@ class Executor(Protocol):
         """Follow `trajectory` (joint positions and velocities at its sample times) to its end."""
         ...
 
-    def grip(self, opening: float) -> float:
-        """Drive the fingers towards `opening` (m) until they stop; the measured opening (m)."""
+    def grip(self, opening: float, force: float | None = None) -> float:
+        """Drive the fingers towards `opening` (m) until they stop, squeezing with `force` (N; None:
+        the gripper's own, the RG2's 40 N); the measured opening (m)."""
         ...
 
     def wait(self, seconds: float) -> None:

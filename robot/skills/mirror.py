@@ -31,9 +31,9 @@ class MirrorExecutor:
         done = self.real.play(trajectory, what)
         return done if done.status is not PlayStatus.OK else Played(PlayStatus.OK)
 
-    def grip(self, opening: float) -> float:
-        believed = self.model.grip(opening)
-        measured = self.real.grip(opening)
+    def grip(self, opening: float, force: float | None = None) -> float:
+        believed = self.model.grip(opening, force)
+        measured = self.real.grip(opening, force)
         return measured if self.measures_gripper else believed
 
     def wait(self, seconds: float) -> None:

@@ -149,8 +149,8 @@ class Motions:
         return top
 
     # -- acting ---------------------------------------------------------------------------------------
-    def grip(self, opening: float) -> float:
-        return self.executor.grip(opening)
+    def grip(self, opening: float, force: float | None = None) -> float:
+        return self.executor.grip(opening, force)
 
     def wait(self, seconds: float) -> None:
         self.executor.wait(seconds)

@@ -89,6 +89,7 @@ def _grasp_point(m: Motions, obj: SimObject, pose: ObjectPose) -> tuple[float, f
     return pose.x + along * math.cos(pose.theta), pose.y + along * math.sin(pose.theta)
 
 
+CENTRING_FORCE = 5.0  # N: the first, light close on a box
 GRASP_MARGIN = 0.012  # m each side of the object: room for a centimetre of pose error
 
 
@@ -100,7 +101,13 @@ def pre_grasp_opening(width: float) -> float:
 def close_on(
     m: Motions, obj: SimObject, pose: ObjectPose, yaw_offset: float, side: bool
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Close the fingers on `obj` and hold it, as measured; the TCP and object poses at the grasp."""
+    """Close the fingers on `obj` and hold it, as measured; the TCP and object poses at the grasp.
+
+    A box is first closed on at a light force: the pad that touches first slides it until it sits
+    between both, where at the full 40 N it would shove the box across and tilt it, and the pads
+    would hold it by two edges that it turns about (the RG2 sets 3-40 N per grip)."""
+    if obj.spec.shape == "open-box":
+        m.grip(0.0, CENTRING_FORCE)
     opening = m.grip(0.0)
     if opening < 0.004:
         raise SkillFailed(

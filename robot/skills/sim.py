@@ -26,8 +26,8 @@ class SimExecutor:
             return Played(PlayStatus.BLOCKED, res.cause)
         return Played(PlayStatus.OK)
 
-    def grip(self, opening: float) -> float:
-        return actuate_gripper(self.world, opening, hook=self.hook)
+    def grip(self, opening: float, force: float | None = None) -> float:
+        return actuate_gripper(self.world, opening, force=force, hook=self.hook)
 
     def wait(self, seconds: float) -> None:
         wait(self.world, seconds, self.hook)

@@ -56,8 +56,8 @@ class URExecutor:
         self._run([Motion(what, trajectory)], what, np.asarray(trajectory.q[0], dtype=float))
         return Played(PlayStatus.OK)
 
-    def grip(self, opening: float) -> float:
-        self._run([Grip(float(opening), float(opening))], "gripper")
+    def grip(self, opening: float, force: float | None = None) -> float:
+        self._run([Grip(float(opening), float(opening), force)], "gripper")
         self._opening = float(opening)
         return self._opening
 
