@@ -224,3 +224,15 @@ def test_tighter_caps_in_the_settings_bind_the_first_move_too() -> None:
     check_program(program, slow)
     start = next(c for c in program.commands if c.op == "movej")
     assert (start.a, start.v) == (0.2, 0.1)
+
+
+def test_a_grip_at_its_own_force_is_sent_at_that_force_and_checked() -> None:
+    # A box is closed on first at 5 N to centre it, then squeezed at the configured force.
+    steps = [StepRecord("pick", ("plastic-box",), [Grip(0.0, 0.1, 5.0), Grip(0.0, 0.1)])]
+    program = build_program("mimic_t", steps, SETTINGS, HOME_Q)
+    text = program.render()
+    assert "rg_grip(0.0, 5.0)" in text and "rg_grip(0.0, 40.0)" in text
+    check_program(parse_program(text), SETTINGS)
+    weak = [StepRecord("pick", ("plastic-box",), [Grip(0.0, 0.1, 2.0)])]
+    with pytest.raises(SafetyError, match="gripper force 2 N is outside 3-40 N"):
+        check_program(build_program("mimic_t", weak, SETTINGS, HOME_Q), SETTINGS)
