@@ -97,23 +97,27 @@ class CellModel:
             quat = p.getQuaternionFromEuler((0.0, 0.0, pose.theta))
             container = obj.spec.shape in ("open-box", "bowl")
             inside = self.skills.contents(obj, held or "") if container else []
-            rest = z  # moved: on the table where it was seen, or on the floor of a box it was seen in
-            if far > POSITION_TOLERANCE:
-                rest += self._floor_under(pose.cls, pose.x, pose.y) - self._floor_under(pose.cls, x, y)
-            self._place(obj.body, (pose.x, pose.y, rest), quat)
+            # moved: it keeps its resting height (a bottle's frame is its centre of mass), on the
+            # table where it was seen, or on the floor of a box it was seen in
+            nx, ny, rest = pose.x, pose.y, z
+            if far > POSITION_TOLERANCE and not container:
+                nx, ny, floor = self._resting_place(pose.cls, pose.x, pose.y)
+                rest += floor - self._resting_place(pose.cls, x, y)[2]
+            self._place(obj.body, (nx, ny, rest), quat)
             for body in inside:  # what lies in a container goes with it
                 (bx, by, bz), bq = p.getBasePositionAndOrientation(body, physicsClientId=self.model.client)
-                self._place(body, (bx + pose.x - x, by + pose.y - y, bz + rest - z), bq)
+                self._place(body, (bx + nx - x, by + ny - y, bz + rest - z), bq)
             moved.append(f"{pose.cls} seen {far * 100:.1f} cm from where the model had it: moved there")
         if moved:
             self.model.settle(MODEL_SETTLE)
         return moved
 
-    def _floor_under(self, name: str, x: float, y: float) -> float:
-        """The height of the floor under (x, y) in the model: a box's or bowl's (other than `name`)
-        whose inside holds the point, else the table (0)."""
+    def _resting_place(self, name: str, x: float, y: float) -> tuple[float, float, float]:
+        """Where `name` seen at (x, y) lies in the model: (x, y) and the table (height 0), or, seen
+        over a box or bowl (its walls included), on its floor and within its walls. A thing partly
+        hidden by the walls is seen a centimetre or two off, over the wall: where it cannot be."""
         assert self.model is not None
-        floor = 0.0
+        half = 0.5 * min(self.model.objects[name].spec.size[:2])
         for other, obj in self.model.objects.items():
             if other == name or obj.spec.shape not in ("open-box", "bowl"):
                 continue
@@ -121,9 +125,13 @@ class CellModel:
             wall = float(obj.spec.extra.get("wall", 0.006))
             c, s = math.cos(yaw), math.sin(yaw)
             lx, ly = c * (x - bx) + s * (y - by), -s * (x - bx) + c * (y - by)
-            if abs(lx) <= obj.spec.size[0] / 2 - wall and abs(ly) <= obj.spec.size[1] / 2 - wall:
-                floor = max(floor, float(bz) + wall)
-        return floor
+            hx, hy = obj.spec.size[0] / 2, obj.spec.size[1] / 2
+            if abs(lx) > hx or abs(ly) > hy:
+                continue
+            lx = max(-(hx - wall - half), min(hx - wall - half, lx))
+            ly = max(-(hy - wall - half), min(hy - wall - half, ly))
+            return bx + c * lx - s * ly, by + s * lx + c * ly, float(bz) + wall
+        return x, y, 0.0
 
     def _place(self, body: int, xyz: Sequence[float], quat: Sequence[float]) -> None:
         assert self.model is not None

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from cell_specs import HAND
 
@@ -55,5 +57,12 @@ def test_an_item_seen_elsewhere_in_a_box_is_moved_onto_its_floor_not_into_it() -
         assert abs(x - 0.52) < 0.01 and abs(y - 0.105) < 0.01 and z > 0.004, (x, y, z)
         (bx, by, _), yaw = cell.model.pose("plastic-box")
         assert abs(bx - 0.5) < 0.003 and abs(by - 0.1) < 0.003 and abs(yaw - 0.3) < 0.02
+        # Seen over the box's long wall (partly hidden by it, a thing is seen off): it is inside,
+        # against the wall, not on the rim.
+        over = (0.5 - 0.048 * math.sin(0.3), 0.1 + 0.048 * math.cos(0.3))
+        cell.update_model([box, ObjectPose("grape", *over, 0.3)])
+        (x, y, z), _ = cell.model.pose("grape")
+        across = -math.sin(0.3) * (x - bx) + math.cos(0.3) * (y - by)
+        assert across < 0.05 - 0.006 - 0.019 and 0.004 < z < 0.02, (across, z)
     finally:
         cell.close()
