@@ -236,12 +236,12 @@ def poses(
             continue
         factor = factors.get(det.cls, MID_HEIGHT)
         tp = to_table(pp, cal, info.height, factor)
-        sides = None
-        if info.shape == "box" and not info.has_axis and (angle := side_angle(det.mask)) is not None:
-            sides = wrap_quarter(table_angle(pp.u, pp.v, angle, cal, factor * info.height))
         if math.hypot(tp.x, tp.y) < SELF_RADIUS:
             leave(det, f"on the robot's own base ({math.hypot(tp.x, tp.y):.2f} m from its axis)")
             continue
+        sides = None
+        if info.shape == "box" and not info.has_axis and (angle := side_angle(det.mask)) is not None:
+            sides = wrap_quarter(table_angle(pp.u, pp.v, angle, cal, factor * info.height))
         rows.append(
             SensedObject(
                 det.cls,

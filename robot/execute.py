@@ -15,7 +15,7 @@ from enum import Enum
 import numpy as np
 import pybullet as p
 
-from robot.arm import command_gripper, get_arm_config, gripper_opening
+from robot.arm import GRIPPER_FORCE, command_gripper, get_arm_config, gripper_opening
 from robot.timing import Trajectory
 from robot.world import PHYSICS_HZ, World
 
@@ -123,10 +123,7 @@ def actuate_gripper(
     Closing on an object, the fingers stop where the object blocks them and keep squeezing with
     the gripper's force: a friction grasp, nothing glued.
     """
-    if force is None:
-        command_gripper(world.arm, opening)
-    else:
-        command_gripper(world.arm, opening, force)
+    command_gripper(world.arm, opening, GRIPPER_FORCE if force is None else force)
     last = gripper_opening(world.arm)
     still = 0
     for i in range(int(timeout * PHYSICS_HZ)):

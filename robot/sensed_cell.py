@@ -30,7 +30,7 @@ from robot.scenes import ObjectPose, Scene
 from robot.skills import Executor, SimExecutor, SkillResult, Skills, WorldPoses
 from robot.skills.grasps import square_block
 from robot.skills.mirror import MirrorExecutor
-from robot.success import Check, CheckResult, Snapshot, evaluate, snapshot
+from robot.success import CONTAINERS_WITH_RIM, Check, CheckResult, Snapshot, evaluate, snapshot
 from robot.world import SIDE_CAMERA, TOP_CAMERA, World, make_world
 
 POSITION_TOLERANCE = 0.015  # m: a seen object this far from the model's is moved in the model
@@ -95,7 +95,7 @@ class CellModel:
             if far <= POSITION_TOLERANCE and turned <= AXIS_TOLERANCE:
                 continue
             quat = p.getQuaternionFromEuler((0.0, 0.0, pose.theta))
-            container = obj.spec.shape in ("open-box", "bowl")
+            container = obj.spec.shape in CONTAINERS_WITH_RIM
             inside = self.skills.contents(obj, held or "") if container else []
             # moved: it keeps its resting height (a bottle's frame is its centre of mass), on the
             # table where it was seen, or on the floor of a box it was seen in
@@ -119,7 +119,7 @@ class CellModel:
         assert self.model is not None
         half = 0.5 * min(self.model.objects[name].spec.size[:2])
         for other, obj in self.model.objects.items():
-            if other == name or obj.spec.shape not in ("open-box", "bowl"):
+            if other == name or obj.spec.shape not in CONTAINERS_WITH_RIM:
                 continue
             (bx, by, bz), yaw = self.model.pose(other)
             wall = float(obj.spec.extra.get("wall", 0.006))
