@@ -55,6 +55,11 @@ CONTENT_MASS = 0.003  # kg
 CONTENT_GROUP = 4  # collision group of content spheres: they collide with everything but each other
 HOLDER_HEIGHT = 0.025  # m
 FIN_LENGTH = 0.009  # m, radially out of the bottle's foot
+FIN_WIDTH = 0.006  # m
+# The holder's play: between the ring and the shell's outermost corners (its 12 wall boxes reach
+# 3.5% past the radius) about 2 mm, and as much on each side of a fin in its slot (about 4 degrees).
+HOLDER_GAP = 0.003  # m, from the bottle's radius to the ring
+SLOT_CLEARANCE = 0.0025  # m, each side of a fin
 BOTTLE_WALL = 0.004  # m
 SHOULDER_SLOPE = math.radians(55.0)  # steep enough that content runs out past 125 deg of tilt
 _SPHERE_MESH = str(Path(pybullet_data.getDataPath()) / "sphere_smooth.obj")
@@ -471,17 +476,40 @@ def _spawn_bottle(
 def _fin(radius: float, angle: float) -> Part:
     """A key on the bottle's foot, radially out at `angle`, that sits in a slot of the holder."""
     r = radius + FIN_LENGTH / 2 - 0.001
-    return _box(r * math.cos(angle), r * math.sin(angle), 0.011, FIN_LENGTH + 0.002, 0.006, 0.018, angle)
+    return _box(r * math.cos(angle), r * math.sin(angle), 0.011, FIN_LENGTH + 0.002, FIN_WIDTH, 0.018, angle)
 
 
 def _holder(client: int, g: BottleGeometry, pos: tuple[float, ...], quat: tuple[float, ...]) -> int:
-    """A fixed ring round the bottle's foot with two slots (where its fins are): a cell fixture."""
-    n, gap = 16, 0.002
+    """A fixed ring round the bottle's foot with two slots (where its fins are): a cell fixture,
+    loose enough that a bottle put back a few millimetres or degrees off still drops in."""
+    n = 16
+    r_in = g.radius + HOLDER_GAP
+    r_out = g.radius + FIN_LENGTH + 0.008
+    # The ring's boxes next to a slot would narrow it where the fin enters: those go, and each slot
+    # is two cheeks parallel to the fin, FIN_WIDTH + 2 * SLOT_CLEARANCE apart.
+    slot_segments = {0, 1, n - 1, n // 2 - 1, n // 2, n // 2 + 1}
     parts = [
         part
-        for k, part in enumerate(_ring(g.radius + gap, g.radius + FIN_LENGTH + 0.008, 0.0, HOLDER_HEIGHT, n))
-        if k not in (0, n // 2)  # the slots, at the fins' angles (0 and pi)
+        for k, part in enumerate(_ring(r_in, r_out, 0.0, HOLDER_HEIGHT, n))
+        if k not in slot_segments
     ]
+    cheek = 0.024  # m across: it meets the next ring box
+    for angle in (0.0, math.pi):
+        c, s = math.cos(angle), math.sin(angle)
+        for side in (-1.0, 1.0):
+            along = 0.5 * (r_in + r_out)
+            across = side * (FIN_WIDTH / 2 + SLOT_CLEARANCE + cheek / 2)
+            parts.append(
+                _box(
+                    along * c - across * s,
+                    along * s + across * c,
+                    HOLDER_HEIGHT / 2,
+                    r_out - r_in,
+                    cheek,
+                    HOLDER_HEIGHT,
+                    angle,
+                )
+            )
     col = collision_array(client, parts)
     vis = visual_array(client, parts, [0.35, 0.35, 0.38, 1.0])
     body = p.createMultiBody(0.0, col, vis, basePosition=pos, baseOrientation=quat, physicsClientId=client)

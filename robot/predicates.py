@@ -38,4 +38,5 @@ SIGNATURES: dict[str, Signature] = {
     "poured": Signature(("object", "container"), (), {"min_fraction": Number(0.75, 0.0, 1.0, "share")}),
     "cap-turned": Signature(("object",), (), {"min_degrees": Number(180.0, 0.0, 3600.0, "deg")}),
     "cap-off": Signature(("object",), (), {"min_distance": Number(0.03, 0.0, 2.0, "m")}),
+    "standing": Signature(("object",), (), {"max_tilt": Number(5.0, 0.0, 90.0, "deg")}),
 }

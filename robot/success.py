@@ -15,6 +15,8 @@
 - cap-turned(object, min_degrees): the cap's joint turned at least that much (unscrewing way).
 - cap-off(object, min_distance): the thread let the cap go and the cap lies at rest at least that
   far from the bottle's mouth, in no one's fingers.
+- standing(object, max_tilt): it stands on the table, upright within max_tilt degrees, its foot down
+  (not on a holder's ring or on something else), at rest and out of the gripper: a bottle put back.
 The start of a trial is kept in a `Snapshot` so that "moved" and "turned" are measured against it.
 """
 
@@ -36,6 +38,7 @@ from robot.world import World
 
 REST_SPEED = 0.05  # m/s: slower than this counts as resting
 FLOOR_TOLERANCE = 0.001  # m: how far an object's bottom must clear its container's bottom
+FOOT_DOWN = 0.004  # m: an object standing on the table has its bottom at most this high
 
 
 @dataclass(frozen=True)
@@ -336,6 +339,28 @@ def cap_turned(world: World, params: Mapping[str, Any], start: Snapshot) -> tupl
     return False, f"the cap of {bottle.name} turned only {turned:.0f} deg (needed {need:.0f})"
 
 
+def standing(world: World, params: Mapping[str, Any], start: Snapshot) -> tuple[bool, str]:
+    obj = _obj(world, params, "object")
+    limit = float(params.get("max_tilt", SIGNATURES["standing"].numbers["max_tilt"].default))
+    pos, quat = p.getBasePositionAndOrientation(obj.body, physicsClientId=world.client)
+    up = float(np.clip(p.getMatrixFromQuaternion(quat)[8], -1.0, 1.0))
+    tilt = math.degrees(math.acos(up))
+    if world.arm.body in _touching(world, obj.body):
+        return False, f"{obj.name} is still in the gripper"
+    if tilt > limit:
+        return False, f"{obj.name} leans {tilt:.0f} deg (at most {limit:.0f})"
+    if pos[2] > FOOT_DOWN:  # the frame is the footprint's bottom
+        return False, f"{obj.name} is upright but its foot is {1000 * pos[2]:.0f} mm above the table"
+    if _speed(world, obj.body) >= REST_SPEED:
+        return False, f"{obj.name} stands but is still moving"
+    seat = world.holder_matrix(obj.name)
+    where = ""
+    if seat is not None:
+        off = float(np.hypot(pos[0] - seat[0, 3], pos[1] - seat[1, 3]))
+        where = " in its holder" if off < 0.01 else f", {off:.3f} m from its holder"
+    return True, f"{obj.name} stands upright on the table{where} (tilt {tilt:.1f} deg)"
+
+
 PREDICATES: dict[str, Callable[[World, Mapping[str, Any], Snapshot], tuple[bool, str]]] = {
     "inside": inside,
     "resting-on": resting_on,
@@ -343,4 +368,5 @@ PREDICATES: dict[str, Callable[[World, Mapping[str, Any], Snapshot], tuple[bool,
     "poured": poured,
     "cap-turned": cap_turned,
     "cap-off": cap_off,
+    "standing": standing,
 }

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pybullet as p
 
-from robot.arm import Arm, hold_arm, load_arm
+from robot.arm import Arm, hold_arm, load_arm, pose_matrix
 from robot.errors import RobotError
 from robot.objects import ObjectSpec, SimObject, spawn_object
 from robot.scenes import HAND_ZONE_CENTRE, WORK_AREA
@@ -159,6 +159,14 @@ class World:
         pos, quat = p.getBasePositionAndOrientation(self.objects[name].body, physicsClientId=self.client)
         yaw = p.getEulerFromQuaternion(quat)[2]
         return np.array(pos), float(yaw)
+
+    def holder_matrix(self, name: str) -> np.ndarray | None:
+        """The frame (4x4) a bottle stands in when seated in its holder; None without a holder."""
+        holder = self.objects[name].holder
+        if holder is None:
+            return None
+        pos, quat = p.getBasePositionAndOrientation(holder, physicsClientId=self.client)
+        return pose_matrix(pos, quat)
 
     def render(self, camera: Camera = TOP_CAMERA) -> np.ndarray:
         """An RGB image (H, W, 3, uint8) from `camera` (the CPU renderer: works headless)."""

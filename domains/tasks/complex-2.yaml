@@ -18,4 +18,5 @@ expected:
 success:
   - {predicate: cap-off, object: blue-bottle, min_distance: 0.03}
   - {predicate: poured, object: blue-bottle, container: paper-box, min_fraction: 0.75}
+  - {predicate: standing, object: blue-bottle}
   - {predicate: resting-on, object: paper-box, support: human-hand}

@@ -13,3 +13,4 @@ expected:
   - place blue-bottle table
 success:
   - {predicate: poured, object: blue-bottle, container: paper-box, min_fraction: 0.75}
+  - {predicate: standing, object: blue-bottle}

@@ -198,20 +198,32 @@ def _in_world(box: ObjectPose, spot: Spot) -> ObjectPose:
     return ObjectPose(box.cls, box.x + c * lx - s * ly, box.y + s * lx + c * ly, box.theta)
 
 
-def _undo_slip(m: Motions, held: Held, grasp_tcp: np.ndarray) -> np.ndarray:
-    """The grasp pose moved on the table so that the object lands where it was picked, though it
-    turned about its axis or slid between the pads since (a bottle does as it pours): back into its
-    holder, fins 4 degrees off the slots sit on the ring and the bottle falls over (complex-2 seed 7)."""
+def _undo_slip(m: Motions, held: Held, grasp_tcp: np.ndarray, seat: np.ndarray | None = None) -> np.ndarray:
+    """The grasp pose moved on the table so that the object lands where it was picked, or in `seat`
+    (its holder's frame, either fin in either slot), though it turned about its axis or slid between
+    the pads since (a bottle does as it pours): back into its holder, fins 4 degrees off the slots
+    sit on the ring and the bottle falls over (complex-2 seeds 3 and 7)."""
     in_hand = np.linalg.inv(m.tcp()) @ m.poses.matrix(held.name)
     was = grasp_tcp @ held.tcp_to_object  # where it stood when picked
+    if seat is not None:
+        # turned in its slots' play when it was picked (rotate's torque leans the fins on a cheek),
+        # it goes back to the slots' middle, the half turn nearer to how it stood
+        half = np.diag([-1.0, -1.0, 1.0, 1.0])
+        flipped = seat @ half
+        was = min((seat, flipped), key=lambda s: abs(_yaw_between(s, was)))
     lands = grasp_tcp @ in_hand  # where it would stand now from the same grasp pose
-    turn = math.atan2(was[1, 0], was[0, 0]) - math.atan2(lands[1, 0], lands[0, 0])
-    turn = (turn + math.pi) % (2 * math.pi) - math.pi
+    turn = _yaw_between(was, lands)
     c, s = math.cos(turn), math.sin(turn)
     fix = np.eye(4)
     fix[:2, :2] = [[c, -s], [s, c]]
     fix[:2, 3] = was[:2, 3] - fix[:2, :2] @ lands[:2, 3]  # turn about the landing centre onto the old one
     return fix @ grasp_tcp
+
+
+def _yaw_between(a: np.ndarray, b: np.ndarray) -> float:
+    """How far frame a is turned from frame b about the vertical, in (-pi, pi]."""
+    turn = math.atan2(a[1, 0], a[0, 0]) - math.atan2(b[1, 0], b[0, 0])
+    return (turn + math.pi) % (2 * math.pi) - math.pi
 
 
 def _place_side(
@@ -222,7 +234,7 @@ def _place_side(
     if dest == "table" and held.grasp_tcp is not None:
         goal = held.grasp_tcp.copy()
         if obj.holder is not None:
-            goal = _undo_slip(m, held, goal)
+            goal = _undo_slip(m, held, goal, m.world.holder_matrix(name))
         candidates = [goal]
         candidates[0][2, 3] = release_z + APPROACH * 0.8
     else:

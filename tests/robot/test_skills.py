@@ -131,6 +131,34 @@ def test_a_bottle_that_turned_in_the_hand_lands_back_where_it_was_picked() -> No
     assert goal[2, 3] == pytest.approx(grasp[2, 3])  # only turned and moved on the table
 
 
+def test_a_bottle_goes_back_to_the_middle_of_its_holders_slots() -> None:
+    # Turned by the cap's torque, a bottle is picked with its fins leaning on one side of their
+    # slots (3.6 degrees off, complex-2 seed 3): put back as it stood, it sat on the ring. Given the
+    # holder's frame, it lands there, by the half turn nearer to how it stood (two fins, two slots).
+    from types import SimpleNamespace
+
+    from robot.arm import pose_matrix
+    from robot.skills.grasps import Held
+    from robot.skills.place import _undo_slip
+
+    def yawed(yaw: float, xyz: tuple[float, float, float]) -> np.ndarray:
+        return pose_matrix(xyz, p.getQuaternionFromEuler((0.0, 0.0, yaw)))
+
+    side = pose_matrix((0.0, 0.0, 0.0), p.getQuaternionFromEuler((math.pi / 2, 0.0, 0.3)))
+    grasp = yawed(0.0, (0.45, -0.1, 0.10)) @ side
+    seat = yawed(1.2 - math.pi, (0.481, -0.092, 0.0))  # the holder's frame, a half turn round
+    stood = yawed(1.2 + math.radians(3.6), (0.48, -0.09, 0.0))
+    picked = ObjectPose("blue-bottle", 0.48, -0.09, 1.2)
+    held = Held("blue-bottle", 0, np.linalg.inv(grasp) @ stood, 0.07, picked, 0.0, 0.0, True, grasp)
+    tcp_now = yawed(0.7, (0.30, 0.20, 0.30)) @ side
+    obj_now = tcp_now @ held.tcp_to_object
+    m = SimpleNamespace(tcp=lambda: tcp_now, poses=SimpleNamespace(matrix=lambda name: obj_now))
+    goal = _undo_slip(m, held, grasp, seat)  # type: ignore[arg-type]
+    lands = goal @ np.linalg.inv(tcp_now) @ obj_now
+    assert np.allclose(lands[:2, 3], seat[:2, 3], atol=1e-9)
+    assert math.atan2(lands[1, 0], lands[0, 0]) == pytest.approx(1.2)  # not the seat's yaw - pi
+
+
 @pytest.mark.parametrize("measures", [True, False])
 def test_whether_the_lift_took_the_cap_is_read_from_the_gripper_not_the_model(
     world: World, monkeypatch: pytest.MonkeyPatch, measures: bool

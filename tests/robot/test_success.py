@@ -235,6 +235,32 @@ def test_cap_turned_reads_the_cap_joint(world: World) -> None:
     assert r.ok and "200 deg" in r.reason
 
 
+def test_standing_means_upright_with_its_foot_on_the_table(world: World) -> None:
+    # A bottle put back must stand: in complex-2 it came to rest perched on its holder's ring,
+    # upright or leaning 26 degrees, and no check said so.
+    from robot.objects import teleport
+
+    bottle = world.spawn(BOTTLE, 0.4, -0.15, 0.0, holder=True)
+    wait(world, 0.5)
+    check = Check("standing", {"object": "blue-bottle"})
+    r = evaluate(world, check, snapshot(world))
+    assert r.ok and "in its holder" in r.reason, r.reason
+    fins_on_ring = p.getQuaternionFromEuler((0.0, 0.0, math.radians(45)))  # its fins off the slots
+    teleport(world.client, bottle.body, (0.4, -0.15, 0.0253), fins_on_ring)
+    wait(world, 0.5)
+    r = evaluate(world, check, snapshot(world))
+    assert not r.ok and "mm above the table" in r.reason, r.reason
+    lean = p.getQuaternionFromEuler((math.radians(20), 0.0, 0.0))
+    teleport(world.client, bottle.body, (0.4, -0.15, 0.0), lean)  # the state set by hand, not settled
+    r = evaluate(world, check, snapshot(world))
+    assert not r.ok and "leans" in r.reason, r.reason
+    loose = world.spawn(BANANA, 0.30, 0.15, 0.0)
+    wait(world, 0.3)
+    r = evaluate(world, Check("standing", {"object": "banana", "max_tilt": 5}), snapshot(world))
+    assert r.ok and "holder" not in r.reason, r.reason
+    assert loose.holder is None
+
+
 def test_poured_counts_the_content_in_the_container(world: World) -> None:
     bottle = world.spawn(BOTTLE, 0.4, -0.15, 0.0, open_bottle=True, content=10)
     check = Check("poured", {"object": "blue-bottle", "container": "plastic-box"})  # the default bar, 75%

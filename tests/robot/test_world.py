@@ -149,6 +149,26 @@ def _turn_over(world: World, open_bottle: bool) -> int:
     )
 
 
+@pytest.mark.parametrize(("off", "turn"), [(0.0, 0.0), (0.002, 0.0), (0.0015, 3.0), (0.003, 1.0)])
+def test_a_bottle_let_go_a_little_off_its_holder_drops_in(
+    world: World, off: float, turn: float
+) -> None:
+    # The fixture has play, as one in a real cell would: the ring held a bottle with under a
+    # millimetre to spare and the slots a fin within 1.5 degrees, so a bottle put back after a pour
+    # sat on the ring (complex-2, 6 of 10 seeds). Let go 2 mm above the ring, off by millimetres and
+    # degrees, it drops in and stands.
+    from robot.objects import HOLDER_HEIGHT, teleport
+
+    bottle = world.spawn(BOTTLE, 0.45, 0.1, 0.3, holder=True)
+    world.settle(0.3)
+    quat = p.getQuaternionFromEuler((0.0, 0.0, 0.3 + math.radians(turn)))
+    teleport(world.client, bottle.body, (0.45 + off * 0.6, 0.1 + off * 0.8, HOLDER_HEIGHT + 0.002), quat)
+    world.step(240)
+    pos, now = p.getBasePositionAndOrientation(bottle.body, physicsClientId=world.client)
+    assert pos[2] < 0.001  # down in the ring, on the table
+    assert p.getMatrixFromQuaternion(now)[8] > math.cos(math.radians(1.0))  # upright
+
+
 def test_content_pours_out_of_an_open_bottle_turned_over(world: World) -> None:
     assert _turn_over(world, open_bottle=True) >= 8
 
