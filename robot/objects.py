@@ -489,9 +489,7 @@ def _holder(client: int, g: BottleGeometry, pos: tuple[float, ...], quat: tuple[
     # is two cheeks parallel to the fin, FIN_WIDTH + 2 * SLOT_CLEARANCE apart.
     slot_segments = {0, 1, n - 1, n // 2 - 1, n // 2, n // 2 + 1}
     parts = [
-        part
-        for k, part in enumerate(_ring(r_in, r_out, 0.0, HOLDER_HEIGHT, n))
-        if k not in slot_segments
+        part for k, part in enumerate(_ring(r_in, r_out, 0.0, HOLDER_HEIGHT, n)) if k not in slot_segments
     ]
     cheek = 0.024  # m across: it meets the next ring box
     for angle in (0.0, math.pi):

@@ -150,9 +150,7 @@ def _turn_over(world: World, open_bottle: bool) -> int:
 
 
 @pytest.mark.parametrize(("off", "turn"), [(0.0, 0.0), (0.002, 0.0), (0.0015, 3.0), (0.003, 1.0)])
-def test_a_bottle_let_go_a_little_off_its_holder_drops_in(
-    world: World, off: float, turn: float
-) -> None:
+def test_a_bottle_let_go_a_little_off_its_holder_drops_in(world: World, off: float, turn: float) -> None:
     # The fixture has play, as one in a real cell would: the ring held a bottle with under a
     # millimetre to spare and the slots a fin within 1.5 degrees, so a bottle put back after a pour
     # sat on the ring (complex-2, 6 of 10 seeds). Let go 2 mm above the ring, off by millimetres and
