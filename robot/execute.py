@@ -123,6 +123,8 @@ def actuate_gripper(
     Closing on an object, the fingers stop where the object blocks them and keep squeezing with
     the gripper's force: a friction grasp, nothing glued.
     """
+    if opening > gripper_opening(world.arm):
+        fresh_finger_contacts(world)
     command_gripper(world.arm, opening, GRIPPER_FORCE if force is None else force)
     last = gripper_opening(world.arm)
     still = 0
@@ -137,3 +139,22 @@ def actuate_gripper(
             if still >= 3:
                 break
     return gripper_opening(world.arm)
+
+
+def fresh_finger_contacts(world: World) -> None:
+    """Drop the contact points cached between the fingers and what they touch, so that the next
+    step finds them afresh from the shapes as they are. Bullet keeps a pair's points from step to
+    step with the normals they were found with; after a long squeeze through a pour, some pointed
+    up out of a finger's edge, and an opened hand carried the bottle off on them (pour-water seeds
+    7, 8, 15, 16 ...: it hung on one finger, its foot in the air). A pair switched off and on again
+    loses its cache; nothing else about the contact changes."""
+    arm, c = world.arm, world.client
+    for finger in arm.finger_links:
+        touching = {
+            (cp[2], cp[4]) for cp in p.getContactPoints(bodyA=arm.body, linkIndexA=finger, physicsClientId=c)
+        }
+        for body, link in touching:
+            if body == arm.body:
+                continue
+            p.setCollisionFilterPair(arm.body, body, finger, link, 0, physicsClientId=c)
+            p.setCollisionFilterPair(arm.body, body, finger, link, 1, physicsClientId=c)

@@ -58,6 +58,16 @@ def test_twenty_random_trials_of_each_simple_task_all_succeed(task: str) -> None
 
 
 @pytest.mark.slow
+def test_a_poured_bottle_put_back_is_let_go_and_stands() -> None:
+    # Seeds 7 and 8 of pour-water: the opening hand carried the bottle off on contact points Bullet
+    # had kept from the pour, with normals out of a finger's edge (robot.execute.fresh_finger_contacts).
+    report = simulate("pour-water", trials=2, seed=7, domains=REPO / "domains")
+    for trial in report.trials:
+        assert trial.success, f"seed {trial.seed}: {trial.reason}"
+        assert "stands upright on the table" in trial.reason
+
+
+@pytest.mark.slow
 def test_complex_2_opens_pours_and_delivers_in_ten_random_trials() -> None:
     # Ten trials (about 20 s each): a guard against regressions, not the bar (98% over 50,
     # measured by bench/physics.py; 48/50 before fcd348d). After it these seeds give 8/10 in two
