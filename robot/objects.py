@@ -168,7 +168,9 @@ def _box(cx: float, cy: float, cz: float, sx: float, sy: float, sz: float, yaw: 
 def _ring(radius_in: float, radius_out: float, z0: float, z1: float, n: int) -> list[Part]:
     """A hollow cylinder wall of n boxes (inner radius, outer radius, from z0 to z1)."""
     mid = 0.5 * (radius_in + radius_out)
-    width = 2.0 * math.pi * radius_out / n * 1.02
+    # Neighbours' outer corners meet: the arc's length (as it was) left a notch between them,
+    # 0.05 mm deep on a bottle's 12 wall boxes and 0.76 mm wide on its neck's 8.
+    width = 2.0 * radius_out * math.tan(math.pi / n) * 1.001
     parts = []
     for k in range(n):
         a = 2.0 * math.pi * k / n

@@ -167,6 +167,27 @@ def test_a_bottle_let_go_a_little_off_its_holder_drops_in(world: World, off: flo
     assert p.getMatrixFromQuaternion(now)[8] > math.cos(math.radians(1.0))  # upright
 
 
+@pytest.mark.parametrize("n", [8, 12, 16])
+def test_a_rings_boxes_meet_at_their_outer_corners(n: int) -> None:
+    # The arc's length for a width left a notch between neighbouring boxes' corners (0.76 mm on a
+    # bottle's neck of 8): the outer surface is a closed polygon, as a turned part's would be round.
+    from robot.objects import _ring
+
+    def outer_corners(part: tuple) -> list[np.ndarray]:  # type: ignore[type-arg]
+        _, kw, (cx, cy, _), quat = part
+        hx, hy, _ = kw["halfExtents"]
+        R = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)[:2, :2]
+        return [np.array([cx, cy]) + R @ np.array([hx, s * hy]) for s in (-1.0, 1.0)]
+
+    parts = _ring(0.026, 0.030, 0.0, 0.1, n)
+    for k in range(n):
+        ahead = outer_corners(parts[k])[1]
+        behind = outer_corners(parts[(k + 1) % n])[0]
+        turn = math.atan2(ahead[1], ahead[0]) - math.atan2(behind[1], behind[0])
+        assert (turn + math.pi) % (2 * math.pi) - math.pi >= 0.0  # overlapping, no notch between
+        assert np.linalg.norm(ahead - behind) < 3e-5  # by a hair: no step either
+
+
 def test_content_pours_out_of_an_open_bottle_turned_over(world: World) -> None:
     assert _turn_over(world, open_bottle=True) >= 8
 
