@@ -198,26 +198,32 @@ def _in_world(box: ObjectPose, spot: Spot) -> ObjectPose:
     return ObjectPose(box.cls, box.x + c * lx - s * ly, box.y + s * lx + c * ly, box.theta)
 
 
-def _undo_slip(m: Motions, held: Held, grasp_tcp: np.ndarray, seat: np.ndarray | None = None) -> np.ndarray:
-    """The grasp pose moved on the table so that the object lands where it was picked, or in `seat`
-    (its holder's frame, either fin in either slot), though it turned about its axis or slid between
-    the pads since (a bottle does as it pours): back into its holder, fins 4 degrees off the slots
-    sit on the ring and the bottle falls over (complex-2 seeds 3 and 7)."""
+def _undo_slip(m: Motions, held: Held, grasp_tcp: np.ndarray, stand: np.ndarray | None = None) -> np.ndarray:
+    """The grasp pose moved on the table so that the object lands at `stand` (by default where it
+    was picked), though it turned about its axis or slid between the pads since (a bottle does as
+    it pours): back into its holder, fins 4 degrees off the slots sit on the ring and the bottle
+    falls over (complex-2 seed 7)."""
     in_hand = np.linalg.inv(m.tcp()) @ m.poses.matrix(held.name)
-    was = grasp_tcp @ held.tcp_to_object  # where it stood when picked
-    if seat is not None:
-        # turned in its slots' play when it was picked (rotate's torque leans the fins on a cheek),
-        # it goes back to the slots' middle, the half turn nearer to how it stood
-        half = np.diag([-1.0, -1.0, 1.0, 1.0])
-        flipped = seat @ half
-        was = min((seat, flipped), key=lambda s: abs(_yaw_between(s, was)))
+    if stand is None:
+        stand = grasp_tcp @ held.tcp_to_object  # where it stood when picked
     lands = grasp_tcp @ in_hand  # where it would stand now from the same grasp pose
-    turn = _yaw_between(was, lands)
+    turn = _yaw_between(stand, lands)
     c, s = math.cos(turn), math.sin(turn)
     fix = np.eye(4)
     fix[:2, :2] = [[c, -s], [s, c]]
-    fix[:2, 3] = was[:2, 3] - fix[:2, :2] @ lands[:2, 3]  # turn about the landing centre onto the old one
+    fix[:2, 3] = stand[:2, 3] - fix[:2, :2] @ lands[:2, 3]  # turn about the landing centre onto the stand
     return fix @ grasp_tcp
+
+
+def _seats(held: Held, seat: np.ndarray) -> list[np.ndarray]:
+    """Where a bottle goes back into its holder, best first: the slots' middle by the half turn
+    nearer to how it stood (two fins, two slots; rotate's torque leaves the fins leaning on a cheek,
+    3.6 degrees off in complex-2 seed 3, and put back so it sat on the ring), the other half turn,
+    then as it stood when picked (when the arm's way down to the middle grazes something)."""
+    assert held.grasp_tcp is not None
+    stood = held.grasp_tcp @ held.tcp_to_object
+    turned = seat @ np.diag([-1.0, -1.0, 1.0, 1.0])
+    return [*sorted((seat, turned), key=lambda s: abs(_yaw_between(s, stood))), stood]
 
 
 def _yaw_between(a: np.ndarray, b: np.ndarray) -> float:
@@ -232,11 +238,13 @@ def _place_side(
     """Set an object held from the side down upright at the target, let go, back off."""
     name = held.name
     if dest == "table" and held.grasp_tcp is not None:
-        goal = held.grasp_tcp.copy()
-        if obj.holder is not None:
-            goal = _undo_slip(m, held, goal, m.world.holder_matrix(name))
-        candidates = [goal]
-        candidates[0][2, 3] = release_z + APPROACH * 0.8
+        seat = m.world.holder_matrix(name)
+        if seat is None:
+            candidates = [held.grasp_tcp.copy()]
+        else:
+            candidates = [_undo_slip(m, held, held.grasp_tcp, s) for s in _seats(held, seat)]
+        for goal in candidates:
+            goal[2, 3] = release_z + APPROACH * 0.8
     else:
         candidates = []
         up = bool(held.grasp_tcp is not None and held.grasp_tcp[2, 0] > 0)
@@ -245,16 +253,34 @@ def _place_side(
             candidates.append(
                 side_grasp_tcp(np.array([target.x, target.y, release_z + APPROACH * 0.8]), a3, up)
             )
-    T = m.go_to(candidates, m.checker(attached=held), f"carry {name} to {dest}")
-    m.check_in_hand(held, f"carrying {name} to {dest}")
     allowed = {(held.body, m.world.table)}
     if dest != "table":
         allowed.add((held.body, m.object(dest).body))
-    T_down = T.copy()
-    T_down[2, 3] = release_z
-    m.line(T_down, m.checker(attached=held, allowed=allowed, margin=0.004), f"set {name} down", speed=0.4)
+    down = m.checker(attached=held, allowed=allowed, margin=0.004)
+    while True:  # the straight way down may be blocked from one arm pose: then from the next
+        T = m.go_to(candidates, m.checker(attached=held), f"carry {name} to {dest}")
+        m.check_in_hand(held, f"carrying {name} to {dest}")
+        T_down = T.copy()
+        T_down[2, 3] = release_z
+        try:
+            m.line(T_down, down, f"set {name} down", speed=0.4)
+            break
+        except SkillFailed as exc:
+            candidates = [P for P in candidates if P is not T]
+            if exc.status is SkillStatus.BLOCKED or not candidates:  # it moved and hit something
+                raise
     m.let_go(held, 0.03)
-    T_back = m.tcp()
-    T_back[:3, 3] += -APPROACH * T_back[:3, 2] + np.array([0.0, 0.0, 0.05])
     away = m.checker(allowed={(m.arm.body, obj.body), (m.arm.body, m.world.table)}, margin=0.003)
-    m.line(T_back, away, f"back off from {name}", speed=0.5)
+    T = m.tcp()
+    # Back and up; where that brushes something (the person's arm beside a holder, complex-2 seed
+    # 35), straight up: the open fingers clear the shoulder and the neck, narrower than the body.
+    ways = [-APPROACH * T[:3, 2] + np.array([0.0, 0.0, 0.05]), np.array([0.0, 0.0, 0.12])]
+    for k, way in enumerate(ways):
+        T_back = T.copy()
+        T_back[:3, 3] += way
+        try:
+            m.line(T_back, away, f"back off from {name}", speed=0.5)
+            return
+        except SkillFailed as exc:
+            if exc.status is SkillStatus.BLOCKED or k == len(ways) - 1:
+                raise

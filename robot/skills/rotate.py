@@ -81,7 +81,7 @@ def rotate(m: Motions, name: str) -> None:
         if m.held is None or cap is None or _on_the_neck(m, obj, cap):
             raise
         # Off its thread and off the neck: only setting it aside failed. Open, and let it fall.
-        _let_fall(m, m.held, f"let the cap of {name} fall")
+        _let_fall(m, m.held, f"let the cap of {name} fall", obj)
 
 
 def _set_cap_down(m: Motions, bottle: SimObject, pose: ObjectPose, yaw: float) -> None:
@@ -100,7 +100,7 @@ def _set_cap_down(m: Motions, bottle: SimObject, pose: ObjectPose, yaw: float) -
     if not _lifted(m, held, T_cap):
         if not _on_the_neck(m, bottle, cap):
             # It slipped out and fell off the bottle: off, which is what the turning was for.
-            _let_fall(m, held, f"back off from {name}")
+            _let_fall(m, held, f"back off from {name}", bottle)
             return
         # The pads slid up the cap: down again, a fresh grip, one more lift.
         m.grip(held.width + 0.02)
@@ -199,13 +199,14 @@ def _on_the_neck(m: Motions, bottle: SimObject, cap: int) -> bool:
     return off_axis < g.neck_radius + 0.01 and float(C[2, 3] - B[2, 3]) > g.neck_top - 0.01
 
 
-def _let_fall(m: Motions, held: Held, what: str) -> None:
+def _let_fall(m: Motions, held: Held, what: str, bottle: SimObject) -> None:
     """Open wide and draw the hand straight up: whatever it held drops where it is."""
     m.let_go(held, GRIPPER_STROKE)
     T = m.tcp()
     up = top_grasp_tcp(T[0, 3], T[1, 3], T[2, 3] + APPROACH, math.atan2(T[1, 0], T[0, 0]))
-    # The fingers may stand on the table (a set-down that went wrong): drawing up from it is fine.
-    allowed = {(m.arm.body, held.body), (m.arm.body, m.world.table)}
+    # The fingers may stand on the table (a set-down that went wrong) or touch the neck (the cap
+    # slipped out and fell, open-bottle seed 27): drawing straight up from them is fine.
+    allowed = {(m.arm.body, held.body), (m.arm.body, m.world.table), (m.arm.body, bottle.body)}
     m.line(up, m.checker(allowed=allowed, margin=0.0), what, speed=0.5)
 
 

@@ -139,7 +139,7 @@ def test_a_bottle_goes_back_to_the_middle_of_its_holders_slots() -> None:
 
     from robot.arm import pose_matrix
     from robot.skills.grasps import Held
-    from robot.skills.place import _undo_slip
+    from robot.skills.place import _seats, _undo_slip
 
     def yawed(yaw: float, xyz: tuple[float, float, float]) -> np.ndarray:
         return pose_matrix(xyz, p.getQuaternionFromEuler((0.0, 0.0, yaw)))
@@ -153,10 +153,13 @@ def test_a_bottle_goes_back_to_the_middle_of_its_holders_slots() -> None:
     tcp_now = yawed(0.7, (0.30, 0.20, 0.30)) @ side
     obj_now = tcp_now @ held.tcp_to_object
     m = SimpleNamespace(tcp=lambda: tcp_now, poses=SimpleNamespace(matrix=lambda name: obj_now))
-    goal = _undo_slip(m, held, grasp, seat)  # type: ignore[arg-type]
+    best, other, as_picked = _seats(held, seat)
+    goal = _undo_slip(m, held, grasp, best)  # type: ignore[arg-type]
     lands = goal @ np.linalg.inv(tcp_now) @ obj_now
     assert np.allclose(lands[:2, 3], seat[:2, 3], atol=1e-9)
     assert math.atan2(lands[1, 0], lands[0, 0]) == pytest.approx(1.2)  # not the seat's yaw - pi
+    assert math.atan2(other[1, 0], other[0, 0]) == pytest.approx(1.2 - math.pi)
+    assert np.allclose(as_picked, stood)  # the last resort: as it stood
 
 
 @pytest.mark.parametrize("measures", [True, False])
