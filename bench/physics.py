@@ -3,6 +3,8 @@ the gripper pads' contact settings, and simulation speed (simulated s per wall s
 
     python -m bench physics [--trials=N] [--tasks=a,b] [--sensitivity=N] [--json=PATH]
 
+`--trials=0 --sensitivity=N` runs the sensitivity table alone, over the simple tasks named.
+
 Trials use the simulator's own poses (the oracle), seeds 0..N-1, as `mimic sim run` does. The
 sensitivity table runs the five simple tasks with robot.world's pad settings varied: the defaults
 (friction 1.0, anchor off), the anchor on, pad friction 0.8, and the old 1.5 with the anchor.
@@ -32,7 +34,7 @@ def cause(reason: str) -> str:
         return f"{m.group(1)}: {m.group(2)}"
     m = re.search(
         r"is not inside [\w-]+: [a-z ]+|not held up from inside|still on its thread|"
-        r"does not touch|touches [\w-]+ but also the table|content pieces",
+        r"does not touch|touches [\w-]+ but also the table|content pieces|leans|mm above the table",
         reason,
     )
     return m.group(0) if m else reason[:60]
@@ -85,7 +87,7 @@ def main(argv: list[str]) -> int:
         "tasks": rows,
     }
     print(f"{'task':16} {'ok':>7} {'sim/wall':>8} {'sim/CPU':>8}  failures by cause")
-    for task in tasks:
+    for task in tasks if trials > 0 else []:
         row = run(task, trials)
         rows.append(row)
         print(
@@ -104,7 +106,7 @@ def main(argv: list[str]) -> int:
         table: dict[str, dict[str, str]] = {}
         for label, (mu, anchor) in variants.items():
             world.PAD_FRICTION, world.PAD_FRICTION_ANCHOR = mu, anchor
-            for task in SIMPLE:
+            for task in [t for t in tasks if t in SIMPLE]:
                 row = run(task, sens)
                 table.setdefault(task, {})[label] = f"{row['successes']}/{row['trials']}"
                 print(
