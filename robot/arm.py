@@ -38,6 +38,9 @@ FINGER_JOINT_NAMES = ("rg2_finger_left_joint", "rg2_finger_right_joint")
 # OnRobot RG2 data sheet: stroke 0-110 mm, grip force 3-40 N, closing speed 38-127 mm/s.
 GRIPPER_STROKE = 0.110  # m, full opening
 GRIPPER_FORCE = 40.0  # N per finger motor
+# The fingers' collision group and mask: Bullet's own for a moving link (DefaultFilter, AllFilter),
+# set explicitly so that robot.execute can file them anew (and so forget their cached contacts).
+FINGER_GROUP, FINGER_MASK = 1, -1
 GRIPPER_SPEED = 0.10  # m/s per finger
 # Where the TCP sits in tool0 (see the fragment): between the pads, 15 mm above the tips.
 TCP_IN_TOOL0 = 0.135
@@ -169,6 +172,7 @@ def load_arm(client: int, base_xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)
             frictionAnchor=True,
             physicsClientId=client,
         )
+        p.setCollisionFilterGroupMask(body, link, FINGER_GROUP, FINGER_MASK, physicsClientId=client)
     arm = Arm(
         client=client,
         body=body,

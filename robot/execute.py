@@ -15,7 +15,14 @@ from enum import Enum
 import numpy as np
 import pybullet as p
 
-from robot.arm import GRIPPER_FORCE, command_gripper, get_arm_config, gripper_opening
+from robot.arm import (
+    FINGER_GROUP,
+    FINGER_MASK,
+    GRIPPER_FORCE,
+    command_gripper,
+    get_arm_config,
+    gripper_opening,
+)
 from robot.timing import Trajectory
 from robot.world import PHYSICS_HZ, World
 
@@ -146,15 +153,12 @@ def fresh_finger_contacts(world: World) -> None:
     step finds them afresh from the shapes as they are. Bullet keeps a pair's points from step to
     step with the normals they were found with; after a long squeeze through a pour, some pointed
     up out of a finger's edge, and an opened hand carried the bottle off on them (pour-water seeds
-    7, 8, 15, 16 ...: it hung on one finger, its foot in the air). A pair switched off and on again
-    loses its cache; nothing else about the contact changes."""
-    arm, c = world.arm, world.client
+    7, 8, 15, 16 ...: it hung on one finger, its foot in the air). A link given its collision group
+    and mask is filed anew in the broad phase, which forgets its pairs; nothing else changes. (A
+    pair filter switched off and on would do it too, but it then overrides the masks for good: a
+    cap link made to vanish would still meet the fingers.)"""
+    arm = world.arm
     for finger in arm.finger_links:
-        touching = {
-            (cp[2], cp[4]) for cp in p.getContactPoints(bodyA=arm.body, linkIndexA=finger, physicsClientId=c)
-        }
-        for body, link in touching:
-            if body == arm.body:
-                continue
-            p.setCollisionFilterPair(arm.body, body, finger, link, 0, physicsClientId=c)
-            p.setCollisionFilterPair(arm.body, body, finger, link, 1, physicsClientId=c)
+        p.setCollisionFilterGroupMask(
+            arm.body, finger, FINGER_GROUP, FINGER_MASK, physicsClientId=world.client
+        )
