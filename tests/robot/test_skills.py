@@ -45,6 +45,36 @@ def test_pick_then_place_puts_the_banana_in_the_box(world: World) -> None:
     assert place.planning_ms > 0 and place.sim_seconds > 1
 
 
+def test_opening_the_hand_finds_its_contacts_afresh(world: World) -> None:
+    # Bullet keeps a pair's contact points, normals and all, from step to step: kept from a pour,
+    # some held a let-go bottle up on one finger (pour-water). Opening drops the fingers' cache;
+    # the next step finds the contacts again from the shapes, so the grasp itself is untouched.
+    from robot.execute import fresh_finger_contacts
+
+    skills = _skills(world, (BANANA, 0.45, 0.1, 0.3))
+    assert skills.run("pick", ["banana"]).ok
+    banana = world.objects["banana"].body
+
+    def touching() -> int:
+        return sum(
+            len(
+                p.getContactPoints(
+                    bodyA=world.arm.body, bodyB=banana, linkIndexA=f, physicsClientId=world.client
+                )
+            )
+            for f in world.arm.finger_links
+        )
+
+    assert touching() > 0
+    fresh_finger_contacts(world)
+    assert touching() == 0  # the cache is gone
+    world.step(2)
+    assert touching() > 0  # found again: the fingers still collide as before
+    z = world.pose("banana")[0][2]
+    world.step(60)
+    assert abs(world.pose("banana")[0][2] - z) < 0.002  # and still hold it
+
+
 def test_push_moves_the_croissant_away_from_the_robot(world: World) -> None:
     skills = _skills(world, (CROISSANT, 0.45, 0.10, 0.3))
     before = world.pose("croissant")[0]
