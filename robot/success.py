@@ -130,6 +130,14 @@ def _aabb(world: World, body: int) -> tuple[np.ndarray, np.ndarray]:
     return np.min(np.array(los), axis=0), np.max(np.array(his), axis=0)
 
 
+def _in_gripper(world: World, body: int) -> bool:
+    """Whether the gripper (its base or a finger) touches the body; the arm's other links do not
+    count: a cap let fall rolled against the robot's base and lay there (open-bottle seed 15)."""
+    grip = set(world.arm.gripper_links)
+    contacts = p.getContactPoints(bodyA=body, bodyB=world.arm.body, physicsClientId=world.client)
+    return any(c[4] in grip for c in contacts)
+
+
 def _touching(world: World, body: int) -> dict[int, list[tuple[float, float, float]]]:
     """Bodies in contact with `body` now, each with its contact points (world xyz, on the other body)."""
     out: dict[int, list[tuple[float, float, float]]] = {}
@@ -318,8 +326,7 @@ def cap_off(world: World, params: Mapping[str, Any], start: Snapshot) -> tuple[b
     )
     cap_pos = np.array(p.getBasePositionAndOrientation(cap, physicsClientId=world.client)[0])
     away = float(np.linalg.norm(cap_pos[:2] - mouth[:2]))
-    touching = _touching(world, cap)
-    if world.arm.body in touching:
+    if _in_gripper(world, cap):
         return False, f"the cap of {bottle.name} is off but still in the gripper"
     if _speed(world, cap) >= REST_SPEED:
         return False, f"the cap of {bottle.name} is off but still moving"
@@ -345,7 +352,7 @@ def standing(world: World, params: Mapping[str, Any], start: Snapshot) -> tuple[
     pos, quat = p.getBasePositionAndOrientation(obj.body, physicsClientId=world.client)
     up = float(np.clip(p.getMatrixFromQuaternion(quat)[8], -1.0, 1.0))
     tilt = math.degrees(math.acos(up))
-    if world.arm.body in _touching(world, obj.body):
+    if _in_gripper(world, obj.body):
         return False, f"{obj.name} is still in the gripper"
     if tilt > limit:
         return False, f"{obj.name} leans {tilt:.0f} deg (at most {limit:.0f})"

@@ -237,12 +237,14 @@ def _place_side(
 ) -> None:
     """Set an object held from the side down upright at the target, let go, back off."""
     name = held.name
+    in_order = False  # else the arm pose nearest in joint space first
     if dest == "table" and held.grasp_tcp is not None:
         seat = m.world.holder_matrix(name)
         if seat is None:
             candidates = [held.grasp_tcp.copy()]
-        else:
+        else:  # best first: the nearest arm pose went back as it stood, 3.7 degrees off (seed 5)
             candidates = [_undo_slip(m, held, held.grasp_tcp, s) for s in _seats(held, seat)]
+            in_order = True
         for goal in candidates:
             goal[2, 3] = release_z + APPROACH * 0.8
     else:
@@ -258,17 +260,22 @@ def _place_side(
         allowed.add((held.body, m.object(dest).body))
     down = m.checker(attached=held, allowed=allowed, margin=0.004)
     while True:  # the straight way down may be blocked from one arm pose: then from the next
-        T = m.go_to(candidates, m.checker(attached=held), f"carry {name} to {dest}")
-        m.check_in_hand(held, f"carrying {name} to {dest}")
-        T_down = T.copy()
-        T_down[2, 3] = release_z
+        T = candidates[0]
         try:
+            T = m.go_to(
+                candidates[:1] if in_order else candidates,
+                m.checker(attached=held),
+                f"carry {name} to {dest}",
+            )
+            m.check_in_hand(held, f"carrying {name} to {dest}")
+            T_down = T.copy()
+            T_down[2, 3] = release_z
             m.line(T_down, down, f"set {name} down", speed=0.4)
             break
         except SkillFailed as exc:
             candidates = [P for P in candidates if P is not T]
-            if exc.status is SkillStatus.BLOCKED or not candidates:  # it moved and hit something
-                raise
+            if exc.status in (SkillStatus.BLOCKED, SkillStatus.GRASP_LOST) or not candidates:
+                raise  # it moved and hit something, or the object is gone
     m.let_go(held, 0.03)
     away = m.checker(allowed={(m.arm.body, obj.body), (m.arm.body, m.world.table)}, margin=0.003)
     T = m.tcp()

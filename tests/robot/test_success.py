@@ -178,6 +178,18 @@ def test_cap_off_needs_the_thread_to_let_go_and_the_cap_away(world: World) -> No
     wait(world, 0.5)
     r = evaluate(world, check, start)
     assert r.ok, r.reason
+    # let fall, a cap rolled against the robot's base: off, whatever arm link it lies against;
+    # between the fingers it is not
+    from robot.arm import link_pose
+
+    for link, off in ((min(world.arm.finger_links), False), (1, True)):
+        at = link_pose(world.arm, link)[:3, 3]
+        p.resetBasePositionAndOrientation(
+            bottle.cap_body, tuple(at), (0, 0, 0, 1), physicsClientId=world.client
+        )
+        p.performCollisionDetection(physicsClientId=world.client)
+        r = evaluate(world, check, start)
+        assert r.ok is off and (off or "still in the gripper" in r.reason), r.reason
 
 
 def test_the_cap_rises_on_its_thread_as_it_turns(world: World) -> None:
