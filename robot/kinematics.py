@@ -131,6 +131,28 @@ def ik_all_closest(T: np.ndarray, q_ref: Sequence[float] | np.ndarray) -> list[n
     return sorted(sols, key=lambda q: float(np.linalg.norm(q - ref)))
 
 
+def branch(q: Sequence[float] | np.ndarray) -> tuple[bool, bool, bool]:
+    """Which of the eight IK branches `q` lies on: (shoulder in front, elbow up, wrist unflipped).
+
+    Read from the arm's shape, not from angle signs that change meaning between branches. The
+    shoulder is in front when the arm's plane points toward the wrist's centre (wrist_2's joint,
+    which the flange pose fixes for every branch; the upper arm points along -x1 at shoulder_lift 0,
+    DH a2 < 0); the elbow is up when, in that plane, it lies above the line from the shoulder to
+    wrist_1; the wrist is unflipped when sin(wrist_2) < 0, as at home.
+    """
+    T = fk(q)
+    centre = T[:3, 3] - _D[5] * T[:3, 2]
+    c1, s1 = math.cos(float(q[0])), math.sin(float(q[0]))
+    front = c1 * float(centre[0]) + s1 * float(centre[1]) < 0
+    s2, c2 = math.sin(float(q[1])), math.cos(float(q[1]))
+    s23, c23 = math.sin(float(q[1] + q[2])), math.cos(float(q[1] + q[2]))
+    er, ez = _A[1] * c2, _A[1] * s2  # the elbow, from the shoulder: along x1 and up
+    wr, wz = er + _A[2] * c23, ez + _A[2] * s23  # wrist_1
+    if wr < 0:  # look from the side where wrist_1 lies ahead
+        er, wr = -er, -wr
+    return front, wr * ez - wz * er > 0, math.sin(float(q[4])) < 0
+
+
 def ik_closest(T: np.ndarray, q_ref: Sequence[float] | np.ndarray) -> np.ndarray | None:
     """The IK solution closest to `q_ref` (joint-space distance, whole turns allowed), or None."""
     sols = ik_all_closest(T, q_ref)

@@ -26,7 +26,15 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from robot.collision import CollisionChecker
-from robot.kinematics import JOINT_LIMITS, MAX_JOINT_ACCEL, MAX_JOINT_SPEED, fk, ik_all_closest, within_limits
+from robot.kinematics import (
+    JOINT_LIMITS,
+    MAX_JOINT_ACCEL,
+    MAX_JOINT_SPEED,
+    branch,
+    fk,
+    ik_all_closest,
+    within_limits,
+)
 from robot.timing import PHYSICS_DT, TimingError, Trajectory, hold, time_parameterize
 
 if TYPE_CHECKING:
@@ -225,13 +233,19 @@ class MotionPlanner:
                 result = self._search(qs, [qg], budget)
         return self._finish(result, budget, checks0)
 
-    def plan_to_pose(self, q_start: np.ndarray, T_tcp_goal: np.ndarray) -> MotionResult:
-        """A motion that ends with the TCP at world pose `T_tcp_goal`; IK solutions closest first."""
+    def plan_to_pose(
+        self,
+        q_start: np.ndarray,
+        T_tcp_goal: np.ndarray,
+        prefer: tuple[bool, bool, bool] | None = None,
+    ) -> MotionResult:
+        """A motion that ends with the TCP at world pose `T_tcp_goal`; IK solutions closest first,
+        those on branch `prefer` (robot.kinematics.branch) before the rest when it is given."""
         budget = _Budget(self.time_limit)
         qs = self._config(q_start, "q_start")
         T = self._pose(T_tcp_goal)
         checks0 = self.checker.checks
-        goals = ik_all_closest(self.flange_goal(T), qs)
+        goals = self.goals(T, qs, prefer)
         if not goals:
             return self._finish(
                 MotionResult(MotionStatus.UNREACHABLE, cause=self._why_unreachable(T)), budget, checks0
@@ -251,6 +265,15 @@ class MotionPlanner:
                         if second.ok:
                             result = second
         return self._finish(result, budget, checks0)
+
+    def goals(
+        self, T_tcp: np.ndarray, q_ref: np.ndarray, prefer: tuple[bool, bool, bool] | None = None
+    ) -> list[np.ndarray]:
+        """The IK solutions putting the TCP at `T_tcp`, nearest `q_ref` first; on branch `prefer` first."""
+        goals = ik_all_closest(self.flange_goal(T_tcp), q_ref)
+        if prefer is not None:
+            goals.sort(key=lambda g: branch(g) != prefer)  # stable: nearest first within each
+        return goals
 
     def cartesian(
         self, q_start: np.ndarray, T_tcp_goal: np.ndarray, step: float = 0.005, velocity_scale: float = 1.0

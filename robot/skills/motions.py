@@ -12,9 +12,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from robot.arm import GRIPPER_STROKE
+from robot.arm import GRIPPER_STROKE, HOME_Q
 from robot.collision import Attached, CollisionChecker
-from robot.kinematics import MAX_JOINT_ACCEL, MAX_JOINT_SPEED, ik_closest, within_limits
+from robot.kinematics import MAX_JOINT_ACCEL, MAX_JOINT_SPEED, branch, within_limits
 from robot.motion import MotionPlanner, MotionResult, MotionStatus
 from robot.objects import SimObject
 from robot.rehearsal import Load
@@ -26,6 +26,7 @@ from robot.timing import Trajectory, time_parameterize
 from robot.world import World
 
 MAX_SEARCHES = 4  # planner searches per free motion (poses refused at once do not count)
+HOME_BRANCH = branch(HOME_Q)
 _REFUSED_AT_ONCE = (MotionStatus.GOAL_IN_COLLISION, MotionStatus.UNREACHABLE, MotionStatus.START_IN_COLLISION)
 
 
@@ -242,14 +243,23 @@ class Motions:
             raise SkillFailed(SkillStatus.BLOCKED, f"{what}: {res.cause}")
 
     def go_to(self, poses: Sequence[np.ndarray], checker: CollisionChecker, what: str) -> np.ndarray:
-        """Plan and play a free motion to the first reachable of `poses` (nearest in joint space first)."""
+        """Plan and play a free motion to the first reachable of `poses` (nearest in joint space first).
+
+        An empty hand goes to the arm's home branch (shoulder in front, elbow up, wrist unflipped)
+        where it can, though another be nearer: what it picks is carried on the branch it was taken
+        on, and a branch reached by chance took a box to the person's palm elbow down, its upper
+        arm on the table (complex-2 seeds 35, 44); moving between branches while holding swings
+        the load through every tilt."""
         q0 = self.joints()
         planner = self.planner(checker)
+        prefer = HOME_BRANCH if self.held is None else None
         ranked = []
         for i, T in enumerate(poses):
-            sol = ik_closest(planner.flange_goal(T), q0)
-            if sol is not None:
-                ranked.append((float(np.linalg.norm(sol - q0)), i))
+            sols = planner.goals(T, q0, prefer)
+            if sols:
+                ranked.append(
+                    (prefer is not None and branch(sols[0]) != prefer, float(np.linalg.norm(sols[0] - q0)), i)
+                )
         if not ranked:
             x, y, z = poses[0][:3, 3]
             raise SkillFailed(
@@ -259,8 +269,8 @@ class Motions:
             )
         last: MotionResult | None = None
         searched = 0
-        for _, i in sorted(ranked):
-            result = planner.plan_to_pose(q0, poses[i])
+        for *_, i in sorted(ranked):
+            result = planner.plan_to_pose(q0, poses[i], prefer)
             self.tally.planning_ms += result.planning_ms
             if result.ok:
                 assert result.trajectory is not None

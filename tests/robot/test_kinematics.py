@@ -60,6 +60,37 @@ def test_ik_gives_all_eight_branches_for_a_generic_pose() -> None:
     assert any(np.allclose(s, q, atol=1e-7) for s in sols)
 
 
+def test_each_of_the_eight_solutions_lies_on_a_branch_of_its_own() -> None:
+    for q in _random_configs(20, seed=6):
+        sols = kin.ik(kin.fk(q))
+        if len(sols) == 8:
+            assert len({kin.branch(s) for s in sols}) == 8
+    assert kin.branch(HOME_Q) == (True, True, True)  # shoulder in front, elbow up, wrist unflipped
+
+
+def test_branch_reads_the_elbow_above_or_below_as_pybullet_places_the_links(arm) -> None:
+    """Elbow up: the elbow joint lies above the straight line from the shoulder to the wrist."""
+    shoulder, elbow, wrist = arm.arm_joints[1], arm.arm_joints[2], arm.arm_joints[3]
+    axis_in_link = np.array(p.getJointInfo(arm.body, shoulder, physicsClientId=arm.client)[13])
+    checked = 0
+    for q in _random_configs(200, seed=7):
+        set_arm_config(arm, q)
+        # the links' origins in the arm's plane: the shoulder_lift axis (its normal) taken out
+        n = link_pose(arm, shoulder)[:3, :3] @ axis_in_link
+        s, e, w = (v - np.dot(v, n) * n for v in (link_pose(arm, k)[:3, 3] for k in (shoulder, elbow, wrist)))
+        ahead = w - s
+        ahead[2] = 0.0
+        if np.linalg.norm(ahead) < 0.05:
+            continue  # wrist_1 above the shoulder: above or below the line means little
+        t = float(np.dot(e - s, ahead) / np.dot(ahead, ahead))
+        line_z = s[2] + t * (w[2] - s[2])
+        if abs(e[2] - line_z) < 0.01:
+            continue
+        assert kin.branch(q)[1] == (e[2] > line_z), q
+        checked += 1
+    assert checked > 100
+
+
 def test_ik_closest_returns_the_reference_when_it_is_a_solution() -> None:
     for q in _random_configs(20, seed=3):
         got = kin.ik_closest(kin.fk(q), q)

@@ -10,7 +10,7 @@ import pytest
 
 from robot.arm import HOME_Q, TCP_IN_TOOL0, get_arm_config, load_arm, set_arm_config
 from robot.collision import CollisionChecker
-from robot.kinematics import MAX_JOINT_ACCEL, MAX_JOINT_SPEED, fk
+from robot.kinematics import MAX_JOINT_ACCEL, MAX_JOINT_SPEED, branch, fk, ik
 from robot.motion import PLANNERS, MotionPlanner, MotionStatus
 
 TCP_OFFSET = np.eye(4)
@@ -112,6 +112,22 @@ def test_plan_to_pose_reaches_the_tcp_pose_with_the_nearest_solution(cell) -> No
     np.testing.assert_allclose(tcp_pose(arm), T, atol=1e-5)  # pybullet agrees on the TCP
     set_arm_config(arm, HOME_Q)
     assert np.linalg.norm(q_end - HOME_Q) < 1.5  # the same arm branch, not a flip
+
+
+def test_plan_to_pose_goes_to_the_preferred_branch_though_another_is_nearer(cell) -> None:
+    _, arm, checker, _, _ = cell
+    planner = MotionPlanner(arm, checker, time_limit=10.0, seed=3)  # the search ends at its first path
+    home = branch(HOME_Q)
+    flipped = next(  # the home pose with the wrist flipped over
+        q for q in ik(fk(HOME_Q)) if branch(q) == (home[0], home[1], not home[2])
+    )
+    T = _down(0.35, 0.15, 0.2)
+    nearest = planner.plan_to_pose(flipped, T)
+    preferred = planner.plan_to_pose(flipped, T, prefer=home)
+    assert nearest.ok and preferred.ok, (nearest.cause, preferred.cause)
+    assert branch(nearest.path[-1]) != home  # nearest first: the start's own branch
+    assert branch(preferred.path[-1]) == home
+    np.testing.assert_allclose(planner.tcp_pose(preferred.path[-1]), T, atol=1e-6)
 
 
 def test_unreachable_pose_is_reported(cell) -> None:

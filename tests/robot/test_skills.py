@@ -45,6 +45,24 @@ def test_pick_then_place_puts_the_banana_in_the_box(world: World) -> None:
     assert place.planning_ms > 0 and place.sim_seconds > 1
 
 
+def test_an_empty_hand_goes_back_to_the_home_branch(world: World) -> None:
+    # From a wrist flipped over, the nearest solution above the banana keeps the flip; an empty hand
+    # takes the home branch instead, so that what it picks is carried on that branch.
+    from robot.arm import HOME_Q, set_arm_config
+    from robot.kinematics import branch, fk, ik
+    from robot.scenes import top_grasp_tcp
+
+    skills = _skills(world, (BANANA, 0.45, 0.1, 0.3))
+    home = branch(HOME_Q)
+    flipped = next(q for q in ik(fk(HOME_Q)) if branch(q) == (home[0], home[1], not home[2]))
+    set_arm_config(world.arm, flipped)
+    above = top_grasp_tcp(0.45, 0.1, 0.2, 0.3)
+    assert branch(skills.planner(skills.checker()).goals(above, flipped)[0]) != home  # nearest: flipped
+    skills.go_to([above], skills.checker(), "above the banana")
+    assert branch(skills.joints()) == home
+    np.testing.assert_allclose(skills.tcp()[:3, 3], above[:3, 3], atol=0.002)
+
+
 def test_opening_the_hand_finds_its_contacts_afresh(world: World) -> None:
     # Bullet keeps a pair's contact points, normals and all, from step to step: kept from a pour,
     # some held a let-go bottle up on one finger (pour-water). Opening drops the fingers' cache;
