@@ -481,12 +481,17 @@ def _fin(radius: float, angle: float) -> Part:
     return _box(r * math.cos(angle), r * math.sin(angle), 0.011, FIN_LENGTH + 0.002, FIN_WIDTH, 0.018, angle)
 
 
+def holder_radius(g: BottleGeometry) -> float:
+    """The outer radius of a bottle's holder (m): room for the fins and a wall round them."""
+    return g.radius + FIN_LENGTH + 0.008
+
+
 def _holder(client: int, g: BottleGeometry, pos: tuple[float, ...], quat: tuple[float, ...]) -> int:
     """A fixed ring round the bottle's foot with two slots (where its fins are): a cell fixture,
     loose enough that a bottle put back a few millimetres or degrees off still drops in."""
     n = 16
     r_in = g.radius + HOLDER_GAP
-    r_out = g.radius + FIN_LENGTH + 0.008
+    r_out = holder_radius(g)
     # The ring's boxes next to a slot would narrow it where the fin enters: those go, and each slot
     # is two cheeks parallel to the fin, FIN_WIDTH + 2 * SLOT_CLEARANCE apart.
     slot_segments = {0, 1, n - 1, n // 2 - 1, n // 2, n // 2 + 1}

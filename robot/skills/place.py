@@ -1,8 +1,9 @@
 """place: above the destination (a free spot on a box's floor, robot.skills.packing, else on top of
-what it already holds; the person's palm; or back where it was picked for `table`), lower, open,
-retreat. An elongated object's long axis is turned along the container's, a round one's fingers go
-lengthwise. The TCP goes where the object's centre lands where wanted: an object held off its
-centre (a box by its wall) is set down where it should be, not where the fingers are."""
+what it already holds; the person's palm; or back where it was picked for `table`, though beside
+its holder a bottle the robot knows from its camera only), lower, open, retreat. An elongated
+object's long axis is turned along the container's, a round one's fingers go lengthwise. The TCP
+goes where the object's centre lands where wanted: an object held off its centre (a box by its
+wall) is set down where it should be, not where the fingers are."""
 
 from __future__ import annotations
 
@@ -10,8 +11,8 @@ import math
 
 import numpy as np
 
-from robot.objects import SimObject
-from robot.scenes import ObjectPose, push_direction, top_grasp_tcp
+from robot.objects import SimObject, bottle_geometry, holder_radius
+from robot.scenes import WORK_AREA, ObjectPose, push_direction, top_grasp_tcp
 from robot.skills.grasps import (
     APPROACH,
     CONTAINER_SHAPES,
@@ -24,6 +25,7 @@ from robot.skills.grasps import (
 from robot.skills.motions import Motions
 from robot.skills.packing import Item, Rect, Spot, box_grasp_zone, spot_in_box
 from robot.skills.result import SkillFailed, SkillStatus
+from robot.skills.spots import clear_spots
 
 DROP_CLEARANCE = 0.006  # m between the fingertips and the rim when an item is let fall into a box
 FINGERTIP_BELOW_TCP = 0.015  # m (robot.arm: the TCP sits 15 mm above the fingertips)
@@ -32,6 +34,7 @@ RELEASE_INSIDE = 0.016  # m the fingers open beyond the held object to let it go
 RELEASE_ABOVE_RIM = 0.04  # m: the same, when it is let fall into a box from above the rim
 DROP_HIGHER = 0.02  # m: the second height to let an item fall from, when the first brushes the pile
 HOLDER_SET_DOWN = 0.002  # m above the table where a bottle is let go in its holder
+BESIDE_HOLDER = 0.01  # m between a holder and a bottle stood beside it
 
 
 def place(m: Motions, name: str, dest: str) -> None:
@@ -70,11 +73,16 @@ def place(m: Motions, name: str, dest: str) -> None:
         else:  # on top of another object
             floor, yaw_goal = box.spec.height, None
     if held.side:
+        back = dest == "table"  # where it was taken from: into its holder if it has one
+        if back and obj.holder is not None and m.world_is_model:
+            spot = _beside_holder(m, held, obj)
+            if spot is not None:
+                target, back = spot, False
         # Back into its holder, a bottle goes down until it all but stands: let fall from higher
         # and tipped by the opening fingers, it jams on the ring's edge.
-        keyed = dest == "table" and obj.holder is not None
+        keyed = back and obj.holder is not None
         lift = HOLDER_SET_DOWN if keyed else LET_GO_ABOVE
-        _place_side(m, held, obj, dest, target, floor + lift + held.z_offset)
+        _place_side(m, held, obj, dest, target, floor + lift + held.z_offset, back)
         return
     spec = m.world.objects[held.name].spec
     tool_yaws = place_yaws(held, spec, yaw_goal, m.tcp())
@@ -232,15 +240,42 @@ def _yaw_between(a: np.ndarray, b: np.ndarray) -> float:
     return (turn + math.pi) % (2 * math.pi) - math.pi
 
 
+def _beside_holder(m: Motions, held: Held, obj: SimObject) -> ObjectPose | None:
+    """Where a bottle the robot's model holds is stood on the table instead of in its holder: a
+    clear spot beside it (None when there is none). Back in the holder its fins must meet the slots
+    within 2-3 mm, and the robot cannot tell where the bottle sits in its hand after a pour: the
+    model's slip is not the real one, and no camera sees the hand's. In complex-2's camera trials
+    the real bottle slid 1-11 mm and tipped up to 5 degrees between the pads, and 3 of 10 put back
+    leant on the ring."""
+    g = bottle_geometry(obj.spec)
+    at = held.picked_from
+    circles = []
+    if obj.cap_body is not None:
+        cap = m.body_matrix(obj.cap_body)
+        circles.append((float(cap[0, 3]), float(cap[1, 3]), g.neck_radius))
+    room = obj.spec.footprint_radius
+    spots = clear_spots(
+        m, at.x, at.y, holder_radius(g) + room + BESIDE_HOLDER, room, WORK_AREA, [obj.name], circles
+    )
+    return ObjectPose(at.cls, *spots[0], at.theta) if spots else None
+
+
 def _place_side(
-    m: Motions, held: Held, obj: SimObject, dest: str, target: ObjectPose, release_z: float
+    m: Motions,
+    held: Held,
+    obj: SimObject,
+    dest: str,
+    target: ObjectPose,
+    release_z: float,
+    back: bool,
 ) -> None:
-    """Set an object held from the side down upright at the target, let go, back off."""
+    """Set an object held from the side down upright at the target (`back`: where it was taken
+    from, the hand as it took it), let go, back off."""
     name = held.name
     in_order = False  # else the arm pose nearest in joint space first
-    if dest == "table" and held.grasp_tcp is not None:
+    if back and held.grasp_tcp is not None:
         seat = m.world.holder_matrix(name)
-        if seat is None:
+        if seat is None or m.world_is_model:  # the model's holder is turned as no camera could see
             candidates = [held.grasp_tcp.copy()]
         else:  # best first: the nearest arm pose went back as it stood, 3.7 degrees off (seed 5)
             candidates = [_undo_slip(m, held, held.grasp_tcp, s) for s in _seats(held, seat)]

@@ -15,10 +15,12 @@ from robot.scenes import WORK_AREA, ObjectPose, top_grasp_tcp
 from robot.skills.grasps import APPROACH, Held, yaw_choices
 from robot.skills.motions import Motions
 from robot.skills.result import SkillFailed, SkillStatus
+from robot.skills.spots import clear_spots
 
 CAP_STROKE = math.radians(100.0)
 # Enough strokes for the thread's turns, and two to spare for strokes in which the pads slip.
 CAP_STROKES = math.ceil(2 * math.pi * CAP_FREE_TURNS / CAP_STROKE) + 2
+PAST_THE_GIVE = CAP_STROKE / 2  # rad turned on once the model's thread let go (robot's own model)
 FINGERTIP_BELOW_TCP = 0.015  # m (robot.arm: the TCP sits 15 mm above the tips)
 CAP_LIFT = 0.05  # m above the neck before carrying the cap aside
 HOLDS_SOMETHING = 0.003  # m: fingers this far apart have something between them (a cap may tilt)
@@ -68,6 +70,12 @@ def rotate(m: Motions, name: str) -> None:
             SkillStatus.GRASP_FAILED,
             f"the cap of {name} is still on its thread after {CAP_STROKES} strokes (the pads slipped)",
         )
+    if m.world_is_model:
+        # The model's thread let go; the real one is its own: 2.5 degrees short of free when the
+        # model's came off (its pads slip otherwise), lifting it drew the bottle out of its holder
+        # (complex-2 seed 2, camera path). As a hand turns on past the give: half a stroke more,
+        # in the same grasp (a fresh grasp of the loose cap let it slip out as it was lifted).
+        m.wrist_turn(m.joints(), -PAST_THE_GIVE, "turn on past the give")
     if m.executor.opening() < across:
         # The thread let go as the pads slid off the cap's side (they stand closer than its width):
         # a fresh grasp of the free cap where it sits on the neck, before lifting it by an edge.
@@ -132,7 +140,7 @@ def _set_cap_down(m: Motions, bottle: SimObject, pose: ObjectPose, yaw: float) -
     # Read after the lift: the cap may have slid in the pads. The fingertips stay 2 mm up at least.
     offset = float(m.tcp()[2, 3] - m.body_matrix(cap)[2, 3])
     low = max(offset + g.cap_height / 2 + 0.004, FINGERTIP_BELOW_TCP + 0.002)
-    spots = _free_spots(m, bottle, pose)
+    spots = clear_spots(m, pose.x, pose.y, CAP_SET_DOWN, CAP_CLEARANCE, CAP_AREA, skip=[bottle.name])
     if not spots:
         raise SkillFailed(
             SkillStatus.UNREACHABLE, f"no clear spot on the table beside {bottle.name} for its cap"
@@ -208,27 +216,3 @@ def _let_fall(m: Motions, held: Held, what: str, bottle: SimObject) -> None:
     # slipped out and fell, open-bottle seed 27): drawing straight up from them is fine.
     allowed = {(m.arm.body, held.body), (m.arm.body, m.world.table), (m.arm.body, bottle.body)}
     m.line(up, m.checker(allowed=allowed, margin=0.0), what, speed=0.5)
-
-
-def _free_spots(m: Motions, bottle: SimObject, pose: ObjectPose) -> list[tuple[float, float]]:
-    """Spots CAP_SET_DOWN from the bottle, in the work area, clear of every other footprint; the
-    roomiest first (up to 8 cm of room), then those towards the robot (reached without crossing
-    the bottle)."""
-    (x0, x1), (y0, y1) = CAP_AREA
-    toward = math.atan2(-pose.y, -pose.x)
-    out = []
-    for k in range(12):
-        a = toward + (math.pi / 6) * ((k + 1) // 2) * (1 if k % 2 else -1)
-        x, y = pose.x + CAP_SET_DOWN * math.cos(a), pose.y + CAP_SET_DOWN * math.sin(a)
-        if not (x0 <= x <= x1 and y0 <= y <= y1):
-            continue
-        room = math.inf  # the spot's clearance from every other footprint
-        for other_name, other in m.world.objects.items():
-            if other is bottle or other.spec.shape == "zone":
-                continue
-            o = m.pose(other_name)
-            room = min(room, math.hypot(o.x - x, o.y - y) - other.spec.footprint_radius - 0.02)
-        if room >= CAP_CLEARANCE:
-            out.append((room, k, x, y))
-    # Roomiest first: a cap set down against a box would be in the way when the box is carried.
-    return [(x, y) for _, _, x, y in sorted(out, key=lambda o: (-min(o[0], 0.08), o[1]))]

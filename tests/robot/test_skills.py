@@ -120,6 +120,63 @@ def test_rotate_unscrews_the_cap_lifts_it_off_and_sets_it_down(world: World) -> 
     assert pos[2] < 0.005 and abs(math.degrees(yaw)) < 15  # upright, kept from spinning by its holder
 
 
+@pytest.mark.parametrize("model", [False, True])
+def test_through_the_robots_model_the_cap_is_turned_on_past_the_give(
+    world: World, monkeypatch: pytest.MonkeyPatch, model: bool
+) -> None:
+    # The model's thread is not the real one: the real cap stood 2.5 degrees short of free when the
+    # model's let go, and lifting it drew the bottle out of its holder (complex-2 seed 2, camera
+    # path). Where the world is the robot's model the hand turns on a half stroke in the same grasp.
+    from robot.skills.motions import Motions
+
+    turns, said = Motions.wrist_turn, []
+
+    def heard(self: Motions, q: np.ndarray, delta: float, what: str, *a: object, **kw: object) -> None:
+        said.append((what, delta, world.objects["blue-bottle"].cap_body is not None))
+        turns(self, q, delta, what, *a, **kw)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(Motions, "wrist_turn", heard)
+    skills = _skills(world, (BOTTLE, 0.5, -0.1, 0.0), **{"blue-bottle": {"holder": True}})
+    skills.world_is_model = model
+    assert skills.run("rotate", ["blue-bottle"]).ok
+    past = [(delta, freed) for what, delta, freed in said if what == "turn on past the give"]
+    if model:
+        assert past == [(pytest.approx(-math.radians(50)), True)]  # once the thread had let go
+        assert said[-1][0] == "turn on past the give"  # the last turn: the lift comes next
+    else:
+        assert past == []  # the world itself says when its thread lets go
+
+
+@pytest.mark.parametrize("model", [False, True])
+def test_a_bottle_the_robot_knows_from_its_camera_is_stood_beside_its_holder(
+    world: World, model: bool
+) -> None:
+    # Back in its holder a bottle's fins must meet the slots within 2-3 mm; after a pour the real
+    # bottle had slid up to 11 mm and tipped 5 degrees in the pads, where no camera sees it, and 3
+    # of 10 camera trials of complex-2 leant on the ring. Through its model the robot stands it on
+    # the table beside the holder, clear of the cap; with the world itself to go by, in the holder.
+    from robot.objects import bottle_geometry, holder_radius
+    from robot.success import Check, evaluate, snapshot
+
+    skills = _skills(world, (BOTTLE, 0.5, -0.1, 0.4), **{"blue-bottle": {"holder": True}})
+    skills.world_is_model = model
+    assert skills.run("rotate", ["blue-bottle"]).ok
+    assert skills.run("pick", ["blue-bottle"]).ok
+    assert skills.run("place", ["blue-bottle", "table"]).ok
+    world.settle(1.0)
+    standing = evaluate(world, Check("standing", {"object": "blue-bottle"}), snapshot(world))
+    assert standing.ok, standing.reason
+    pos, _ = world.pose("blue-bottle")
+    off = math.hypot(pos[0] - 0.5, pos[1] + 0.1)  # from the holder
+    if model:
+        bottle = world.objects["blue-bottle"]
+        assert off > holder_radius(bottle_geometry(bottle.spec)) + 0.03, off
+        cap = p.getBasePositionAndOrientation(bottle.cap_body, physicsClientId=world.client)[0]
+        assert math.hypot(cap[0] - pos[0], cap[1] - pos[1]) > 0.05  # clear of the cap set down
+    else:
+        assert off < 0.004 and "in its holder" in standing.reason
+
+
 @pytest.mark.parametrize("x, y, yaw", [(0.5, -0.1, 0.0), (0.34, 0.1, 1.34), (0.45, 0.25, -0.7)])
 def test_a_bottle_put_back_stands_keyed_in_its_holder(
     world: World, monkeypatch: pytest.MonkeyPatch, x: float, y: float, yaw: float
