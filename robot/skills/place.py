@@ -75,9 +75,9 @@ def place(m: Motions, name: str, dest: str) -> None:
     if held.side:
         back = dest == "table"  # where it was taken from: into its holder if it has one
         if back and obj.holder is not None and m.world_is_model:
-            spot = _beside_holder(m, held, obj)
-            if spot is not None:
-                target, back = spot, False
+            beside = _beside_holder(m, held, obj)
+            if beside is not None:
+                target, back = beside, False
         # Back into its holder, a bottle goes down until it all but stands: let fall from higher
         # and tipped by the opening fingers, it jams on the ring's edge.
         keyed = back and obj.holder is not None
