@@ -78,6 +78,16 @@ def test_complex_2_opens_pours_and_delivers_in_ten_random_trials() -> None:
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("seed", [35, 44])
+def test_the_box_is_carried_to_the_palm_on_the_arms_home_branch(seed: int) -> None:
+    # complex-2 seeds 35 and 44: the box was picked with the wrist flipped (the branch nearest the
+    # arm after the bottle went back), carried to the palm elbow down, and the way down ran the upper
+    # arm into the table. An empty hand now goes to the home branch (robot.skills.motions.go_to).
+    report = simulate("complex-2", trials=1, seed=seed, domains=REPO / "domains")
+    assert report.trials[0].success, report.trials[0].reason
+
+
+@pytest.mark.slow
 def test_complex_1_puts_three_items_in_the_box_and_delivers_it() -> None:
     # Five trials (about 10 s each) guard the packing and the carried box; the bar (98% over
     # 50) is measured by bench/physics.py (50/50 on seeds 0-49).
