@@ -22,6 +22,7 @@ import signal
 import sys
 import tempfile
 import time
+from collections import deque
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
@@ -333,6 +334,10 @@ def _trial(backend: Backend, prepared: Prepared, job: TrialJob) -> TrialRecord:
 
 
 class Runner(Protocol):
+    # At most this many trials handed over at once (None: all): a serial runner runs a job as it
+    # is submitted, so one at a time lets each trial's line out as it ends, not a task's at once.
+    capacity: int | None
+
     def submit(self, fn: Callable[..., Any], *args: Any) -> Future[Any]: ...
 
     def close(self, cancel: bool) -> None: ...
@@ -340,6 +345,8 @@ class Runner(Protocol):
 
 class SerialRunner:
     """Runs each job as it is submitted, here: --jobs 1, and the reference for the others."""
+
+    capacity: int | None = 1
 
     def submit(self, fn: Callable[..., Any], *args: Any) -> Future[Any]:
         future: Future[Any] = Future()
@@ -359,6 +366,7 @@ class ProcessRunner:
     def __init__(self, jobs: int) -> None:
         import multiprocessing
 
+        self.capacity: int | None = 2 * jobs  # a trial queued behind each running one: no worker idles
         self.pool = ProcessPoolExecutor(
             max_workers=jobs, mp_context=multiprocessing.get_context("spawn"), initializer=_ignore_sigint
         )
@@ -403,6 +411,7 @@ class RayRunner:
                     "E203",
                 ) from None
         self.remote: dict[Callable[..., Any], Any] = {}
+        self.capacity: int | None = None  # the cluster schedules them
 
     def submit(self, fn: Callable[..., Any], *args: Any) -> Future[Any]:
         if fn not in self.remote:
@@ -452,9 +461,17 @@ def run_jobs(
     pending: dict[Future[Any], tuple[str, Any]] = {}
     done_count = {t: 0 for t in tasks}
 
+    queued: deque[tuple[Prepared, TrialJob]] = deque()
+    capacity = getattr(runner, "capacity", None)
+
     def launch(kind: str, key: Any, fn: Callable[..., Any], *args: Any) -> None:
         future = runner.submit(fn, *args)
         pending[future] = (kind, key)
+
+    def fill() -> None:
+        while queued and (capacity is None or sum(k == "trial" for k, _ in pending.values()) < capacity):
+            prep, job = queued.popleft()
+            launch("trial", job, _trial, backend, prep, job)
 
     cancelled = True
     try:
@@ -471,8 +488,7 @@ def run_jobs(
                     if prep.recognised:
                         seen = " ".join(prep.perceived)
                         say(f"{key}: demonstration perceived in {prep.seconds:.1f} s: {seen}")
-                        for job in by_task[key]:
-                            launch("trial", job, _trial, backend, prep, job)
+                        queued.extend((prep, job) for job in by_task[key])
                     else:
                         say(f"{key}: {prep.failure()}: all {trials} trials fail (recognition)")
                         for job in by_task[key]:
@@ -488,6 +504,7 @@ def run_jobs(
                         f"{record.task} trial {done_count[record.task]}/{trials} (seed {record.seed}): "
                         f"{verdict}: {record.reason}"
                     )
+            fill()
         cancelled = False
     finally:
         runner.close(cancel=cancelled)

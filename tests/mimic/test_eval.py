@@ -161,6 +161,25 @@ def test_results_do_not_depend_on_the_number_of_jobs() -> None:
     assert stable(run_fake(6, ev.SerialRunner(), backend, seed=5)) != stable(serial)  # the seed does matter
 
 
+def test_one_job_at_a_time_says_each_trial_as_it_ends() -> None:
+    # --jobs 1 runs a job as it is handed over: handed a task's trials at once, it ran them all
+    # before the first line came out (50 trials of complex-2: 20 minutes without a word).
+    said: list[str] = []
+
+    class Heard(FakeBackend):
+        def trial(self, prepared: ev.Prepared, job: ev.TrialJob) -> ev.TrialRecord:
+            said.append(f"start {job.task} {job.seed}")
+            return super().trial(prepared, job)
+
+    tasks = ev.tasks_of(["pick-place", "complex-1"], DOMAINS)
+    ev.evaluate(tasks, trials=3, seed=0, backend=Heard(), runner=ev.SerialRunner(), progress=said.append)
+    trials = [line for line in said if line.startswith("start") or " trial " in line]
+    assert len(trials) == 12
+    for start, done in zip(trials[::2], trials[1::2], strict=True):
+        task, seed = start.split()[1:]
+        assert done.startswith(f"{task} trial ") and f"(seed {seed})" in done, (start, done)
+
+
 @dataclass(frozen=True)
 class StuckBackend(FakeBackend):
     """complex-1's demonstration breaks a second in, while pick-place's trials take a minute."""
