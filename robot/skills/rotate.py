@@ -39,20 +39,35 @@ def rotate(m: Motions, name: str) -> None:
             SkillStatus.BAD_REQUEST, f"the hand holds {m.held.name}; place it before turning a cap"
         )
     obj = m.object(name)
-    if obj.cap_joint is None or obj.cap_body is not None:
+    if obj.cap_joint is None:
         raise SkillFailed(SkillStatus.BAD_REQUEST, f"{name} has no cap to turn")
+    # Tried again after a lift that lost the freed cap: the fingers close round the neck. On the cap,
+    # they lift it off (no strokes; through the model, the turn past the give); on nothing, the cap
+    # is off, wherever it went (open-bottle seeds 16, 29 through the camera: flung 0.4 m).
+    freed = obj.cap_body is not None
     g = bottle_geometry(obj.spec)
     pose = m.pose(name)
     z = g.neck_top + 0.017  # fingertips 2 mm above the cap's lower edge
     opening = min(GRIPPER_STROKE, 2 * g.neck_radius + 0.03)
     across = 2 * g.neck_radius - 0.01  # fingers closed at least this wide stand across the cap
+    touch = {(m.arm.body, obj.body)} | ({(m.arm.body, obj.cap_body)} if obj.cap_body is not None else set())
     m.grip(opening)
     yaws = yaw_choices(obj, pose)
     yaw = m.go_above(pose.x, pose.y, z + APPROACH, yaws, m.checker(), f"approach the cap of {name}")
-    near = m.checker(allowed={(m.arm.body, obj.body)}, margin=0.002)
+    near = m.checker(allowed=touch, margin=0.002)
     m.line(top_grasp_tcp(pose.x, pose.y, z, yaw), near, f"descend onto the cap of {name}", speed=0.3)
     for k in range(CAP_STROKES):
         closed = m.grip(0.0)
+        if closed < across and freed:
+            m.grip(opening)
+            m.line(top_grasp_tcp(pose.x, pose.y, z + APPROACH, yaw), near, f"back off from {name}'s neck")
+            cap = obj.cap_body
+            assert cap is not None
+            if m.world_is_model and _on_the_neck(m, obj, cap):  # the model's copy: off, somewhere clear
+                spots = clear_spots(m, pose.x, pose.y, CAP_SET_DOWN, CAP_CLEARANCE, CAP_AREA, skip=[name])
+                if spots:
+                    teleport(m.world.client, cap, (*spots[0], g.cap_height / 2), (0, 0, 0, 1))
+            return
         if closed < across:
             raise SkillFailed(
                 SkillStatus.GRASP_FAILED, f"stroke {k + 1}: the fingers missed the cap of {name}"
@@ -98,6 +113,7 @@ def _set_cap_down(m: Motions, bottle: SimObject, pose: ObjectPose, yaw: float) -
     assert cap is not None
     name = f"the cap of {bottle.name}"
     T_tcp, T_cap = m.tcp(), m.body_matrix(cap)
+    on_the_neck = T_cap.copy()
     g = bottle_geometry(bottle.spec)
     held = Held(name, cap, np.linalg.inv(T_tcp) @ T_cap, m.executor.opening(), pose, 0.0, 0.0)
     m.held = held
@@ -135,6 +151,11 @@ def _set_cap_down(m: Motions, bottle: SimObject, pose: ObjectPose, yaw: float) -
         )
         if not _lifted(m, held, T_cap):
             m.held = None
+            if m.world_is_model:
+                # The gripper says so, whatever the model's fingers did with its copy (up with them,
+                # it fell where the hand opened): back on the neck it goes, where the step tried
+                # again looks for it.
+                teleport(m.world.client, cap, tuple(float(v) for v in on_the_neck[:3, 3]), (0, 0, 0, 1))
             raise SkillFailed(SkillStatus.GRASP_LOST, f"{name} stayed on the neck while lifting")
     # The TCP height that puts the cap's lower face 4 mm above the table: it drops flat, and does not roll.
     # Read after the lift: the cap may have slid in the pads. The fingertips stay 2 mm up at least.

@@ -120,6 +120,54 @@ def test_rotate_unscrews_the_cap_lifts_it_off_and_sets_it_down(world: World) -> 
     assert pos[2] < 0.005 and abs(math.degrees(yaw)) < 15  # upright, kept from spinning by its holder
 
 
+def test_rotate_tried_again_lifts_a_freed_cap_off_the_neck_or_finds_it_gone(
+    world: World, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # Through the camera a lift lost the freed cap (open-bottle seeds 16, 29) and the closed loop
+    # tried rotate again, which refused: the thread had let go. Now the fingers close round the
+    # neck: on the cap they lift it off and set it down; on nothing, the cap is off.
+    from robot.skills import rotate as rotate_module
+    from robot.skills.result import SkillFailed
+    from robot.success import Check, evaluate, snapshot
+
+    set_down, lost = rotate_module._set_cap_down, []
+
+    def lose_it_once(*a: object) -> None:
+        if not lost:
+            lost.append(True)
+            raise SkillFailed(SkillStatus.GRASP_LOST, "the cap stayed on the neck while lifting")
+        set_down(*a)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(rotate_module, "_set_cap_down", lose_it_once)
+    skills = _skills(world, (BOTTLE, 0.5, -0.1, 0.0), **{"blue-bottle": {"holder": True}})
+    first = skills.run("rotate", ["blue-bottle"])
+    assert first.status is SkillStatus.GRASP_LOST
+    bottle = world.objects["blue-bottle"]
+    assert bottle.cap_body is not None  # freed, and still on the neck
+    skills.grip(0.11)
+    up = skills.tcp()
+    up[2, 3] += 0.08
+    skills.line(
+        up, skills.checker(allowed={(world.arm.body, bottle.body), (world.arm.body, bottle.cap_body)}), "up"
+    )
+    again = skills.run("rotate", ["blue-bottle"])
+    assert again.ok, str(again)
+    world.settle(0.5)
+    off = evaluate(world, Check("cap-off", {"object": "blue-bottle"}), snapshot(world))
+    assert off.ok, off.reason
+    # And once more, the cap now lying beside the bottle: nothing on the neck, nothing to do.
+    said: list[str] = []
+    line = type(skills).line
+
+    def heard(self: Skills, goal: np.ndarray, checker: object, what: str, **kw: object) -> None:
+        said.append(what)
+        line(self, goal, checker, what, **kw)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(type(skills), "line", heard)
+    assert skills.run("rotate", ["blue-bottle"]).ok
+    assert "back off from blue-bottle's neck" in said and "lift the cap of blue-bottle off" not in said
+
+
 @pytest.mark.parametrize("model", [False, True])
 def test_through_the_robots_model_the_cap_is_turned_on_past_the_give(
     world: World, monkeypatch: pytest.MonkeyPatch, model: bool
