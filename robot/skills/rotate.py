@@ -50,7 +50,9 @@ def rotate(m: Motions, name: str) -> None:
     z = g.neck_top + 0.017  # fingertips 2 mm above the cap's lower edge
     opening = min(GRIPPER_STROKE, 2 * g.neck_radius + 0.03)
     across = 2 * g.neck_radius - 0.01  # fingers closed at least this wide stand across the cap
-    touch = {(m.arm.body, obj.body)} | ({(m.arm.body, obj.cap_body)} if obj.cap_body is not None else set())
+    touch = {(m.arm.body, obj.body)}
+    if obj.cap_body is not None:  # freed: the fingers may brush the loose cap on their way down
+        touch.add((m.arm.body, obj.cap_body))
     m.grip(opening)
     yaws = yaw_choices(obj, pose)
     yaw = m.go_above(pose.x, pose.y, z + APPROACH, yaws, m.checker(), f"approach the cap of {name}")
