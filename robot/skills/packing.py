@@ -6,6 +6,8 @@ its own footprint and, around its grasp, the bar the open fingers sweep as they 
 are tried on a 5 mm grid; the first free one in packing order wins: from the -x end wall along
 the box's length, each across-the-box column filled from the -y wall, so that what comes later
 still finds room (a box as narrow as the plastic box holds one row: its length is what runs out).
+A column with no room for a second item like this one beside it gets the item at its middle, off
+both walls: an orange set 4 mm from a wall rolls against it when the box is lifted.
 """
 
 from __future__ import annotations
@@ -84,7 +86,24 @@ def free_spot(
             if any(body.overlaps(o) for o in keep_clear):
                 continue
             spots.append((x, y))  # packing order: along the length first, then across
-    return min(spots) if spots else None
+    if not spots:
+        return None
+    x, y = min(spots)
+    run = _free_run([sy for sx, sy in spots if sx == x], y)
+    if run[1] - run[0] < 2 * item.hy + GAP:  # no room for another like it: keep off both walls
+        y = GRID * round(0.5 * (run[0] + run[1]) / GRID)
+    return x, y
+
+
+def _free_run(ys: list[float], y: float) -> tuple[float, float]:
+    """The run of free grid spots, one grid step apart, that contains y: its lowest and highest."""
+    free = {round(v / GRID) for v in ys}
+    lo = hi = round(y / GRID)
+    while lo - 1 in free:
+        lo -= 1
+    while hi + 1 in free:
+        hi += 1
+    return lo * GRID, hi * GRID
 
 
 @dataclass(frozen=True)

@@ -54,9 +54,8 @@ def test_items_keep_off_the_walls_where_the_box_is_grasped_but_fingers_may_pass(
         assert spot is not None
         body, _ = block.parts(*spot)
         assert not any(body.overlaps(z) for z in zone)
-        assert (
-            abs(spot[1]) + 0.02 > BOX[1] - 0.02 or abs(spot[0]) >= 0.02
-        )  # off the middle, or clear of its walls
+        against_a_wall = abs(spot[1]) + 0.02 > BOX[1] - GAP - 0.005
+        assert not against_a_wall or abs(spot[0]) >= 0.02  # clear of the walls, or off the middle
 
 
 def test_three_items_fill_the_narrow_box_in_a_row_when_the_fingers_would_waste_its_length() -> None:
@@ -78,3 +77,15 @@ def test_three_items_fill_the_narrow_box_in_a_row_when_the_fingers_would_waste_i
 def test_the_fingers_go_down_beside_an_item_when_they_cost_no_length() -> None:
     spot = spot_in_box(*BOX, [], Item(0.08, 0.0175, "y"))  # a banana along the box
     assert spot is not None and not spot.let_fall
+
+
+def test_an_item_with_no_room_beside_it_goes_down_the_middle_off_both_walls() -> None:
+    # The 7 cm orange in the 8.8 cm wide box: set 4 mm from a wall, it rolls against the wall
+    # when the box is lifted and jams there.
+    spot = spot_in_box(*BOX, [], Item(0.035, 0.035, "x"), box_grasp_zone(*BOX))
+    assert spot is not None and abs(spot.y) < 1e-9
+    # Two 3 cm blocks fit side by side across the box: the first keeps to the -y wall, as before.
+    first = free_spot(*BOX, [], Item(0.015, 0.015, ""))
+    assert first is not None and first[1] - 0.015 <= -BOX[1] + GAP + 0.005
+    second = free_spot(*BOX, [Rect(*first, 0.015, 0.015)], Item(0.015, 0.015, ""))
+    assert second is not None and second[0] == first[0] and second[1] > first[1]
