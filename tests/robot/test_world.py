@@ -120,8 +120,9 @@ def test_bottle_cap_turns_on_its_joint_against_thread_friction(world: World) -> 
         assert (cap_angle(world.client, bottle) - start > 0.3) is turns
 
 
-def _turn_over(world: World, open_bottle: bool) -> int:
-    """Spawn a bottle with content in the air, turn it upside down slowly; how many spheres fell out?"""
+def _turn_over(world: World, open_bottle: bool, unscrew: bool = False) -> int:
+    """Spawn a bottle with content in the air (`unscrew`: capped, its thread then turned past its
+    turns), turn it upside down slowly; how many spheres fell out?"""
     bottle = world.spawn(BOTTLE, 0.5, 0.0, 0.0, open_bottle=open_bottle, content=10, z=0.3)
     # A test rig (never used by the robot): a constraint carries the bottle through the air.
     rig = p.createConstraint(
@@ -137,6 +138,13 @@ def _turn_over(world: World, open_bottle: bool) -> int:
     )
     p.changeConstraint(rig, (0.5, 0.0, 0.4), maxForce=500, physicsClientId=world.client)
     wait(world, 0.5)
+    if unscrew:
+        assert bottle.thread is not None
+        p.resetJointState(
+            bottle.body, bottle.cap_joint, bottle.thread.free_angle + 0.1, physicsClientId=world.client
+        )
+        wait(world, 0.5)
+        assert bottle.cap_body is not None
     heights = [p.getBasePositionAndOrientation(b, physicsClientId=world.client)[0][2] for b in bottle.content]
     assert 0.29 < min(heights) and max(heights) < 0.35  # lying on the bottom, inside
     for k in range(1, 361):  # turn it over in 1.5 s about its middle
@@ -194,6 +202,36 @@ def test_content_pours_out_of_an_open_bottle_turned_over(world: World) -> None:
 
 def test_a_capped_bottle_keeps_its_content(world: World) -> None:
     assert _turn_over(world, open_bottle=False) == 0
+
+
+def test_content_sealed_behind_a_cap_pours_once_the_cap_is_off(world: World) -> None:
+    assert _turn_over(world, open_bottle=False, unscrew=True) >= 8
+
+
+def test_a_capped_bottles_content_rides_in_it_as_its_mass_until_the_thread_lets_go(world: World) -> None:
+    # Behind a closed cap the pieces cannot leave, so they are not simulated: they weigh in the
+    # bottle and move with it, and become bodies again, inside it, when the cap comes free.
+    from robot.objects import CONTENT_MASS, teleport
+
+    bottle = world.spawn(BOTTLE, 0.45, 0.1, 0.0, content=12)
+    capped = p.getDynamicsInfo(bottle.body, -1, physicsClientId=world.client)[0]
+    teleport(world.client, bottle.body, (0.40, -0.05, 0.0), (0, 0, 0, 1))
+    world.step(120)
+    (bx, by, _), _ = p.getBasePositionAndOrientation(bottle.body, physicsClientId=world.client)
+    for piece in bottle.content:
+        (x, y, z), _ = p.getBasePositionAndOrientation(piece, physicsClientId=world.client)
+        assert math.hypot(x - bx, y - by) < 0.5 * BOTTLE.size[0] and 0.0 < z < 0.1  # in the bottle
+    assert bottle.thread is not None
+    free = bottle.thread.free_angle + 0.1
+    p.resetJointState(bottle.body, bottle.cap_joint, free, physicsClientId=world.client)
+    world.step(240)
+    assert bottle.cap_body is not None
+    opened = p.getDynamicsInfo(bottle.body, -1, physicsClientId=world.client)[0]
+    assert capped - opened == pytest.approx(12 * CONTENT_MASS)
+    for piece in bottle.content:
+        assert p.getDynamicsInfo(piece, -1, physicsClientId=world.client)[0] == pytest.approx(CONTENT_MASS)
+        (x, y, z), _ = p.getBasePositionAndOrientation(piece, physicsClientId=world.client)
+        assert math.hypot(x - bx, y - by) < 0.5 * BOTTLE.size[0] and 0.0 < z < 0.06  # settled on its floor
 
 
 def test_top_camera_sees_a_600_px_image_from_a_metre_up(world: World) -> None:
