@@ -642,14 +642,16 @@ FOLLOW_TOLERANCE = 1e-4  # m, and rad: how far a capped bottle moves before its 
 
 
 class SealedContent:
-    """A capped bottle's content pieces held in the bottle's frame, as part of its mass.
+    """A capped bottle's content pieces held in the bottle's frame, their mass a ballast in it.
 
     While the cap is on nothing can leave, so the pieces need not be simulated: each is static (mass
     0) and touches nothing (no collision group), put back in the bottle's frame whenever the bottle
-    moves, and its mass is the bottle's. When the thread lets go, `release` gives each piece back
-    its mass, its contacts and the bottle's velocity where it lies. What the pieces cost the solver
-    in a capped bottle being unscrewed (24 of them awake against the shell: half the CPU of
-    complex-2's rotate) goes; sloshing behind a closed cap is what is lost.
+    moves. Their mass is one ballast body at their centre, fixed to the bottle by a constraint, so
+    that the bottle weighs what it did and its centre of mass stays low (the same mass added to the
+    shell's own, higher up, let the cap's strokes tip the bottle in its holder). When the thread
+    lets go, `release` gives each piece back its mass, its contacts and the bottle's velocity where
+    it lies. What 24 pieces awake against the shell cost the solver while the cap is turned (half
+    the CPU of complex-2's rotate) goes; sloshing behind a closed cap is what is lost.
     """
 
     def __init__(self, client: int, bottle: int, pieces: Sequence[int]) -> None:
@@ -667,20 +669,28 @@ class SealedContent:
         for b in self.pieces:
             p.changeDynamics(b, -1, mass=0.0, physicsClientId=client)
             p.setCollisionFilterGroupMask(b, -1, 0, 0, physicsClientId=client)
-        self._scale_bottle(sum(self.piece_masses))
-        self.at = (pos, quat)
-
-    def _scale_bottle(self, added: float) -> None:
-        info = p.getDynamicsInfo(self.bottle, -1, physicsClientId=self.client)
-        mass, inertia = float(info[0]), info[2]
-        ratio = (mass + added) / mass
-        p.changeDynamics(
-            self.bottle,
+        total = sum(self.piece_masses)
+        centre = np.average([lp for lp, _ in self.local], axis=0, weights=self.piece_masses)
+        world, _ = p.multiplyTransforms(pos, quat, list(centre), _UP)
+        self.ballast = p.createMultiBody(total, -1, -1, basePosition=world, physicsClientId=client)
+        # the pieces' own inertia about their centre, roughly: a sphere of the content's spread
+        spread = float(np.mean(np.linalg.norm(np.subtract([lp for lp, _ in self.local], centre), axis=1)))
+        inertia = 0.4 * total * spread**2
+        p.changeDynamics(self.ballast, -1, localInertiaDiagonal=[inertia] * 3, physicsClientId=client)
+        p.setCollisionFilterGroupMask(self.ballast, -1, 0, 0, physicsClientId=client)
+        self.joint = p.createConstraint(
+            bottle,
             -1,
-            mass=mass + added,
-            localInertiaDiagonal=[ratio * float(v) for v in inertia],
-            physicsClientId=self.client,
+            self.ballast,
+            -1,
+            p.JOINT_FIXED,
+            (0, 0, 0),
+            list(centre),
+            (0, 0, 0),
+            physicsClientId=client,
         )
+        p.changeConstraint(self.joint, maxForce=100.0, physicsClientId=client)
+        self.at = (pos, quat)
 
     def follow(self) -> None:
         """Put the pieces back in the bottle's frame if it moved (cheap when it did not)."""
@@ -708,7 +718,8 @@ class SealedContent:
         pos, quat = p.getBasePositionAndOrientation(self.bottle, physicsClientId=self.client)
         c = self.client
         lin, ang = p.getBaseVelocity(self.bottle, physicsClientId=c)
-        self._scale_bottle(-sum(self.piece_masses))
+        p.removeConstraint(self.joint, physicsClientId=c)
+        p.changeDynamics(self.ballast, -1, mass=0.0, physicsClientId=c)  # kept, static: no id reused
         self._place(pos, quat)
         for body, mass in zip(self.pieces, self.piece_masses, strict=True):
             p.changeDynamics(body, -1, mass=mass, physicsClientId=c)

@@ -208,15 +208,29 @@ def test_content_sealed_behind_a_cap_pours_once_the_cap_is_off(world: World) -> 
     assert _turn_over(world, open_bottle=False, unscrew=True) >= 8
 
 
-def test_a_capped_bottles_content_rides_in_it_as_its_mass_until_the_thread_lets_go(world: World) -> None:
+def _weight_on_the_table(world: World, body: int) -> float:
+    """The normal force (N) a body's links press on the table with, averaged over a quarter second."""
+    total = 0.0
+    for _ in range(60):
+        world.step()
+        total += sum(
+            c[9] for c in p.getContactPoints(bodyA=body, bodyB=world.table, physicsClientId=world.client)
+        )
+    return total / 60
+
+
+def test_a_capped_bottles_content_rides_in_it_and_weighs_until_the_thread_lets_go(world: World) -> None:
     # Behind a closed cap the pieces cannot leave, so they are not simulated: they weigh in the
     # bottle and move with it, and become bodies again, inside it, when the cap comes free.
     from robot.objects import CONTENT_MASS, teleport
 
     bottle = world.spawn(BOTTLE, 0.45, 0.1, 0.0, content=12)
-    capped = p.getDynamicsInfo(bottle.body, -1, physicsClientId=world.client)[0]
+    links = range(-1, p.getNumJoints(bottle.body, physicsClientId=world.client))
+    own = sum(p.getDynamicsInfo(bottle.body, k, physicsClientId=world.client)[0] for k in links)
+    weight = (own + 12 * CONTENT_MASS) * 9.81
     teleport(world.client, bottle.body, (0.40, -0.05, 0.0), (0, 0, 0, 1))
     world.step(120)
+    assert _weight_on_the_table(world, bottle.body) == pytest.approx(weight, rel=0.03)
     (bx, by, _), _ = p.getBasePositionAndOrientation(bottle.body, physicsClientId=world.client)
     for piece in bottle.content:
         (x, y, z), _ = p.getBasePositionAndOrientation(piece, physicsClientId=world.client)
@@ -226,12 +240,13 @@ def test_a_capped_bottles_content_rides_in_it_as_its_mass_until_the_thread_lets_
     p.resetJointState(bottle.body, bottle.cap_joint, free, physicsClientId=world.client)
     world.step(240)
     assert bottle.cap_body is not None
-    opened = p.getDynamicsInfo(bottle.body, -1, physicsClientId=world.client)[0]
-    assert capped - opened == pytest.approx(12 * CONTENT_MASS)
     for piece in bottle.content:
         assert p.getDynamicsInfo(piece, -1, physicsClientId=world.client)[0] == pytest.approx(CONTENT_MASS)
         (x, y, z), _ = p.getBasePositionAndOrientation(piece, physicsClientId=world.client)
         assert math.hypot(x - bx, y - by) < 0.5 * BOTTLE.size[0] and 0.0 < z < 0.06  # settled on its floor
+    # the pieces now lie on its floor, and the freed cap on its neck (its hidden link keeps its mass)
+    cap = p.getDynamicsInfo(bottle.cap_body, -1, physicsClientId=world.client)[0]
+    assert _weight_on_the_table(world, bottle.body) == pytest.approx(weight + cap * 9.81, rel=0.03)
 
 
 def test_top_camera_sees_a_600_px_image_from_a_metre_up(world: World) -> None:
