@@ -1254,7 +1254,6 @@ def run_demonstration(
     by_name = {s.name: s for s in [*specs, *distractors]}
     world = make_world()
     world.sleeping = False  # the hand is teleported: it would not wake what it pushes into
-    world.sealing = False  # the hand turns the cap by its joint; its content stays bodies
     try:
         # The hand is kinematic and carries by constraint: the arm's grasp-grade solver is not needed.
         p.setPhysicsEngineParameter(numSolverIterations=20, physicsClientId=world.client)

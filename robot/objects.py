@@ -18,18 +18,15 @@ reads how far it turned.
 
 A bottle may hold content: small spheres (CONTENT_RADIUS) that run out of the mouth once the bottle
 is tilted past about 125 deg. They are made cheap: they never collide with each other (a collision
-filter), they may sleep, and in a capped bottle, which they cannot leave, they are sealed
-(`SealedContent`, when the world asks for it): part of the bottle's mass, with no contacts to
-solve while the cap is turned, and set free as they lay when the thread lets go. A bottle that
-will be unscrewed can stand in a holder, a fixture on the table: a low ring with two slots that
-two fins on the bottle's foot sit in, so the cap's torque cannot spin the bottle, while lifting it
-out is free.
+filter), they may sleep, and nothing else about them is faked. A bottle that will be unscrewed
+can stand in a holder, a fixture on the table: a low ring with two slots that two fins on the
+bottle's foot sit in, so the cap's torque cannot spin the bottle, while lifting it out is free.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -56,7 +53,6 @@ THREAD_SERVO_FORCE = 200.0  # N: stiff enough that the slider keeps to the helix
 CONTENT_RADIUS = 0.0055  # m: 24 of them fill the bottle's lower third
 CONTENT_MASS = 0.003  # kg
 CONTENT_GROUP = 4  # collision group of content spheres: they collide with everything but each other
-CONTENT_MASK = ~CONTENT_GROUP & 0xFFFF
 HOLDER_HEIGHT = 0.025  # m
 FIN_LENGTH = 0.009  # m, radially out of the bottle's foot
 FIN_WIDTH = 0.006  # m
@@ -108,7 +104,6 @@ class SimObject:
     thread: Thread | None = None
     holder: int | None = None
     surface_z: float | None = None  # height of what it offers to lie on, where not its top (a palm)
-    sealed: SealedContent | None = None  # the content while the cap is on, when sealed in
 
     @property
     def cap_body(self) -> int | None:
@@ -554,7 +549,6 @@ class Thread:
     geometry: BottleGeometry
     cap_mass: float
     free_cap: int | None = None
-    on_release: Callable[[], None] | None = None  # called once the cap is free (sealed content)
 
     def engage(self) -> None:
         # No stop; and an inertia of 1e-3 kg*m^2 about the axis (a 17 g cap has 3e-6): pybullet's
@@ -634,107 +628,6 @@ class Thread:
         p.resetBaseVelocity(cap, lin, ang, physicsClientId=self.client)
         _grippy(self.client, cap, -1)
         self.free_cap = cap
-        if self.on_release is not None:
-            self.on_release()
-
-
-FOLLOW_TOLERANCE = 1e-4  # m, and rad: how far a capped bottle moves before its sealed content follows
-
-
-class SealedContent:
-    """A capped bottle's content pieces held in the bottle's frame, their mass a ballast in it.
-
-    While the cap is on nothing can leave, so the pieces need not be simulated: each is static (mass
-    0) and touches nothing (no collision group), put back in the bottle's frame whenever the bottle
-    moves. Their mass is one ballast body at their centre, fixed to the bottle by a constraint, so
-    that the bottle weighs what it did and its centre of mass stays low (the same mass added to the
-    shell's own, higher up, let the cap's strokes tip the bottle in its holder). When the thread
-    lets go, `release` gives each piece back its mass, its contacts and the bottle's velocity where
-    it lies. What 24 pieces awake against the shell cost the solver while the cap is turned (half
-    the CPU of complex-2's rotate) goes; sloshing behind a closed cap is what is lost.
-    """
-
-    def __init__(self, client: int, bottle: int, pieces: Sequence[int]) -> None:
-        self.client = client
-        self.bottle = bottle
-        self.pieces = list(pieces)
-        self.released = False
-        pos, quat = p.getBasePositionAndOrientation(bottle, physicsClientId=client)
-        inv = p.invertTransform(pos, quat)
-        self.local = [
-            p.multiplyTransforms(*inv, *p.getBasePositionAndOrientation(b, physicsClientId=client))
-            for b in self.pieces
-        ]
-        self.piece_masses = [float(p.getDynamicsInfo(b, -1, physicsClientId=client)[0]) for b in self.pieces]
-        for b in self.pieces:
-            p.changeDynamics(b, -1, mass=0.0, physicsClientId=client)
-            p.setCollisionFilterGroupMask(b, -1, 0, 0, physicsClientId=client)
-        total = sum(self.piece_masses)
-        centre = np.average([lp for lp, _ in self.local], axis=0, weights=self.piece_masses)
-        world, _ = p.multiplyTransforms(pos, quat, list(centre), _UP)
-        self.ballast = p.createMultiBody(total, -1, -1, basePosition=world, physicsClientId=client)
-        # the pieces' own inertia about their centre, roughly: a sphere of the content's spread
-        spread = float(np.mean(np.linalg.norm(np.subtract([lp for lp, _ in self.local], centre), axis=1)))
-        inertia = 0.4 * total * spread**2
-        p.changeDynamics(self.ballast, -1, localInertiaDiagonal=[inertia] * 3, physicsClientId=client)
-        p.setCollisionFilterGroupMask(self.ballast, -1, 0, 0, physicsClientId=client)
-        self.joint = p.createConstraint(
-            bottle,
-            -1,
-            self.ballast,
-            -1,
-            p.JOINT_FIXED,
-            (0, 0, 0),
-            list(centre),
-            (0, 0, 0),
-            physicsClientId=client,
-        )
-        p.changeConstraint(self.joint, maxForce=100.0, physicsClientId=client)
-        self.at = (pos, quat)
-
-    def follow(self) -> None:
-        """Put the pieces back in the bottle's frame if it moved (cheap when it did not)."""
-        if self.released:
-            return
-        pos, quat = p.getBasePositionAndOrientation(self.bottle, physicsClientId=self.client)
-        (x0, y0, z0), q0 = self.at
-        turned = 1.0 - abs(sum(a * b for a, b in zip(quat, q0, strict=True)))  # ~ angle^2 / 8
-        still = max(abs(pos[0] - x0), abs(pos[1] - y0), abs(pos[2] - z0)) < FOLLOW_TOLERANCE
-        if still and turned < FOLLOW_TOLERANCE**2 / 8:
-            return
-        self._place(pos, quat)
-        self.at = (pos, quat)
-
-    def _place(self, pos: Sequence[float], quat: Sequence[float]) -> None:
-        for body, (lp, lq) in zip(self.pieces, self.local, strict=True):
-            wp, wq = p.multiplyTransforms(pos, quat, lp, lq)
-            p.resetBasePositionAndOrientation(body, wp, wq, physicsClientId=self.client)
-
-    def release(self) -> None:
-        """The cap is off: the pieces are bodies again, where they lie, moving as the bottle moves."""
-        if self.released:
-            return
-        self.released = True
-        pos, quat = p.getBasePositionAndOrientation(self.bottle, physicsClientId=self.client)
-        c = self.client
-        lin, ang = p.getBaseVelocity(self.bottle, physicsClientId=c)
-        p.removeConstraint(self.joint, physicsClientId=c)
-        p.changeDynamics(self.ballast, -1, mass=0.0, physicsClientId=c)  # kept, static: no id reused
-        self._place(pos, quat)
-        for body, mass in zip(self.pieces, self.piece_masses, strict=True):
-            p.changeDynamics(body, -1, mass=mass, physicsClientId=c)
-            p.setCollisionFilterGroupMask(body, -1, CONTENT_GROUP, CONTENT_MASK, physicsClientId=c)
-            r = np.subtract(p.getBasePositionAndOrientation(body, physicsClientId=c)[0], pos)
-            p.resetBaseVelocity(body, list(np.add(lin, np.cross(ang, r))), list(ang), physicsClientId=c)
-            p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_WAKE_UP, physicsClientId=c)
-
-
-def seal_content(client: int, obj: SimObject) -> None:
-    """Seal a capped bottle's content in it until its thread lets go (see SealedContent)."""
-    if obj.thread is None or obj.thread.free_cap is not None or not obj.content:
-        return
-    obj.sealed = SealedContent(client, obj.body, obj.content)
-    obj.thread.on_release = obj.sealed.release
 
 
 def _fill(client: int, bottle: int, g: BottleGeometry, n: int) -> list[int]:
@@ -764,7 +657,9 @@ def _fill(client: int, bottle: int, g: BottleGeometry, n: int) -> list[int]:
         )
         # Content never meets content: the costly pairs go, it still collides with the bottle,
         # the container and the table (every other body keeps the default group and mask).
-        p.setCollisionFilterGroupMask(body, -1, CONTENT_GROUP, CONTENT_MASK, physicsClientId=client)
+        p.setCollisionFilterGroupMask(
+            body, -1, CONTENT_GROUP, ~CONTENT_GROUP & 0xFFFF, physicsClientId=client
+        )
         p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING, physicsClientId=client)
         spheres.append(body)
     return spheres

@@ -21,7 +21,7 @@ import pybullet as p
 
 from robot.arm import Arm, hold_arm, load_arm, pose_matrix
 from robot.errors import RobotError
-from robot.objects import ObjectSpec, SimObject, seal_content, spawn_object
+from robot.objects import ObjectSpec, SimObject, spawn_object
 from robot.scenes import HAND_ZONE_CENTRE, WORK_AREA
 
 PHYSICS_HZ = 240
@@ -92,9 +92,6 @@ class World:
     # hand acts: teleported into a sleeping object it does not wake it, and the object, woken
     # later deep inside the hand, is thrown (the demonstrating person: complex-1's seed 9).
     sleeping: bool = True
-    # A capped bottle's content is sealed in it until the thread lets go (robot.objects.SealedContent).
-    # Off where the demonstrating person's hand turns the cap.
-    sealing: bool = True
 
     @property
     def sim_seconds(self) -> float:
@@ -116,8 +113,6 @@ class World:
             if self.sleeping and spec.shape != "bottle":
                 sleepy = p.ACTIVATION_STATE_ENABLE_SLEEPING
                 p.changeDynamics(obj.body, -1, activationState=sleepy, physicsClientId=self.client)
-            if self.sealing:
-                seal_content(self.client, obj)
         self.objects[spec.name] = obj
         return obj
 
@@ -148,13 +143,10 @@ class World:
         threads = [
             o.thread for o in self.objects.values() if o.thread is not None and o.thread.free_cap is None
         ]
-        sealed = [o.sealed for o in self.objects.values() if o.sealed is not None and not o.sealed.released]
         for _ in range(n):
             for thread in threads:  # the helix and the release, every step (robot.objects.Thread)
                 thread.update()
             p.stepSimulation(physicsClientId=self.client)
-            for content in sealed:
-                content.follow()
         self.steps += n
 
     def settle(self, seconds: float = 0.5) -> None:

@@ -204,7 +204,7 @@ def test_a_capped_bottle_keeps_its_content(world: World) -> None:
     assert _turn_over(world, open_bottle=False) == 0
 
 
-def test_content_sealed_behind_a_cap_pours_once_the_cap_is_off(world: World) -> None:
+def test_content_behind_a_cap_pours_once_the_cap_is_off(world: World) -> None:
     assert _turn_over(world, open_bottle=False, unscrew=True) >= 8
 
 
@@ -219,16 +219,14 @@ def _weight_on_the_table(world: World, body: int) -> float:
     return total / 60
 
 
-def test_a_capped_bottles_content_rides_in_it_and_weighs_until_the_thread_lets_go(world: World) -> None:
-    # Behind a closed cap the pieces cannot leave, so they are not simulated: they weigh in the
-    # bottle and move with it, and become bodies again, inside it, when the cap comes free.
-    from robot.objects import CONTENT_MASS, teleport
+def test_a_capped_bottles_content_weighs_in_it_before_and_after_the_cap(world: World) -> None:
+    # The pieces press on its floor, through it on the table, and still lie there once the cap is free.
+    from robot.objects import CONTENT_MASS
 
     bottle = world.spawn(BOTTLE, 0.45, 0.1, 0.0, content=12)
     links = range(-1, p.getNumJoints(bottle.body, physicsClientId=world.client))
     own = sum(p.getDynamicsInfo(bottle.body, k, physicsClientId=world.client)[0] for k in links)
     weight = (own + 12 * CONTENT_MASS) * 9.81
-    teleport(world.client, bottle.body, (0.40, -0.05, 0.0), (0, 0, 0, 1))
     world.step(120)
     assert _weight_on_the_table(world, bottle.body) == pytest.approx(weight, rel=0.03)
     (bx, by, _), _ = p.getBasePositionAndOrientation(bottle.body, physicsClientId=world.client)
