@@ -865,7 +865,8 @@ class _Person:
         sx, sy = (float(v) for v in self.specs[name].size[:2])
         across = min(sx, sy) if spec.shape == "open-box" else max(sx, sy)  # place lays it along a box
         item = Item(0.5 * max(sx, sy), 0.5 * across, "")  # the fingers close across it, over the rest
-        spot = free_spot(inner[0], inner[1], occupied, item)
+        # at the -y wall even alone across the box: the hand goes down the wall beside it
+        spot = free_spot(inner[0], inner[1], occupied, item, centre_alone=False)
         if spot is None:
             return pos[:2].copy()
         return pos[:2] + np.array([c * spot[0] - s * spot[1], s * spot[0] + c * spot[1]])

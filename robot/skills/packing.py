@@ -70,9 +70,11 @@ def free_spot(
     occupied: list[Rect],
     item: Item,
     keep_clear: Sequence[Rect] = (),
+    centre_alone: bool = True,
 ) -> tuple[float, float] | None:
     """The first free spot (x, y) for `item` on a floor of half extents (inner_hx, inner_hy); its
-    body (not the fingers, which leave) also stays out of `keep_clear`."""
+    body (not the fingers, which leave) also stays out of `keep_clear`. `centre_alone` False keeps
+    an item with no room beside it at the -y wall too."""
     spots = []
     nx, ny = int(inner_hx / GRID), int(inner_hy / GRID)
     for i in range(-nx, nx + 1):
@@ -90,7 +92,7 @@ def free_spot(
         return None
     x, y = min(spots)
     run = _free_run([sy for sx, sy in spots if sx == x], y)
-    if run[1] - run[0] < 2 * item.hy + GAP:  # no room for another like it: keep off both walls
+    if centre_alone and run[1] - run[0] < 2 * item.hy + GAP:  # no room for another like it: off both walls
         y = GRID * round(0.5 * (run[0] + run[1]) / GRID)
     return x, y
 
