@@ -84,6 +84,9 @@ def test_an_item_with_no_room_beside_it_goes_down_the_middle_off_both_walls() ->
     # when the box is lifted and jams there.
     spot = spot_in_box(*BOX, [], Item(0.035, 0.035, "x"), box_grasp_zone(*BOX))
     assert spot is not None and abs(spot.y) < 1e-9
+    # The demonstrating person's hand goes down the wall beside it: it keeps to the -y wall.
+    at_wall = free_spot(*BOX, [], Item(0.035, 0.035, ""), centre_alone=False)
+    assert at_wall is not None and at_wall[1] - 0.035 <= -BOX[1] + GAP + 0.005
     # Two 3 cm blocks fit side by side across the box: the first keeps to the -y wall, as before.
     first = free_spot(*BOX, [], Item(0.015, 0.015, ""))
     assert first is not None and first[1] - 0.015 <= -BOX[1] + GAP + 0.005
