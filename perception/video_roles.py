@@ -588,13 +588,19 @@ def _acted_on(
 
 
 def _held_at(
-    frames: np.ndarray, track: _Track, t: int, obj: SceneObject, background: np.ndarray
+    frames: np.ndarray,
+    track: _Track,
+    t: int,
+    obj: SceneObject,
+    background: np.ndarray,
+    near_point: tuple[float, float] | None = None,
 ) -> tuple[float, float] | None:
     """The bottom centre (u, v) of the held object at frame t: changed pixels of its colour by the
-    arm's tip (a sleeve may share its colour); None where it is hidden (in a box) or out of reach."""
+    arm's tip (a sleeve may share its colour), or by `near_point` (where it was let go); None where
+    it is hidden (in a box) or out of reach."""
     import cv2
 
-    tip = track.tip(t)
+    tip = near_point if near_point is not None else track.tip(t)
     if tip is None:
         return None
     h, w = track.change(t).shape
@@ -633,7 +639,11 @@ def _placed_on(
     last = range(max(seg.start, seg.end - REST_FRAMES), seg.end)
     resting = []
     if held is not None:
-        resting = [p for t in last if (p := _held_at(frames, track, t, objects[held], background))]
+        obj = objects[held]
+        resting = [p for t in last if (p := _held_at(frames, track, t, obj, background))]
+        let_go = None if resting else _last_held(frames, track, seg, obj, background)
+        if let_go is not None:  # the hand already rising away at the end: it rests where it was let go
+            resting = [p for t in last if (p := _held_at(frames, track, t, obj, background, let_go))]
     if resting:
         bottom = (float(np.median([p[0] for p in resting])), float(np.median([p[1] for p in resting])))
         fits = {j: _on_score(bottom, objects[j]) for j in allowed}
@@ -656,6 +666,17 @@ def _placed_on(
     if walled_target is not None:
         return walled_target, walled_fit
     return TABLE, round(1.0 - fit, 4)
+
+
+def _last_held(
+    frames: np.ndarray, track: _Track, seg: SegmentLike, obj: SceneObject, background: np.ndarray
+) -> tuple[float, float] | None:
+    """Where the held object last showed by the arm's tip during the segment (its bottom), if it did."""
+    for t in range(seg.end - 1, seg.start - 1, -1):
+        point = _held_at(frames, track, t, obj, background)
+        if point is not None:
+            return point
+    return None
 
 
 def _top_of(objects: Sequence[SceneObject], walled: Sequence[int]) -> float:

@@ -137,3 +137,16 @@ def test_known_demonstration_classes_limit_the_roles(demo: Path) -> None:
 def test_an_unknown_objects_class_is_exit_2(tmp_path: Path) -> None:
     done = mimic("perceive", str(tmp_path / "never-read.mp4"), "--objects", "apple,unicorn")
     assert done.returncode == 2 and "unicorn" in done.stderr and "Traceback" not in done.stderr
+
+
+@pytest.mark.slow
+def test_a_place_whose_hand_has_already_risen_away_is_read_on_what_it_was_let_go_on(tmp_path: Path) -> None:
+    # pick-place's seed-2 demonstration at mimic eval's 30 fps: by the place's last frames the hand
+    # is far above the apple it set on the plate, and the place was read as on the table.
+    video = tmp_path / "pick-place-2.mp4"
+    done = mimic("sim", "demonstrate", "--task", "pick-place", "-o", str(video), "--seed", "2", "--fps", "30")
+    assert done.returncode == 0, done.stderr
+    done = mimic("perceive", str(video), "--json", "--objects", "plate,apple")
+    assert done.returncode == 0, done.stderr
+    place = [s for s in json.loads(done.stdout)["segments"] if s["primitive"] == "place"]
+    assert [(s["object"], s["target"]) for s in place] == [("apple", "plate")]
