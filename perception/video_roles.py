@@ -641,7 +641,7 @@ def _placed_on(
     if held is not None:
         obj = objects[held]
         resting = [p for t in last if (p := _held_at(frames, track, t, obj, background))]
-        let_go = None if resting else _last_held(frames, track, seg, obj, background)
+        let_go = None if resting else _last_held(frames, track, range(seg.start, last.start), obj, background)
         if let_go is not None:  # the hand already rising away at the end: it rests where it was let go
             resting = [p for t in last if (p := _held_at(frames, track, t, obj, background, let_go))]
     if resting:
@@ -669,10 +669,10 @@ def _placed_on(
 
 
 def _last_held(
-    frames: np.ndarray, track: _Track, seg: SegmentLike, obj: SceneObject, background: np.ndarray
+    frames: np.ndarray, track: _Track, frames_of: range, obj: SceneObject, background: np.ndarray
 ) -> tuple[float, float] | None:
-    """Where the held object last showed by the arm's tip during the segment (its bottom), if it did."""
-    for t in range(seg.end - 1, seg.start - 1, -1):
+    """Where the held object last showed by the arm's tip over these frames (its bottom), if it did."""
+    for t in reversed(frames_of):
         point = _held_at(frames, track, t, obj, background)
         if point is not None:
             return point
